@@ -1,0 +1,100 @@
+<!--
+  The grasp-and-empty scene (thesis section 4.3): the Katana on a table, a cup with balls, a trash bin.
+  World z = 0 is the table top, where the robot's base plate stands. The cup and the bin are
+  placed by code (lfd_sim.tasks.grasp_empty) inside documented regions; the positions below
+  are the default placement. See assets/README.md for the numbers.
+-->
+<mujoco model="katana_cup_trash">
+  <include file="katana.xml"/>
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
+  <size memory="20M"/>
+
+  <visual>
+    <!-- Render settings for software (llvmpipe) rendering: a small shadow map, no MSAA. -->
+    <quality shadowsize="1024" offsamples="0"/>
+    <global offwidth="640" offheight="480" azimuth="200" elevation="-25"/>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
+  </visual>
+
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.8 0.76" rgb2="0.74 0.72 0.68" width="256" height="256"/>
+    <material name="table" texture="grid" texrepeat="8 8" reflectance="0"/>
+    <material name="cup" rgba="0.9 0.9 0.95 1" reflectance="0"/>
+    <material name="trash" rgba="0.25 0.45 0.8 1" reflectance="0"/>
+    <material name="ball" rgba="0.9 0.15 0.1 1" reflectance="0"/>
+  </asset>
+
+  <default>
+    <default class="scene">
+      <geom contype="1" conaffinity="1" condim="3" friction="0.8 0.005 0.0001"/>
+      <default class="cup_wall">
+        <!-- 16 flat staves of a 66 mm cup, 4 mm thick, 90 mm tall. -->
+        <geom type="box" size="0.002 0.0066 0.045" material="cup" friction="1.0 0.005 0.0001"/>
+      </default>
+      <default class="trash_wall">
+        <geom type="box" material="trash"/>
+      </default>
+      <default class="ball">
+        <geom type="sphere" size="0.008" mass="0.003" material="ball" friction="0.4 0.002 0.0001" solref="0.004 1"/>
+      </default>
+    </default>
+  </default>
+
+  <worldbody>
+    <light name="sun" pos="0.5 -0.5 2.0" dir="-0.2 0.3 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="true"/>
+    <camera name="front" pos="1.3 -0.55 0.7" xyaxes="0.5131 0.8583 -0.0000 -0.4298 0.2569 0.8656"/>
+    <camera name="side" pos="0.45 -1.2 0.55" xyaxes="0.9997 0.0250 -0.0000 -0.0088 0.3509 0.9364"/>
+    <camera name="top" pos="0.45 0 1.3" xyaxes="0 -1 0 1 0 0"/>
+    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.75" rgba="0.5 0.5 0.5 1" contype="1" conaffinity="1"/>
+    <!-- Table: 1.2 m x 1.4 m, top at z = 0. -->
+    <geom name="table" class="scene" type="box" size="0.6 0.7 0.375" pos="0.35 0 -0.375" material="table"/>
+
+    <!-- Cup: bottom plate and staves; a free body held only by contact. -->
+    <body name="cup" pos="0.46222 0.21554 0" childclass="scene">
+      <freejoint name="cup"/>
+      <inertial pos="0 0 0.04" mass="0.06" diaginertia="6.9e-5 6.9e-5 5.8e-5"/>
+      <geom name="cup_bottom" type="cylinder" size="0.033 0.002" pos="0 0 0.002" material="cup"/>
+      <geom class="cup_wall" pos="0.03100 0.00000 0.045" euler="0 0 0.00000"/>
+      <geom class="cup_wall" pos="0.02864 0.01186 0.045" euler="0 0 0.39270"/>
+      <geom class="cup_wall" pos="0.02192 0.02192 0.045" euler="0 0 0.78540"/>
+      <geom class="cup_wall" pos="0.01186 0.02864 0.045" euler="0 0 1.17810"/>
+      <geom class="cup_wall" pos="0.00000 0.03100 0.045" euler="0 0 1.57080"/>
+      <geom class="cup_wall" pos="-0.01186 0.02864 0.045" euler="0 0 1.96350"/>
+      <geom class="cup_wall" pos="-0.02192 0.02192 0.045" euler="0 0 2.35619"/>
+      <geom class="cup_wall" pos="-0.02864 0.01186 0.045" euler="0 0 2.74889"/>
+      <geom class="cup_wall" pos="-0.03100 0.00000 0.045" euler="0 0 3.14159"/>
+      <geom class="cup_wall" pos="-0.02864 -0.01186 0.045" euler="0 0 3.53429"/>
+      <geom class="cup_wall" pos="-0.02192 -0.02192 0.045" euler="0 0 3.92699"/>
+      <geom class="cup_wall" pos="-0.01186 -0.02864 0.045" euler="0 0 4.31969"/>
+      <geom class="cup_wall" pos="-0.00000 -0.03100 0.045" euler="0 0 4.71239"/>
+      <geom class="cup_wall" pos="0.01186 -0.02864 0.045" euler="0 0 5.10509"/>
+      <geom class="cup_wall" pos="0.02192 -0.02192 0.045" euler="0 0 5.49779"/>
+      <geom class="cup_wall" pos="0.02864 -0.01186 0.045" euler="0 0 5.89049"/>
+    </body>
+
+    <!-- Trash bin: open box, 180 mm x 180 mm inside, 70 mm tall walls; fixed to the table. -->
+    <body name="trash" pos="0.48034 -0.22399 0" childclass="scene">
+      <geom name="trash_floor" class="trash_wall" size="0.095 0.095 0.0025" pos="0 0 0.0025"/>
+      <geom name="trash_wall_px" class="trash_wall" size="0.0025 0.095 0.035" pos="0.0925 0 0.035"/>
+      <geom name="trash_wall_nx" class="trash_wall" size="0.0025 0.095 0.035" pos="-0.0925 0 0.035"/>
+      <geom name="trash_wall_py" class="trash_wall" size="0.09 0.0025 0.035" pos="0 0.0925 0.035"/>
+      <geom name="trash_wall_ny" class="trash_wall" size="0.09 0.0025 0.035" pos="0 -0.0925 0.035"/>
+      <site name="trash_inside" type="box" size="0.09 0.09 0.035" pos="0 0 0.035" rgba="0 0 0 0" group="4"/>
+    </body>
+
+    <!-- 12 balls, 16 mm, 3 g, stacked in the cup in three layers. -->
+    <body name="ball00" pos="0.47102 0.22434 0.01250"><freejoint name="ball00"/><geom class="ball"/></body>
+    <body name="ball01" pos="0.45342 0.22434 0.01250"><freejoint name="ball01"/><geom class="ball"/></body>
+    <body name="ball02" pos="0.45342 0.20674 0.01250"><freejoint name="ball02"/><geom class="ball"/></body>
+    <body name="ball03" pos="0.47102 0.20674 0.01250"><freejoint name="ball03"/><geom class="ball"/></body>
+    <body name="ball04" pos="0.46222 0.22798 0.02970"><freejoint name="ball04"/><geom class="ball"/></body>
+    <body name="ball05" pos="0.44977 0.21554 0.02970"><freejoint name="ball05"/><geom class="ball"/></body>
+    <body name="ball06" pos="0.46222 0.20309 0.02970"><freejoint name="ball06"/><geom class="ball"/></body>
+    <body name="ball07" pos="0.47466 0.21554 0.02970"><freejoint name="ball07"/><geom class="ball"/></body>
+    <body name="ball08" pos="0.45342 0.22434 0.04690"><freejoint name="ball08"/><geom class="ball"/></body>
+    <body name="ball09" pos="0.45342 0.20674 0.04690"><freejoint name="ball09"/><geom class="ball"/></body>
+    <body name="ball10" pos="0.47102 0.20674 0.04690"><freejoint name="ball10"/><geom class="ball"/></body>
+    <body name="ball11" pos="0.47102 0.22434 0.04690"><freejoint name="ball11"/><geom class="ball"/></body>
+  </worldbody>
+</mujoco>

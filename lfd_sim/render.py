@@ -1,0 +1,103 @@
+"""Headless rendering of named cameras and video writing.
+
+Import this module only when pictures are wanted: physics never needs an OpenGL context.
+``lfd_sim`` sets ``MUJOCO_GL=egl`` when no display is present, before MuJoCo is imported.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from lfd_sim import sim  # first: imports MuJoCo safely whatever MUJOCO_GL says
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from lfd_sim.errors import InputError, RenderError
+from lfd_sim.sim.model import camera_id
+
+INSTALL_HINT = (
+    "headless rendering needs an OpenGL context: on a machine without a display set MUJOCO_GL=egl "
+    "and install Mesa's EGL (apt-get install libegl1 libgl1 libgles2 libegl-mesa0) or, on an NVIDIA GPU, "
+    "the NVIDIA driver's EGL; MUJOCO_GL=osmesa needs libosmesa6. Pass --no-video to run without rendering"
+)
+
+
+class Camera:
+    """Renders one named camera of a model to RGB arrays (height, width, 3) uint8."""
+
+    def __init__(self, model: mujoco.MjModel, camera: str = "front", width: int = 320, height: int = 240) -> None:
+        if width <= 0 or height <= 0:
+            raise InputError(f"image size: expected positive width and height, got {width}x{height}")
+        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+            raise InputError(
+                f"image size {width}x{height} exceeds the model's offscreen buffer "
+                f"{model.vis.global_.offwidth}x{model.vis.global_.offheight} (<visual><global offwidth/offheight>)")
+        self.camera = camera_id(model, camera)
+        backend = sim.REQUESTED_GL or "(unset)"
+        if sim.GL_IMPORT_ERROR is not None:
+            raise RenderError(f"MuJoCo could not load the OpenGL back end MUJOCO_GL={backend} "
+                              f"({sim.GL_IMPORT_ERROR}); {INSTALL_HINT}")
+        try:
+            self._renderer = mujoco.Renderer(model, height=height, width=width)
+        except Exception as exc:  # the GL back ends raise assorted RuntimeError/ImportError/OSError types
+            raise RenderError(f"cannot create an OpenGL context with MUJOCO_GL={backend}: {exc}; {INSTALL_HINT}") from exc
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        self._renderer.update_scene(data, camera=self.camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        self._renderer.close()
+
+    def __enter__(self) -> "Camera":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def write_video(path: str | Path, frames: list[np.ndarray], fps: float) -> Path:
+    """Write frames (each (H, W, 3) uint8) to an MP4 (H.264) or GIF by the suffix, atomically."""
+    path = Path(path)
+    if path.suffix not in (".mp4", ".gif"):
+        raise InputError(f"{path}: video suffix must be .mp4 or .gif")
+    if not frames:
+        raise InputError(f"{path}: no frames to write")
+    import imageio.v2 as imageio  # imported here: only video writing needs it
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent, prefix=f".{path.stem}.")
+    os.close(fd)
+    try:
+        if path.suffix == ".mp4":
+            with imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7, macro_block_size=8,
+                                    ffmpeg_log_level="error", format="FFMPEG") as writer:
+                for frame in frames:
+                    writer.append_data(frame)
+        else:
+            imageio.mimsave(tmp, frames, format="GIF", duration=1.0 / fps, loop=0)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def save_png(path: str | Path, image: np.ndarray) -> Path:
+    """Write one RGB image atomically."""
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent, prefix=f".{path.stem}.")
+    os.close(fd)
+    try:
+        imageio.imwrite(tmp, image, format="PNG")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

@@ -1,0 +1,92 @@
+"""Loading the MJCF models by name and indexing the arm inside them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from lfd_sim.errors import ModelError
+
+ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
+MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml"}
+ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5")
+GRIPPER_JOINTS = ("finger_left", "finger_right")
+GRIPPER_ACTUATOR = "gripper"
+TCP_SITE = "tcp"
+SPEED_LIMIT = float(np.deg2rad(90.0))  # [rad/s] per joint, Katana 6M180 data sheet
+GRIPPER_SPEED_LIMIT = 0.06  # [m/s] per finger: closed to open in one second
+
+
+def load_model(name: str = "cup_trash") -> mujoco.MjModel:
+    """Load ``assets/<name>.xml``; ``name`` is one of :data:`MODELS` or a path to an MJCF file."""
+    if name in MODELS:
+        path = ASSETS_DIR / MODELS[name]
+    else:
+        path = Path(name)
+        if path.suffix != ".xml":
+            raise ModelError(f"unknown model {name!r}: expected one of {sorted(MODELS)} or a path to an .xml file")
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:  # mujoco reports parse and compile errors as ValueError
+        raise ModelError(f"{path}: {exc}") from exc
+
+
+def _named_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    idx = mujoco.mj_name2id(model, kind, name)
+    if idx < 0:
+        label = kind.name.removeprefix("mjOBJ_").lower()
+        count = {"joint": model.njnt, "body": model.nbody, "site": model.nsite, "actuator": model.nu,
+                 "camera": model.ncam, "geom": model.ngeom}.get(label, 0)
+        names = [mujoco.mj_id2name(model, kind, i) for i in range(count)]
+        raise ModelError(f"model has no {label} named {name!r}; available: {names}")
+    return idx
+
+
+def body_id(model: mujoco.MjModel, name: str) -> int:
+    return _named_id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+
+def camera_id(model: mujoco.MjModel, name: str) -> int:
+    return _named_id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+
+
+class ArmIndex(NamedTuple):
+    """Addresses of the arm inside a model (the robot alone or a scene that includes it)."""
+
+    qpos: np.ndarray  # (5,) qpos addresses of joint1..joint5
+    dof: np.ndarray  # (5,) dof addresses of joint1..joint5
+    actuators: np.ndarray  # (5,) actuator ids of joint1..joint5
+    gripper_qpos: np.ndarray  # (2,) qpos addresses of the two fingers
+    gripper_actuator: int
+    tcp: int  # site id
+    lower: np.ndarray  # (5,) joint lower limits [rad]
+    upper: np.ndarray  # (5,) joint upper limits [rad]
+
+
+def arm_index(model: mujoco.MjModel) -> ArmIndex:
+    joints = [_named_id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in ARM_JOINTS]
+    fingers = [_named_id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in GRIPPER_JOINTS]
+    acts = [_named_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in ARM_JOINTS]
+    return ArmIndex(
+        qpos=np.array([model.jnt_qposadr[j] for j in joints]),
+        dof=np.array([model.jnt_dofadr[j] for j in joints]),
+        actuators=np.array(acts),
+        gripper_qpos=np.array([model.jnt_qposadr[j] for j in fingers]),
+        gripper_actuator=_named_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, GRIPPER_ACTUATOR),
+        tcp=_named_id(model, mujoco.mjtObj.mjOBJ_SITE, TCP_SITE),
+        lower=model.jnt_range[joints, 0].copy(),
+        upper=model.jnt_range[joints, 1].copy(),
+    )
+
+
+def home_qpos(model: mujoco.MjModel) -> np.ndarray:
+    """The arm's ``home`` keyframe: (5,) joint angles [rad]."""
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
+    if key < 0:
+        raise ModelError("model has no keyframe named 'home'")
+    return model.key_qpos[key, arm_index(model).qpos].copy()

@@ -1,0 +1,174 @@
+"""Actuated playback: a joint trajectory drives the arm's position servos in MuJoCo.
+
+Nothing is teleported: the only inputs are actuator controls. Every step is checked for
+divergence (MuJoCo warnings, non-finite state), which ends the rollout with
+:class:`~lfd_sim.errors.SimulationDiverged` naming the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import mujoco
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from lfd_sim.errors import InputError, SimulationDiverged
+from lfd_sim.sim.model import ArmIndex, arm_index
+
+# Warnings that mean the physics can no longer be trusted.
+_FATAL_WARNINGS = {
+    mujoco.mjtWarning.mjWARN_BADQPOS: "non-finite qpos",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "non-finite qvel",
+    mujoco.mjtWarning.mjWARN_BADQACC: "non-finite qacc (simulation unstable)",
+    mujoco.mjtWarning.mjWARN_BADCTRL: "non-finite ctrl",
+    mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full",
+    mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
+    mujoco.mjtWarning.mjWARN_INERTIA: "non-positive inertia",
+}
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """Commanded trajectory of the arm and gripper.
+
+    time: (n,) [s], strictly increasing; joints: (n, 5) [rad]; gripper: (n,) commanded per-finger gap [m].
+    """
+
+    time: np.ndarray
+    joints: np.ndarray
+    gripper: np.ndarray
+
+    def __post_init__(self) -> None:
+        t, q, g = (np.asarray(x, dtype=float) for x in (self.time, self.joints, self.gripper))
+        if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
+            raise InputError(f"trajectory time: expected (n,) strictly increasing with n >= 2, got shape {t.shape}")
+        if q.shape != (t.size, 5):
+            raise InputError(f"trajectory joints: expected shape ({t.size}, 5), got {q.shape}")
+        if g.shape != (t.size,):
+            raise InputError(f"trajectory gripper: expected shape ({t.size},), got {g.shape}")
+        for name, arr in (("time", t), ("joints", q), ("gripper", g)):
+            if not np.all(np.isfinite(arr)):
+                raise InputError(f"trajectory {name}: contains NaN or inf")
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "joints", q)
+        object.__setattr__(self, "gripper", g)
+
+    @property
+    def duration(self) -> float:
+        return float(self.time[-1] - self.time[0])
+
+    def max_joint_speed(self) -> np.ndarray:
+        """(5,) largest |d theta / dt| [rad/s] of the interpolating spline, per joint."""
+        ts = np.linspace(self.time[0], self.time[-1], max(200, 4 * self.time.size))
+        return np.abs(self.spline()(ts, 1)).max(axis=0)
+
+    def spline(self) -> CubicSpline:
+        """C2 interpolation of joints and gripper, (n, 6), clamped (zero velocity) at both ends."""
+        return CubicSpline(self.time, np.column_stack([self.joints, self.gripper]), bc_type="clamped")
+
+
+def servo_lead(model: mujoco.MjModel, index: ArmIndex | None = None) -> np.ndarray:
+    """Feedforward lead (5,) [s] of each arm servo: (kv + joint damping) / kp.
+
+    A position servo with damping lags a ramp by this much; commanding the reference this far ahead
+    cancels the lag (a standard velocity feedforward written as a time shift).
+    """
+    index = index or arm_index(model)
+    kp = model.actuator_gainprm[index.actuators, 0]
+    kv = -model.actuator_biasprm[index.actuators, 2]
+    return (kv + model.dof_damping[index.dof]) / kp
+
+
+def check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Raise SimulationDiverged if MuJoCo warned of instability or the state is not finite."""
+    for warning, reason in _FATAL_WARNINGS.items():
+        if data.warning[warning].number > 0:
+            raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: {reason}")
+    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+        raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: non-finite state")
+
+
+@dataclass(frozen=True)
+class PlaybackLog:
+    """What the simulated sensors read during a rollout, at ``rate_hz``.
+
+    time (n,) [s]; joints (n, 5) [rad]; gripper (n,) per-finger gap [m]; tcp_pos (n, 3) [m];
+    tcp_quat (n, 4) (w, x, y, z); bodies: name -> (n, 3) positions [m] of the tracked bodies;
+    diverged: the reason if the rollout ended early, else None.
+    """
+
+    time: np.ndarray
+    joints: np.ndarray
+    gripper: np.ndarray
+    tcp_pos: np.ndarray
+    tcp_quat: np.ndarray
+    bodies: dict[str, np.ndarray]
+    diverged: str | None
+
+
+def play(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    trajectory: JointTrajectory,
+    rate_hz: float = 100.0,
+    settle: float = 0.0,
+    track_bodies: tuple[str, ...] = (),
+    feedforward: bool = True,
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+    on_sample: Callable[[mujoco.MjData], None] | None = None,
+) -> PlaybackLog:
+    """Drive the servos along ``trajectory`` from ``data``'s current state; record at ``rate_hz``.
+
+    The trajectory's time is measured from ``data.time`` at the call. After its end the last
+    command is held for ``settle`` [s]. ``on_step`` is called after every physics step (for
+    fault injection or custom sensors), ``on_sample`` at every recorded sample (for video frames).
+    A divergence stops the rollout and is reported in ``PlaybackLog.diverged``, never raised.
+    """
+    if rate_hz <= 0:
+        raise InputError(f"rate_hz: expected > 0, got {rate_hz}")
+    index = arm_index(model)
+    spline = trajectory.spline()
+    t0_traj, t_end = trajectory.time[0], trajectory.time[-1]
+    lead = np.append(servo_lead(model, index), 0.0) if feedforward else np.zeros(6)
+    dt = model.opt.timestep
+    n_steps = int(round((trajectory.duration + settle) / dt))
+    every = max(1, int(round(1.0 / (rate_hz * dt))))
+    body_ids = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) for name in track_bodies}
+    rows: list[tuple] = []
+    start = data.time
+    act = np.append(index.actuators, index.gripper_actuator)
+    cols = np.arange(6)
+    diverged = None
+
+    def sample() -> None:
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, data.site_xmat[index.tcp])
+        rows.append((data.time - start, data.qpos[index.qpos].copy(), float(data.qpos[index.gripper_qpos[0]]),
+                     data.site_xpos[index.tcp].copy(), quat,
+                     {name: data.xpos[i].copy() for name, i in body_ids.items()}))
+        if on_sample is not None:
+            on_sample(data)
+
+    mujoco.mj_forward(model, data)
+    sample()
+    for step in range(1, n_steps + 1):
+        t = t0_traj + (data.time - start) + dt  # command for the state reached after this step
+        ctrl = spline(np.clip(t + lead, t0_traj, t_end))[cols, cols]
+        data.ctrl[act] = ctrl
+        try:
+            mujoco.mj_step(model, data)
+            if on_step is not None:
+                on_step(data)
+            check_state(model, data)
+        except SimulationDiverged as exc:
+            diverged = str(exc)
+            break
+        if step % every == 0:
+            sample()
+    if not rows:
+        raise AssertionError("playback recorded no sample")  # invariant: the first sample is always taken
+    time, joints, grip, pos, quat, bodies = zip(*rows)
+    return PlaybackLog(np.array(time), np.array(joints), np.array(grip), np.array(pos), np.array(quat),
+                       {name: np.array([b[name] for b in bodies]) for name in body_ids}, diverged)

@@ -1,0 +1,62 @@
+"""Both MJCF assets load, step with seeded random controls without warnings, and the scene rests."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from lfd_sim.errors import ModelError
+from lfd_sim.sim.model import ARM_JOINTS, arm_index, body_id, home_qpos, load_model
+
+
+@pytest.mark.parametrize("name", ["katana", "cup_trash"])
+def test_model_steps_with_random_controls_without_warnings(name):
+    model = load_model(name)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    rng = np.random.default_rng(0)
+    lo, hi = model.actuator_ctrlrange.T
+    ctrl = data.ctrl.copy()
+    for step in range(int(1.0 / model.opt.timestep)):
+        if step % 50 == 0:  # a new random target every 0.1 s, inside the control ranges
+            ctrl = rng.uniform(lo, hi)
+        data.ctrl[:] = ctrl
+        mujoco.mj_step(model, data)
+    assert [w.number for w in data.warning] == [0] * len(data.warning)
+    assert np.all(np.isfinite(data.qpos))
+
+
+def test_robot_structure():
+    model = load_model("katana")
+    index = arm_index(model)
+    assert model.nu == 6 and len(index.qpos) == 5
+    assert all(model.jnt_limited[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in ARM_JOINTS)
+    # total mass of the real arm is about 4.8 kg
+    assert 4.5 < model.body_mass.sum() < 5.0
+    q = home_qpos(model)
+    assert np.all(q >= index.lower) and np.all(q <= index.upper)
+
+
+def test_unknown_model_and_names_are_named_errors():
+    with pytest.raises(ModelError, match="expected one of"):
+        load_model("no_such_model")
+    with pytest.raises(ModelError, match="available"):
+        body_id(load_model("katana"), "cup")
+
+
+def test_scene_rests():
+    """Cup and balls stay put for 3 s at the home keyframe; no warnings."""
+    model = load_model("cup_trash")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_forward(model, data)
+    cup = body_id(model, "cup")
+    balls = [body_id(model, f"ball{i:02d}") for i in range(12)]
+    cup0 = data.xpos[cup].copy()
+    for _ in range(int(3.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    assert [w.number for w in data.warning] == [0] * len(data.warning)
+    assert np.linalg.norm(data.xpos[cup] - cup0) < 1e-3
+    rel = data.xpos[balls] - data.xpos[cup]
+    # every ball inside the cup's inner radius (29 mm less the ball's 8 mm) and below its rim
+    assert np.all(np.hypot(rel[:, 0], rel[:, 1]) < 0.029 - 0.008 + 1e-3)
+    assert np.all((rel[:, 2] > 0) & (rel[:, 2] < 0.09))
