@@ -1,9 +1,9 @@
 """Gaussian-process regression: thesis Algorithm 2.1 with ML-II (Eqs. 2.35, 2.37).
 
 Inputs that repeat -- n aligned demonstrations sharing T time stamps, N = nT -- are
-collapsed exactly (:func:`group_inputs`, :func:`collapse_repeats`): the likelihood and the
-posterior of the latent f depend on the observations at one input only through their
-precision-weighted mean and a within-group term, so every solve is O(T^3), not O(N^3).
+collapsed exactly (:mod:`lfd_sim.learn.repeats`): the likelihood and the posterior of the
+latent f depend on the observations at one input only through their precision-weighted
+mean and a within-group term, so every solve is O(T^3), not O(N^3).
 """
 
 from __future__ import annotations
@@ -20,6 +20,14 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError, NumericalError
 from lfd_sim.learn.gaussian import cholesky_jitter
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
+from lfd_sim.learn.repeats import (
+    Collapsed,
+    Grouping,
+    as_inputs,
+    as_targets,
+    collapse_repeats,
+    group_inputs,
+)
 
 Array = NDArray[np.float64]
 
@@ -38,125 +46,14 @@ _LOG_2PI = math.log(2.0 * math.pi)
 _potrs = scipy.linalg.lapack.dpotrs
 _potri = scipy.linalg.lapack.dpotri
 _BAD_OBJECTIVE = 1e25  # returned to L-BFGS-B where even the jittered Cholesky fails
-
+_FTOL = 1e-8  # L-BFGS-B relative change of -log p at which ML-II stops (|log p| ~ N)
+_GTOL = 1e-4  # ... and largest projected gradient component
 
 class Prediction(NamedTuple):
     """Predictive mean (M,) and variance (M,) -- or covariance (M, M) with ``full_cov``."""
 
     mean: Array
     variance: Array
-
-
-def _first_bad(a: Array) -> tuple[int, ...] | None:
-    bad = np.argwhere(~np.isfinite(a))
-    return tuple(int(i) for i in bad[0]) if bad.size else None
-
-
-def as_inputs(x: ArrayLike, where: str, name: str = "x") -> Array:
-    """Validate inputs: (N,) or (N, d) finite floats, returned as (N, d)."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 1:
-        a = a[:, None]
-    if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
-        raise InputError(f"{where}: {name} must have shape (N,) or (N, d) with N >= 1, got {np.shape(x)}")
-    idx = _first_bad(a)
-    if idx is not None:
-        at = idx[0] if a.shape[1] == 1 else idx
-        raise InputError(f"{where}: {name}[{at}] is {a[idx]}; inputs must be finite (no NaN/inf)")
-    return a
-
-
-def as_targets(y: ArrayLike, n: int, where: str, name: str = "y") -> Array:
-    """Validate targets: (n,) (or (n, 1)) finite floats, returned as (n,)."""
-    a = np.asarray(y, dtype=float)
-    if a.ndim == 2 and a.shape[1] == 1:
-        a = a[:, 0]
-    if a.shape != (n,):
-        raise InputError(f"{where}: {name} must have shape ({n},) to match the inputs, got {np.shape(y)}")
-    idx = _first_bad(a)
-    if idx is not None:
-        raise InputError(f"{where}: {name}[{idx[0]}] is {a[idx]}; values must be finite (no NaN/inf)")
-    return a
-
-
-class Grouping(NamedTuple):
-    """Distinct inputs and where each observation sits among them.
-
-    Attributes:
-        inputs: (T, d) distinct inputs.
-        inverse: (N,) index of each observation's input in ``inputs``.
-        counts: (T,) number of observations at each distinct input (float).
-    """
-
-    inputs: Array
-    inverse: NDArray[np.intp]
-    counts: Array
-
-    @property
-    def has_repeats(self) -> bool:
-        return self.inverse.shape[0] > self.inputs.shape[0]
-
-
-def group_inputs(x: Array, collapse: bool = True) -> Grouping:
-    """Repeated-input collapse, step 1: find the T distinct rows of x (N, d).
-
-    Without repeats (or with ``collapse=False``) the grouping is the identity and keeps
-    the original order, so the plain Algorithm 2.1 runs unchanged.
-    """
-    n = x.shape[0]
-    identity = Grouping(x, np.arange(n), np.ones(n))
-    if not collapse or n < 2:
-        return identity
-    if x.shape[1] == 1:
-        uniq, inv, cnt = np.unique(x[:, 0], return_inverse=True, return_counts=True)
-        uniq = uniq[:, None]
-    else:
-        uniq, inv, cnt = np.unique(x, axis=0, return_inverse=True, return_counts=True)
-    if uniq.shape[0] == n:
-        return identity
-    return Grouping(uniq, np.ravel(inv).astype(np.intp), cnt.astype(float))
-
-
-class Collapsed(NamedTuple):
-    """Sufficient statistics of observations at repeated inputs (see :func:`collapse_repeats`).
-
-    Attributes:
-        mean: (T,) precision-weighted mean of the observations at each distinct input.
-        noise: (T,) noise variance of that mean, ``1 / sum_i 1/r_i``.
-        log_correction: within-group term: ``log p(y) = log N(mean; 0, K + diag(noise)) + this``.
-    """
-
-    mean: Array
-    noise: Array
-    log_correction: float
-
-
-def collapse_repeats(groups: Grouping, y: Array, noise: Array) -> Collapsed:
-    """Repeated-input collapse, step 2: exact sufficient statistics per distinct input.
-
-    At one input, ``prod_i N(y_i; f, r_i) = N(ybar; f, s) * C`` with precision-weighted mean
-    ``ybar = s sum_i y_i / r_i``, ``s = 1 / sum_i 1/r_i`` and a constant C free of f:
-    ``log C = -1/2 sum_i (y_i - ybar)^2 / r_i - 1/2 sum_i log(2 pi r_i) + 1/2 log(2 pi s)``.
-    So the posterior of f and the marginal likelihood need only (ybar, s) and ``sum log C``.
-
-    Args:
-        groups: from :func:`group_inputs`.
-        y: (N,) observations.
-        noise: (N,) noise variances r_i > 0 [y units^2].
-    """
-    t = groups.inputs.shape[0]
-    if not groups.has_repeats:
-        return Collapsed(y[groups.inverse], noise[groups.inverse], 0.0)
-    inv = groups.inverse
-    w = 1.0 / noise  # (N,) precisions
-    wsum = np.bincount(inv, weights=w, minlength=t)  # (T,)
-    ybar = np.bincount(inv, weights=w * y, minlength=t) / wsum
-    s = 1.0 / wsum
-    resid = y - ybar[inv]
-    corr = -0.5 * float(np.sum(w * resid * resid)) - 0.5 * float(np.sum(np.log(noise))) + 0.5 * float(
-        np.sum(np.log(s))
-    ) - 0.5 * (inv.shape[0] - t) * _LOG_2PI
-    return Collapsed(ybar, s, corr)
 
 
 class _Evidence:
@@ -204,19 +101,26 @@ class _Evidence:
         else:
             k, dk = kernel(u), None
         s, corr, dcorr = self.noise_terms(sn2)
-        ky = k + np.diag(s)
+        ky = k.copy()
+        ky.flat[:: self.t + 1] += s  # K + diag(s)
         chol = cholesky_jitter(ky, jitter, what="K(X, X) + noise")
         alpha, _ = _potrs(chol, self.ybar, lower=1)
         lml = -0.5 * float(self.ybar @ alpha) - float(np.sum(np.log(np.diag(chol)))) - 0.5 * self.t * _LOG_2PI
         lml += corr
         grad = None
         if dk is not None:
-            low, _ = _potri(chol, lower=1)  # lower triangle of K_y^-1, upper part zero
-            kinv = low + np.tril(low, -1).T
-            w = np.outer(alpha, alpha) - kinv  # (T, T), Eq. 2.37
+            # Eq. 2.37 as 1/2 <alpha alpha^T - K_y^-1, dK_j>. Only the lower triangle `low` of
+            # K_y^-1 is formed (upper part zero); as dK_j is symmetric,
+            # <K_y^-1, dK_j> = <2 low - diag(low), dK_j>.
+            low, _ = _potri(chol, lower=1)
+            w = np.outer(alpha, alpha)
+            w -= 2.0 * low
+            kinv_diag = np.diag(low).copy()
+            w.flat[:: self.t + 1] += kinv_diag
             grad = 0.5 * (dk.reshape(dk.shape[0], -1) @ w.ravel())
             if not self.fixed:
-                grad = np.append(grad, 0.5 * float(np.diag(w) @ s) + dcorr)
+                w_diag = alpha * alpha - kinv_diag
+                grad = np.append(grad, 0.5 * float(w_diag @ s) + dcorr)
         return lml, grad, chol, alpha
 
 
@@ -229,9 +133,9 @@ class GaussianProcess:
         noise_variance: initial (or, with ``optimize=False``, fixed) sigma_n^2 [y units^2], >= 0.
         kernel: any :class:`~lfd_sim.learn.kernels.Kernel`; overrides the two arguments above.
         jitter: first relative diagonal jitter of the Cholesky retries.
-        n_restarts: ML-II starts besides the initial guess, taken from a data-derived grid
-            (lengthscales 0.03..1 times the input span, noise 1..50% of the output power),
-            screened by likelihood.
+        n_restarts: ML-II runs besides one: the initial guess and a data-derived grid
+            (lengthscales 0.03..1 times the input span, noise 1..50% of the output power)
+            are screened by likelihood and L-BFGS-B runs from the best ``1 + n_restarts``.
         center_y: subtract the sample mean of y (a constant mean function) before fitting.
         collapse_repeats: use the exact O(T^3) collapse when inputs repeat.
         max_iter: iteration limit per L-BFGS-B run.
@@ -385,14 +289,14 @@ class GaussianProcess:
 
         init = kernel.theta if ev.fixed else np.append(kernel.theta, math.log(max(sn2, 1e-300)))
         starts = [np.clip(init, lo, hi)]
-        if self.n_restarts > 0:
-            grid = self._starts(kernel, ev, m2, bounds)
-            scores = [value(t) for t in grid]
-            starts += [grid[i] for i in np.argsort(scores)[: self.n_restarts]]
+        if self.n_restarts > 0:  # screen the initial guess and the grid; run from the best
+            starts += self._starts(kernel, ev, m2, bounds)
+            scores = [value(t) for t in starts]
+            starts = [starts[i] for i in np.argsort(scores, kind="stable")[: self.n_restarts + 1]]
         best: scipy.optimize.OptimizeResult | None = None
         for t0 in starts:
             res = scipy.optimize.minimize(
-                objective, t0, jac=True, method="L-BFGS-B", bounds=bounds, options={"maxiter": self.max_iter}
+                objective, t0, jac=True, method="L-BFGS-B", bounds=bounds, options={"maxiter": self.max_iter, "ftol": _FTOL, "gtol": _GTOL}
             )
             self.optimizer_results_.append(res)
             if best is None or res.fun < best.fun:

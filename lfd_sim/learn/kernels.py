@@ -37,6 +37,21 @@ __all__ = [
 ]
 
 
+#: Correlations below this are set to exactly 0 (the denormal guard). Far-apart inputs give
+#: exp(-r^2 / 2 l^2) values that underflow into subnormal floats, which make BLAS/LAPACK
+#: 100-1000x slower; a change of 1e-30 relative to the diagonal is invisible in float64.
+CORRELATION_FLOOR = 1e-30
+
+
+def _floor(g: Array, dg: Array | None = None) -> None:
+    """Denormal guard: zero (in place) correlations g < CORRELATION_FLOOR and their derivatives."""
+    small = g < CORRELATION_FLOOR
+    if small.any():
+        g[small] = 0.0
+        if dg is not None:
+            dg[small] = 0.0
+
+
 def _as_2d(x: ArrayLike) -> Array:
     """Inputs as a float array of shape (n, d); (n,) becomes (n, 1)."""
     a = np.asarray(x, dtype=float)
@@ -138,8 +153,8 @@ class Stationary(Kernel):
         """Correlation g as a function of the scaled squared distance r2 = r^2 / l^2."""
 
     @abstractmethod
-    def _dshape_dlog_lengthscale(self, r2: Array) -> Array:
-        """d g / d log(l) at the scaled squared distance r2."""
+    def _shape_and_dlogl(self, r2: Array) -> tuple[Array, Array]:
+        """g and d g / d log(l) at the scaled squared distance r2 (sharing one exp)."""
 
     @property
     def theta(self) -> Array:
@@ -159,18 +174,21 @@ class Stationary(Kernel):
 
     def __call__(self, a: ArrayLike, b: ArrayLike | None = None) -> Array:
         r2 = squared_distances(a, b) / self.lengthscale**2
-        return self.signal_variance * self._shape(r2)
+        g = self._shape(r2)
+        _floor(g)
+        return self.signal_variance * g
 
     def diag(self, a: ArrayLike) -> Array:
         return np.full(_as_2d(a).shape[0], self.signal_variance)
 
     def gradient(self, a: ArrayLike) -> tuple[Array, Array]:
         r2 = squared_distances(a) / self.lengthscale**2  # (n, n)
-        k = self.signal_variance * self._shape(r2)
-        dk = np.empty((2, *k.shape))  # (2, n, n)
-        dk[0] = self.signal_variance * self._dshape_dlog_lengthscale(r2)
-        dk[1] = k  # d k / d log(sigma_f^2) = k
-        return k, dk
+        g, dg = self._shape_and_dlogl(r2)
+        _floor(g, dg)
+        dk = np.empty((2, *g.shape))  # (2, n, n)
+        np.multiply(g, self.signal_variance, out=dk[1])  # d k / d log(sigma_f^2) = k
+        np.multiply(dg, self.signal_variance, out=dk[0])
+        return dk[1].copy(), dk
 
 
 @dataclass(frozen=True)
@@ -180,8 +198,9 @@ class SquaredExponential(Stationary):
     def _shape(self, r2: Array) -> Array:
         return np.exp(-0.5 * r2)
 
-    def _dshape_dlog_lengthscale(self, r2: Array) -> Array:
-        return r2 * np.exp(-0.5 * r2)
+    def _shape_and_dlogl(self, r2: Array) -> tuple[Array, Array]:
+        e = np.exp(-0.5 * r2)
+        return e, r2 * e
 
 
 @dataclass(frozen=True)
@@ -192,9 +211,10 @@ class Matern32(Stationary):
         a = np.sqrt(3.0 * r2)
         return (1.0 + a) * np.exp(-a)
 
-    def _dshape_dlog_lengthscale(self, r2: Array) -> Array:
+    def _shape_and_dlogl(self, r2: Array) -> tuple[Array, Array]:
         a = np.sqrt(3.0 * r2)
-        return a * a * np.exp(-a)
+        e = np.exp(-a)
+        return (1.0 + a) * e, (3.0 * r2) * e
 
 
 @dataclass(frozen=True)
@@ -205,9 +225,10 @@ class Matern52(Stationary):
         a = np.sqrt(5.0 * r2)
         return (1.0 + a + a * a / 3.0) * np.exp(-a)
 
-    def _dshape_dlog_lengthscale(self, r2: Array) -> Array:
+    def _shape_and_dlogl(self, r2: Array) -> tuple[Array, Array]:
         a = np.sqrt(5.0 * r2)
-        return (a * a / 3.0) * (1.0 + a) * np.exp(-a)
+        e = np.exp(-a)
+        return (1.0 + a + a * a / 3.0) * e, (5.0 / 3.0) * r2 * (1.0 + a) * e
 
 
 @dataclass(frozen=True)

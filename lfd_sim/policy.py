@@ -1,0 +1,147 @@
+"""Learning a policy from demonstrations (thesis sections 3.1-3.5, 4.2, 4.3).
+
+Resample to T points, align in time with DTW, and fit one GP per dimension over the time step:
+theta1..theta5 and the gripper in joint space, and for each object the TCP position relative to the
+object's initial position. Pure numerics: the demonstrations carry all that is needed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.errors import InputError, PolicyFileError
+from lfd_sim.learn.align import align
+from lfd_sim.learn.multi import fit_independent
+from lfd_sim.learn.resample import resample
+from lfd_sim.teach.demofile import DemonstrationSet
+
+POLICY_FORMAT_VERSION = 1
+JOINT_DIMS = 6  # theta1..theta5 and the gripper
+
+
+@dataclass(frozen=True)
+class Policy:
+    """GP encoding of a task on a grid of T time steps.
+
+    duration: playback duration [s] (the mean demonstration duration).
+    joint_mean, joint_var: (T, 6) GP mean and predictive variance of theta1..5 [rad, rad^2] and the
+    gripper gap [m, m^2]. frames: object names; rel_mean, rel_var: (M, T, 3) TCP position relative
+    to each object's initial position [m, m^2]. info: how it was learned (JSON-serialisable).
+    """
+
+    task: str
+    duration: float
+    joint_mean: np.ndarray
+    joint_var: np.ndarray
+    frames: tuple[str, ...] = ()
+    rel_mean: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
+    rel_var: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def T(self) -> int:
+        return int(self.joint_mean.shape[0])
+
+    def time(self) -> np.ndarray:
+        """(T,) playback time of each step [s]."""
+        return np.linspace(0.0, self.duration, self.T)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the policy to one .npz (no pickles), atomically."""
+        path = Path(path)
+        arrays = {"format_version": np.array(POLICY_FORMAT_VERSION), "joint_mean": self.joint_mean,
+                  "joint_var": self.joint_var, "rel_mean": self.rel_mean, "rel_var": self.rel_var,
+                  "meta": np.array(json.dumps({"task": self.task, "duration": self.duration,
+                                               "frames": list(self.frames), "info": self.info}))}
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".npz")
+        os.close(fd)
+        try:
+            np.savez(tmp, **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @staticmethod
+    def load(path: str | Path) -> "Policy":
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                version = int(f["format_version"])
+                if version != POLICY_FORMAT_VERSION:
+                    raise PolicyFileError(f"{path}: policy format version {version}; this code reads {POLICY_FORMAT_VERSION}")
+                meta = json.loads(str(f["meta"]))
+                arrays = {k: f[k].astype(float) for k in ("joint_mean", "joint_var", "rel_mean", "rel_var")}
+        except PolicyFileError:
+            raise
+        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+            raise PolicyFileError(f"{path}: not a readable policy file ({type(exc).__name__}: {exc})") from exc
+        for k, a in arrays.items():
+            if not np.all(np.isfinite(a)):
+                raise PolicyFileError(f"{path}: array {k!r} contains NaN or inf")
+        return Policy(meta["task"], float(meta["duration"]), arrays["joint_mean"], arrays["joint_var"],
+                      tuple(meta["frames"]), arrays["rel_mean"], arrays["rel_var"], meta["info"])
+
+
+def demo_matrix(demos: DemonstrationSet, frames: tuple[str, ...]) -> list[np.ndarray]:
+    """Per demonstration an (n_i, 6 + 3M) matrix: joints, gripper, TCP relative to each frame's object."""
+    out = []
+    for d in demos.demos:
+        cols = [d.joints, d.gripper[:, None]] + [d.tcp_pos - d.objects[f] for f in frames]
+        out.append(np.hstack(cols))
+    return out
+
+
+def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heteroscedastic: bool = True,
+          frames: tuple[str, ...] | None = None, seed: int = 0, dtw_window: int | None = None) -> Policy:
+    """Encode ``demos`` as a :class:`Policy`.
+
+    Alignment (DTW against the medoid demonstration) is driven by the joint angles; all other
+    dimensions follow the same warp. Outputs are standardised per dimension before the GP fit and
+    the predictions mapped back, so the zero-mean prior suits every dimension.
+    A single demonstration is refused (a GP over one sample per step has no spread to learn);
+    two are allowed with a warning.
+    """
+    n = len(demos.demos)
+    if n < 2:
+        raise InputError(f"{n} demonstration(s): at least 2 are needed to estimate the variance that "
+                         "weights the constraints (4 is the thesis's number)")
+    if n == 2:
+        warnings.warn("only 2 demonstrations: the GP variances (the constraint weights) are unreliable", stacklevel=2)
+    if T < 5:
+        raise InputError(f"T: expected at least 5 time steps, got {T}")
+    frames = tuple(sorted(demos.demos[0].objects)) if frames is None else tuple(frames)
+    missing = [f for f in frames if f not in demos.demos[0].objects]
+    if missing:
+        raise InputError(f"frames {missing} not among the demonstrations' objects {sorted(demos.demos[0].objects)}")
+    mats = demo_matrix(demos, frames)
+    times = [d.time for d in demos.demos]
+    if use_dtw:
+        aligned = align(mats, T=T, by=list(range(5)), times=times, window=dtw_window).aligned  # (n, T, D)
+    else:
+        aligned = np.stack([resample(m, T, time=t).values for m, t in zip(mats, times)])  # (n, T, D)
+    D = aligned.shape[2]
+    x = np.tile(np.arange(T, dtype=float), n)  # (n T,)
+    Y = aligned.reshape(n * T, D)
+    mu, sd = Y.mean(axis=0), Y.std(axis=0)
+    sd = np.where(sd > 1e-12, sd, 1.0)
+    model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed)
+    mean, var = model.predict(np.arange(T, dtype=float))  # (T, D)
+    mean, var = mean * sd + mu, var * sd**2
+    M = len(frames)
+    info = {"T": T, "dtw": use_dtw, "heteroscedastic": heteroscedastic, "n_demos": n, "seed": seed,
+            "demo_seed": demos.seed}
+    return Policy(demos.task, float(np.mean([d.duration for d in demos.demos])),
+                  mean[:, :JOINT_DIMS], var[:, :JOINT_DIMS], frames,
+                  mean[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2),
+                  var[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2), info)

@@ -1,0 +1,127 @@
+"""Algorithm 3.2: from the learned policies and new object positions to a joint trajectory.
+
+Kinematics enter only as callables (``fk(q) -> x``, ``jacobian(q) -> J``), so this module
+knows nothing of MuJoCo. Constraints are fused by the product of Gaussians in information form:
+a task-space constraint on the TCP, with covariance S (3x3), is the precision J^T S^-1 J on the
+joint step (rank 3 in 5 joints) and the information J^T S^-1 dx; the joint-space policy adds a full
+precision. Their sum is solved by Cholesky; no singular matrix is inverted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from lfd_sim.errors import InputError
+from lfd_sim.learn.gaussian import gaussian_product
+from lfd_sim.policy import Policy
+
+MODES = ("joint", "task", "joint+task")
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """Result of Algorithm 3.2 on the policy's T steps.
+
+    joints: (T, 5) [rad]; gripper: (T,) learned gap [m]; tcp: (T, 3) [m] by forward kinematics;
+    weights: (T, 1 + M) share of each constraint in the fused precision (joint policy first, then
+    the frames), 0 where a constraint is not used; residual: (T, M) distance [m] between each frame's
+    target and the reproduced TCP; clipped: steps where a joint limit was hit.
+    """
+
+    time: np.ndarray
+    joints: np.ndarray
+    gripper: np.ndarray
+    tcp: np.ndarray
+    weights: np.ndarray
+    residual: np.ndarray
+    clipped: int
+    mode: str
+
+
+def _check_objects(policy: Policy, objects: dict[str, np.ndarray]) -> list[np.ndarray]:
+    missing = [f for f in policy.frames if f not in objects]
+    if missing:
+        raise InputError(f"objects: the policy needs positions for {list(policy.frames)}; missing {missing}")
+    out = []
+    for f in policy.frames:
+        o = np.asarray(objects[f], dtype=float)
+        if o.shape != (3,) or not np.all(np.isfinite(o)):
+            raise InputError(f"objects[{f!r}]: expected 3 finite values [m], got {objects[f]}")
+        out.append(o)
+    return out
+
+
+def reproduce(policy: Policy, objects: dict[str, np.ndarray], fk: Callable[[np.ndarray], np.ndarray],
+              jacobian: Callable[[np.ndarray], np.ndarray], lower: np.ndarray, upper: np.ndarray,
+              mode: str = "joint+task", alpha: float = 0.5, damping: float = 1e-2,
+              variance_floor: float = 1e-10) -> Reproduction:
+    """Run Algorithm 3.2.
+
+    objects: name -> (3,) initial position [m] for each of ``policy.frames``.
+    fk: (5,) -> (3,) TCP position; jacobian: (5,) -> (3, 5); lower/upper: (5,) joint limits [rad].
+    mode: "joint" (theta = theta_hat, Eq. line 17), "task" (objects only, line 18; the null space of the
+    fused precision follows alpha (I - J+ J)(theta_hat - theta)), "joint+task" (line 19, the default).
+    damping: lambda of the damped right pseudo-inverse J^T (J J^T + lambda^2 I)^-1, used for the
+    null-space projector. variance_floor [m^2, rad^2] keeps precisions finite.
+    """
+    if mode not in MODES:
+        raise InputError(f"mode {mode!r}: expected one of {MODES}")
+    if mode != "joint" and not policy.frames:
+        raise InputError(f"mode {mode!r} needs object frames; this policy has none (use mode='joint')")
+    objs = _check_objects(policy, objects) if mode != "joint" else []
+    T = policy.T
+    theta_hat = policy.joint_mean[:, :5]  # (T, 5)
+    var_hat = np.maximum(policy.joint_var[:, :5], variance_floor)  # (T, 5)
+    M = len(objs)
+    joints = np.empty((T, 5))
+    tcp = np.empty((T, 3))
+    weights = np.zeros((T, 1 + len(policy.frames)))
+    residual = np.zeros((T, len(policy.frames)))
+    clipped = 0
+    theta = np.clip(theta_hat[0], lower, upper)
+    joints[0], tcp[0] = theta, fk(theta)
+    weights[0, 0] = 1.0
+    for t in range(T - 1):
+        if mode == "joint":
+            theta_next = theta_hat[t + 1]
+        else:
+            x = fk(theta)
+            J = jacobian(theta)  # (3, 5)
+            JJt = J @ J.T + damping**2 * np.eye(3)
+            J_pinv = np.linalg.solve(JJt, J).T  # (5, 3) damped right pseudo-inverse
+            null = np.eye(5) - J_pinv @ J
+            dxs = [o + policy.rel_mean[m, t + 1] - x for m, o in enumerate(objs)]  # line 12
+            s_inv = [1.0 / np.maximum(policy.rel_var[m, t + 1], variance_floor) for m in range(M)]  # (3,) each
+            nullstep = alpha * null @ (theta_hat[t + 1] - theta)
+            if mode == "task":
+                # line 18: every frame constrains the same TCP through the same J, so their product is
+                # taken in task space (3-D, full rank), then mapped by J+ with the null-space term (line 13)
+                fused = gaussian_product(dxs, precisions=[np.diag(v) for v in s_inv])
+                step = J_pinv @ fused.mean + nullstep
+                precisions = [J.T @ (v[:, None] * J) for v in s_inv]
+            else:
+                # line 19 in information form: precisions J^T S^-1 J (rank 3) plus the joint policy's
+                means = [J_pinv @ dx + nullstep for dx in dxs] + [theta_hat[t + 1] - theta]  # line 13
+                precisions = [J.T @ (v[:, None] * J) for v in s_inv] + [np.diag(1.0 / var_hat[t + 1])]
+                precisions = [0.5 * (P + P.T) for P in precisions]
+                step = gaussian_product(means, precisions=precisions).mean
+            theta_next = theta + step
+            traces = np.array([np.trace(P) for P in precisions])
+            share = traces / traces.sum()
+            if mode == "joint+task":
+                weights[t + 1, 0], weights[t + 1, 1:] = share[-1], share[:-1]
+            else:
+                weights[t + 1, 1:] = share
+        bounded = np.clip(theta_next, lower, upper)
+        clipped += int(np.any(bounded != theta_next))
+        theta = bounded
+        joints[t + 1] = theta
+        tcp[t + 1] = fk(theta)
+        if objs:
+            residual[t + 1] = [np.linalg.norm(o + policy.rel_mean[m, t + 1] - tcp[t + 1]) for m, o in enumerate(objs)]
+    if mode == "joint":
+        weights[:, 0] = 1.0
+    return Reproduction(policy.time(), joints, policy.joint_mean[:, 5].copy(), tcp, weights, residual, clipped, mode)

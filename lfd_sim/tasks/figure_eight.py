@@ -1,0 +1,72 @@
+"""Experiment I (thesis section 4.2): the figure eight, a lemniscate of Gerono rotated by 90 degrees.
+
+The ideal curve is part of the task's definition; scoring compares an executed TCP path with it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from lfd_sim.errors import InputError
+
+
+@dataclass(frozen=True)
+class FigureEight:
+    """x^4 - x^2 + y^2 = 0 scaled by ``half_length`` and rotated by 90 degrees in a horizontal plane.
+
+    In curve coordinates (u, v) = (cos s, sin s cos s), s in [0, 2 pi]; the world offset from ``centre``
+    is half_length * (-v, u, 0) * ``sense`` on the first axis: the long axis runs along world y (across the
+    robot's front), the curve starts at the tip of the +y lobe and ``sense`` = +1 draws the +y lobe
+    first anticlockwise seen from above.
+    """
+
+    centre: tuple[float, float, float] = (0.54, 0.0, 0.22)  # [m], world frame
+    half_length: float = 0.09  # [m]: 18 cm across
+    sense: int = 1
+    duration: float = 8.0  # [s] of one eight, nominal
+
+    def __post_init__(self) -> None:
+        if self.half_length <= 0 or self.duration <= 0 or self.sense not in (1, -1):
+            raise InputError(f"FigureEight: expected half_length > 0, duration > 0, sense in (1, -1); got {self}")
+
+    def point(self, phase: np.ndarray) -> np.ndarray:
+        """Ideal TCP position (..., 3) [m] at ``phase`` in [0, 1] along the curve."""
+        s = 2.0 * np.pi * np.asarray(phase, dtype=float)
+        u, v = np.cos(s), np.sin(s) * np.cos(s)
+        off = self.half_length * np.stack([-self.sense * v, u, np.zeros_like(u)], axis=-1)
+        return np.asarray(self.centre) + off
+
+    def curve(self, n: int = 4000) -> np.ndarray:
+        """(n, 3) dense samples of the ideal curve [m]."""
+        return self.point(np.linspace(0.0, 1.0, n))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": "figure-eight", **asdict(self)}
+
+
+class PathScore(NamedTuple):
+    rms_error_m: float  # RMS distance of the path's samples to the ideal curve
+    hausdorff_m: float  # symmetric Hausdorff distance between path and curve
+    max_error_m: float  # largest distance of a path sample to the curve
+
+
+def score_path(path: np.ndarray, task: FigureEight, n_curve: int = 4000) -> PathScore:
+    """Score an executed path (n, 3) [m] against the ideal curve.
+
+    Distances use the 3-D positions (height errors count). The Hausdorff distance is symmetric:
+    both lobes must be drawn for it to be small.
+    """
+    path = np.asarray(path, dtype=float)
+    if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2:
+        raise InputError(f"path: expected shape (n >= 2, 3), got {path.shape}")
+    if not np.all(np.isfinite(path)):
+        raise InputError("path: contains NaN or inf")
+    curve = task.curve(n_curve)
+    d_path, _ = cKDTree(curve).query(path)  # path -> curve
+    d_curve, _ = cKDTree(path).query(curve)  # curve -> path
+    return PathScore(float(np.sqrt(np.mean(d_path**2))), float(max(d_path.max(), d_curve.max())),
+                     float(d_path.max()))

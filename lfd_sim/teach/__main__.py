@@ -1,0 +1,52 @@
+"""Record scripted kinesthetic demonstrations to a .npz file.
+
+    python -m lfd_sim.teach figure-eight --demos 4 --seed 0 --out demos.npz
+    python -m lfd_sim.teach grasp-empty --demos 4 --seed 0 --out demos.npz --plot
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import lfd_sim  # noqa: F401  (first: the OpenGL choice)
+from lfd_sim.cli import CliError, Progress, add_debug_flag, run
+from lfd_sim.teach.demofile import TASKS, describe, save_demonstrations
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m lfd_sim.teach", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("task", choices=TASKS)
+    parser.add_argument("--demos", type=int, default=4, help="number of demonstrations (default 4)")
+    parser.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    parser.add_argument("--out", type=Path, default=Path("demos.npz"), help="output .npz (default demos.npz)")
+    parser.add_argument("--plot", action="store_true", help="also write a plot of the demonstrations next to the file")
+    add_debug_flag(parser)
+    args = parser.parse_args(argv)
+    if args.demos < 1:
+        raise CliError(f"--demos: expected a positive number, got {args.demos}")
+    if args.seed < 0:
+        raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
+    progress = Progress(f"teach {args.task}", args.demos)
+    if args.task == "figure-eight":
+        from lfd_sim.teach.figure_eight import demonstrations
+    else:
+        from lfd_sim.teach.grasp_empty import demonstrations
+    demos = demonstrations(args.demos, seed=args.seed, progress=progress)
+    path = save_demonstrations(args.out, demos)
+    if args.plot:
+        from lfd_sim.plots import plot_demonstrations
+
+        plot_demonstrations(demos, path.with_suffix(".png"))
+    extra = ""
+    if args.task == "grasp-empty":
+        ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
+        extra = f", teacher success {ok}/{len(demos)}"
+    print(f"wrote {path}: {describe(demos)}{extra}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(main))

@@ -1,0 +1,92 @@
+"""Scripted kinesthetic teacher for the figure eight (thesis section 4.2)."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from lfd_sim.errors import InputError
+from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
+from lfd_sim.sim.kinematics import Kinematics
+from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, arm_index, home_qpos, load_model
+from lfd_sim.sim.playback import play
+from lfd_sim.tasks.figure_eight import FigureEight
+from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
+from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
+
+GRIPPER_GAP = 0.03  # [m] per finger, held open while drawing
+END_HOLD = 0.5  # [s] at rest after the eight
+
+
+def start_posture(kin: Kinematics, task: FigureEight) -> np.ndarray:
+    """Joint angles (5,) [rad] with the TCP at the curve's start, gripper horizontal."""
+    p0 = task.point(0.0)
+    az = float(np.arctan2(p0[1], p0[0]))
+    res = solve_ik(kin, p0, home_qpos(kin.model), side_grasp_rotation(az))
+    if not res.converged:
+        raise InputError(f"figure eight start {p0.round(3).tolist()} m is out of the arm's reach "
+                         f"(residual {res.position_error * 1e3:.1f} mm)")
+    return res.q
+
+
+def plan(task: FigureEight, perturbation: Perturbation, rng: np.random.Generator) -> tuple[CartesianPlan, dict]:
+    """The teacher's intended TCP path with its timing and hand imperfections, and the realised values."""
+    delay = float(rng.uniform(0.0, perturbation.max_delay))
+    duration = task.duration * float(rng.uniform(1 - perturbation.duration_jitter, 1 + perturbation.duration_jitter))
+    warp = time_warp(rng, perturbation.warp_amplitude)
+    total = delay + duration + END_HOLD
+    t = np.arange(0.0, total + 0.5 / RATE_HZ, 1.0 / RATE_HZ)
+    u = np.clip((t - delay) / duration, 0.0, 1.0)
+    pos = task.point(warp(u))
+    # the hand's deviation fades in over the first second of motion and out over the last
+    envelope = min_jerk((t - delay) / 1.0) * min_jerk((delay + duration - t) / 1.0)
+    hand = smooth_noise(rng, t, 3, perturbation.hand_rms, perturbation.hand_max_freq) * np.array([1.0, 1.0, 0.4])
+    pos = pos + envelope[:, None] * hand
+    rot = np.array([side_grasp_rotation(float(np.arctan2(p[1], p[0]))) for p in pos])
+    realised = {"delay_s": delay, "duration_s": duration, "hand_rms_m": float(np.sqrt(np.mean(np.sum(
+        (envelope[:, None] * hand) ** 2, axis=1)))), "max_warp_shift": float(np.abs(warp(u) - u).max())}
+    return CartesianPlan(t, pos, rot, np.full(t.size, GRIPPER_GAP)), realised
+
+
+def demonstrate(seed: int, task: FigureEight = FigureEight(), perturbation: Perturbation = Perturbation(),
+                model: mujoco.MjModel | None = None) -> Demonstration:
+    """One demonstration: plan, IK, drive the simulated arm, record the encoders at 100 Hz."""
+    rng = np.random.default_rng(seed)
+    model = model if model is not None else load_model("katana")
+    kin = Kinematics(model)
+    q0 = start_posture(kin, task)
+    cart, realised = plan(task, perturbation, rng)
+    traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
+    data = mujoco.MjData(model)
+    index = arm_index(model)
+    data.qpos[index.qpos] = q0
+    data.qpos[index.gripper_qpos] = GRIPPER_GAP
+    data.ctrl[index.actuators] = q0
+    data.ctrl[index.gripper_actuator] = GRIPPER_GAP
+    log = play(model, data, traj, rate_hz=RATE_HZ)
+    if log.diverged:
+        raise AssertionError(f"teacher rollout diverged: {log.diverged}")  # a teacher bug, not user input
+    return record(log, kin, rng, perturbation.encoder_noise, {}, {}, seed, realised)
+
+
+def demonstrations(n: int, seed: int = 0, task: FigureEight = FigureEight(),
+                   perturbation: Perturbation = Perturbation(),
+                   progress: Callable[[int, int], None] | None = None) -> DemonstrationSet:
+    """``n`` demonstrations; demo i's seed is spawned from ``seed`` (reproducible alone)."""
+    if n < 1:
+        raise InputError(f"number of demonstrations: expected >= 1, got {n}")
+    seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
+    model = load_model("katana")
+    demos = []
+    for i, s in enumerate(seeds):
+        demos.append(demonstrate(s, task, perturbation, model))
+        if progress:
+            progress(i + 1, n)
+    return DemonstrationSet(task="figure-eight", seed=seed, rate_hz=RATE_HZ, joint_names=ARM_JOINTS,
+                            gripper_name=GRIPPER_JOINTS[0],
+                            task_params={"task": task.to_dict(), "perturbation": perturbation.to_dict(),
+                                         "model": "katana"},
+                            demos=tuple(demos))

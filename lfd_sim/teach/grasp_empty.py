@@ -1,0 +1,201 @@
+"""Scripted kinesthetic teacher for grasp-and-empty (thesis section 4.3).
+
+From a start posture the teacher approaches the cup from above with the gripper horizontal,
+descends around it, closes the fingers (the cup is then held by friction alone), lifts it,
+carries it over the bin, rolls joint 5 to pour the balls out, rolls back and returns.
+The plan is Cartesian (min-jerk segments between waypoints computed from the object positions)
+and turned into joint angles by Jacobian IK; the simulated arm executes it through its servos.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, NamedTuple
+
+import mujoco
+import numpy as np
+
+from lfd_sim.errors import InputError, KinematicsError
+from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
+from lfd_sim.sim.kinematics import Kinematics
+from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, arm_index, home_qpos, load_model
+from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, play
+from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, GraspMonitor, GraspScore, Placement,
+                                       check_placement, place_objects, sample_placement, score)
+from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
+from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
+
+GRASP_HEIGHT = 0.05  # [m] tcp above the table when closing on the cup (cup is 9 cm tall)
+ABOVE_HEIGHT = 0.12  # [m] tcp above the cup before descending (finger edges 1.8 cm above the rim)
+CARRY_HEIGHT = 0.16  # [m] tcp while carrying and pouring (cup bottom 11 cm up, bin walls 7 cm)
+OPEN_GAP = 0.045  # [m] per finger: 9 cm between the pads around a 6.6 cm cup
+CLOSED_GAP = 0.0  # [m] commanded when gripping: the force cap sets the grip
+POUR_ROLL = -2.3  # [rad] roll of joint 5 to pour (about 132 degrees)
+SETTLE = 0.5  # [s] the balls settle in the cup before the demonstration starts
+FINAL_SETTLE = 1.5  # [s] after the motion, before the balls are counted
+START_RADIUS, START_HEIGHT = 0.53, 0.25  # [m] nominal start of the tcp
+
+
+class Waypoint(NamedTuple):
+    position: np.ndarray  # (3,) [m]
+    roll: float  # [rad] about the approach axis
+    gripper: float  # [m]
+    duration: float  # [s] to get here from the previous waypoint
+    hand: float  # scale of the hand deviation while getting here (0: careful, 1: free motion)
+
+
+def waypoints(start: np.ndarray, placement: Placement) -> list[Waypoint]:
+    cup = np.append(placement.cup_xy, 0.0)
+    trash = np.append(placement.trash_xy, 0.0)
+    z = np.array([0.0, 0.0, 1.0])
+    return [
+        Waypoint(start, 0.0, OPEN_GAP, 0.0, 0.0),
+        Waypoint(cup + ABOVE_HEIGHT * z, 0.0, OPEN_GAP, 2.2, 1.0),
+        Waypoint(cup + GRASP_HEIGHT * z, 0.0, OPEN_GAP, 1.4, 0.1),
+        Waypoint(cup + GRASP_HEIGHT * z, 0.0, CLOSED_GAP, 0.8, 0.0),
+        Waypoint(cup + CARRY_HEIGHT * z, 0.0, CLOSED_GAP, 1.3, 0.15),
+        Waypoint(trash + CARRY_HEIGHT * z, 0.0, CLOSED_GAP, 2.4, 1.0),
+        Waypoint(trash + CARRY_HEIGHT * z, POUR_ROLL, CLOSED_GAP, 1.3, 0.1),
+        Waypoint(trash + CARRY_HEIGHT * z, POUR_ROLL, CLOSED_GAP, 0.8, 0.0),
+        Waypoint(trash + CARRY_HEIGHT * z, 0.0, CLOSED_GAP, 1.0, 0.1),
+        Waypoint(start, 0.0, CLOSED_GAP, 2.0, 1.0),
+    ]
+
+
+def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation,
+         rng: np.random.Generator) -> tuple[CartesianPlan, dict]:
+    """The teacher's intended motion with timing and hand imperfections, and the realised values."""
+    wps = waypoints(start, placement)
+    delay = float(rng.uniform(0.0, perturbation.max_delay))
+    scale = float(rng.uniform(1 - perturbation.duration_jitter, 1 + perturbation.duration_jitter))
+    seg = np.array([w.duration for w in wps[1:]]) * scale * rng.uniform(0.9, 1.1, size=len(wps) - 1)
+    bounds = np.concatenate([[0.0], np.cumsum(seg)])  # (n_wp,) nominal arrival times
+    duration = float(bounds[-1])
+    warp = time_warp(rng, perturbation.warp_amplitude)
+    t = np.arange(0.0, delay + duration + 0.5 / RATE_HZ, 1.0 / RATE_HZ)
+    s = warp(np.clip((t - delay) / duration, 0.0, 1.0)) * duration  # warped schedule time
+    k = np.clip(np.searchsorted(bounds, s, side="right") - 1, 0, len(seg) - 1)  # segment of each sample
+    blend = min_jerk((s - bounds[k]) / seg[k])[:, None]
+    pos_a = np.array([w.position for w in wps])
+    roll_a = np.array([w.roll for w in wps])
+    grip_a = np.array([w.gripper for w in wps])
+    hand_a = np.array([w.hand for w in wps])
+    # interpolate in cylindrical coordinates about the base axis: a straight chord from the cup to the
+    # bin would pass inside the arm's reach, an arc keeps the radius
+    cyl = np.column_stack([np.hypot(pos_a[:, 0], pos_a[:, 1]), np.arctan2(pos_a[:, 1], pos_a[:, 0]), pos_a[:, 2]])
+    c = cyl[k] + blend * (cyl[k + 1] - cyl[k])
+    pos = np.column_stack([c[:, 0] * np.cos(c[:, 1]), c[:, 0] * np.sin(c[:, 1]), c[:, 2]])
+    roll = roll_a[k] + blend[:, 0] * (roll_a[k + 1] - roll_a[k])
+    grip = grip_a[k] + blend[:, 0] * (grip_a[k + 1] - grip_a[k])
+    # hand deviation, scaled per segment; the scale is smoothed so that it never jumps
+    env = hand_a[k + 1].astype(float)
+    kernel = np.hanning(61)
+    env = np.convolve(np.pad(env, 30, mode="edge"), kernel / kernel.sum(), mode="valid")
+    env *= min_jerk((t - delay) / 0.5)
+    hand = env[:, None] * smooth_noise(rng, t, 3, perturbation.hand_rms, perturbation.hand_max_freq)
+    pos = pos + hand
+    rot = np.empty((t.size, 3, 3))
+    for i, (p, r) in enumerate(zip(pos, roll)):
+        c, sn = np.cos(r), np.sin(r)
+        rot[i] = side_grasp_rotation(float(np.arctan2(p[1], p[0]))) @ np.array([[c, -sn, 0], [sn, c, 0], [0, 0, 1]])
+    realised = {"delay_s": delay, "duration_s": duration,
+                "hand_rms_m": float(np.sqrt(np.mean(np.sum(hand**2, axis=1)))),
+                "max_warp_shift": float(np.abs(warp(np.linspace(0, 1, 201)) - np.linspace(0, 1, 201)).max())}
+    return CartesianPlan(t, pos, rot, grip), realised
+
+
+def start_posture(kin: Kinematics, rng: np.random.Generator | None) -> tuple[np.ndarray, np.ndarray]:
+    """A start posture (5,) and its tcp (3,): near the ready pose, varied when ``rng`` is given."""
+    r, a, h = START_RADIUS, 0.0, START_HEIGHT
+    if rng is not None:
+        r += rng.uniform(-0.025, 0.025)
+        a += rng.uniform(-np.deg2rad(8), np.deg2rad(8))
+        h += rng.uniform(-0.03, 0.03)
+    p = np.array([r * np.cos(a), r * np.sin(a), h])
+    res = solve_ik(kin, p, home_qpos(kin.model), side_grasp_rotation(a))
+    if not res.converged:
+        raise KinematicsError(f"start posture {p.round(3).tolist()} unreachable")  # a teacher bug
+    return res.q, p
+
+
+class Trial(NamedTuple):
+    """A rollout of the grasp task with its score and the recorded log."""
+
+    log: PlaybackLog
+    score: GraspScore
+
+
+def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory, q_start: np.ndarray,
+              gripper_start: float = OPEN_GAP, on_sample: Callable[[mujoco.MjData], None] | None = None,
+              on_step: Callable[[mujoco.MjData], None] | None = None) -> Trial:
+    """Place the objects, let the balls settle, play ``traj`` through the servos, settle, score.
+
+    Used alike by the teacher and by reproduction: the same physics and the same scoring.
+    """
+    data = mujoco.MjData(model)
+    index = arm_index(model)
+    data.qpos[index.qpos] = q_start
+    data.qpos[index.gripper_qpos] = gripper_start
+    data.ctrl[index.actuators] = q_start
+    data.ctrl[index.gripper_actuator] = gripper_start
+    place_objects(model, data, placement)
+    for _ in range(int(round(SETTLE / model.opt.timestep))):
+        mujoco.mj_step(model, data)
+    data.time = 0.0
+    monitor = GraspMonitor(model)
+
+    def sample(d: mujoco.MjData) -> None:
+        monitor(d)
+        if on_sample is not None:
+            on_sample(d)
+
+    log = play(model, data, traj, rate_hz=RATE_HZ, settle=FINAL_SETTLE, track_bodies=("cup",),
+               on_sample=sample, on_step=on_step)
+    return Trial(log, score(model, data, monitor, placement, diverged=log.diverged))
+
+
+def demonstrate(seed: int, placement: Placement | None = None, perturbation: Perturbation = Perturbation(),
+                model: mujoco.MjModel | None = None) -> Demonstration:
+    """One demonstration at ``placement`` (drawn from the regions with the demo's seed if None)."""
+    rng = np.random.default_rng(seed)
+    model = model if model is not None else load_model("cup_trash")
+    if placement is None:
+        placement = sample_placement(rng)
+    check_placement(placement)
+    kin = Kinematics(model)
+    q0, p0 = start_posture(kin, rng)
+    cart, realised = plan(p0, placement, perturbation, rng)
+    traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
+    trial = run_trial(model, placement, traj, q0)
+    log = trial.log
+    n = int(round((traj.duration) * RATE_HZ)) + 1  # the demonstration ends with the motion, not the settling
+    log = PlaybackLog(log.time[:n], log.joints[:n], log.gripper[:n], log.tcp_pos[:n], log.tcp_quat[:n],
+                      {k: v[:n] for k, v in log.bodies.items()}, log.diverged)
+    objects = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
+    sc = trial.score
+    outcome = {"lifted": sc.lifted, "balls_in_trash": sc.balls_in_trash, "balls_total": sc.balls_total,
+               "success": sc.success}
+    return record(log, kin, rng, perturbation.encoder_noise, objects, outcome, seed, realised)
+
+
+def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbation(),
+                   placements: list[Placement] | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> DemonstrationSet:
+    """``n`` demonstrations, each at its own placement drawn from the regions (or given)."""
+    if n < 1:
+        raise InputError(f"number of demonstrations: expected >= 1, got {n}")
+    if placements is not None and len(placements) != n:
+        raise InputError(f"placements: expected {n}, got {len(placements)}")
+    seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
+    model = load_model("cup_trash")
+    demos = []
+    for i, s in enumerate(seeds):
+        demos.append(demonstrate(s, placements[i] if placements else None, perturbation, model))
+        if progress:
+            progress(i + 1, n)
+    params = {"perturbation": perturbation.to_dict(), "model": "cup_trash",
+              "cup_region": {"radius_m": list(CUP_REGION.radius), "azimuth_rad": list(CUP_REGION.azimuth)},
+              "trash_region": {"radius_m": list(TRASH_REGION.radius), "azimuth_rad": list(TRASH_REGION.azimuth)},
+              "grasp_height_m": GRASP_HEIGHT, "carry_height_m": CARRY_HEIGHT, "pour_roll_rad": POUR_ROLL}
+    return DemonstrationSet(task="grasp-empty", seed=seed, rate_hz=RATE_HZ, joint_names=ARM_JOINTS,
+                            gripper_name=GRIPPER_JOINTS[0], task_params=params, demos=tuple(demos))
