@@ -23,6 +23,7 @@
     <material name="cup" rgba="0.9 0.9 0.95 1" reflectance="0"/>
     <material name="trash" rgba="0.25 0.45 0.8 1" reflectance="0"/>
     <material name="ball" rgba="0.9 0.15 0.1 1" reflectance="0"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.15 0.15 0.2" width="64" height="64"/>
   </asset>
 
   <default>

@@ -41,7 +41,14 @@
     </default>
   </default>
 
+  <visual>
+    <quality shadowsize="1024" offsamples="0"/>
+    <global offwidth="640" offheight="480"/>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
+  </visual>
+
   <worldbody>
+    <light name="katana_sun" pos="0.4 -0.4 1.8" dir="-0.2 0.2 -1" directional="true" diffuse="0.5 0.5 0.5"/>
     <!-- The base plate lies in z = 0 of this body; the shoulder (joint 2 axis) is 201.5 mm above it. -->
     <body name="base" childclass="katana">
       <inertial pos="0 0 0.04" mass="1.4" diaginertia="0.004 0.004 0.004"/>

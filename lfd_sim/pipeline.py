@@ -23,7 +23,8 @@ from lfd_sim.teach.common import RATE_HZ, retime_to_speed_limit
 from lfd_sim.teach.grasp_empty import run_trial
 
 GRIP_GAIN = 4.0
-UNREACHABLE_RESIDUAL = 0.01  # [m] a frame's target missed by more than this where its constraint rules
+UNREACHABLE_RESIDUAL = 0.01  # [m] a frame's target missed by more than this along a tight axis
+TIGHT_STD = 0.005  # [m] an axis along which the demonstrations agree this well is a constraint
 
 
 def gripper_command(gap: np.ndarray, open_gap: float, grip_gain: float = GRIP_GAIN,
@@ -84,12 +85,19 @@ class GraspResult:
 
 
 def unreachable_reason(rep: Reproduction, policy: Policy) -> str | None:
-    """Name the frame whose target the reproduction misses where that frame's constraint rules."""
+    """Name a frame whose target the reproduction misses along an axis where the frame is tight.
+
+    Tight: the policy's standard deviation along that axis is below TIGHT_STD; missed: the residual
+    there exceeds UNREACHABLE_RESIDUAL. Where the demonstrations disagree (loose axes) a miss is
+    the fusion working as intended, not a failure.
+    """
     for m, frame in enumerate(policy.frames):
-        ruling = rep.weights[:, 1 + m] > 0.5
-        if np.any(ruling) and rep.residual[ruling, m].max() > UNREACHABLE_RESIDUAL:
-            worst = float(rep.residual[ruling, m].max())
-            return f"{frame} target missed by {worst * 1e3:.0f} mm where its constraint rules"
+        tight = np.sqrt(policy.rel_var[m]) < TIGHT_STD  # (T, 3)
+        miss = np.abs(rep.residual[:, m]) * tight  # (T, 3)
+        if miss.max() > UNREACHABLE_RESIDUAL:
+            t, axis = np.unravel_index(int(miss.argmax()), miss.shape)
+            return (f"{frame} target missed by {miss.max() * 1e3:.0f} mm along {'xyz'[axis]} at step {t}, "
+                    f"where the demonstrations agree within {np.sqrt(policy.rel_var[m, t, axis]) * 1e3:.1f} mm")
     return None
 
 

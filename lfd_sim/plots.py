@@ -70,3 +70,101 @@ def plot_demonstrations(demos: DemonstrationSet, path: str | Path, curve: np.nda
     a.set_xlabel("time [s]")
     fig.suptitle(f"{demos.task}: {len(demos)} demonstrations (seed {demos.seed})")
     return save(fig, path)
+
+
+def _band(ax: Any, x: np.ndarray, mean: np.ndarray, var: np.ndarray, color: str = "C3", label: str | None = None) -> None:
+    sd = np.sqrt(np.maximum(var, 0.0))
+    ax.fill_between(x, mean - 1.96 * sd, mean + 1.96 * sd, color=color, alpha=0.25, lw=0)
+    ax.plot(x, mean, color=color, lw=1.5, label=label)
+
+
+def plot_joint_policy(policy: Any, demos: DemonstrationSet, path: str | Path) -> Path:
+    """Fig. 4.5 / 4.10: the demonstrations per joint (left) and the GP mean with its 95% band (right)."""
+    fig, axes = plt.subplots(6, 2, figsize=(11, 11), sharex="col")
+    steps = np.arange(policy.T)
+    for j in range(6):
+        for d in demos.demos:
+            axes[j, 0].plot(d.time, d.joints[:, j] if j < 5 else d.gripper, lw=0.8)
+        _band(axes[j, 1], steps, policy.joint_mean[:, j], policy.joint_var[:, j])
+        axes[j, 0].set_ylabel(JOINT_LABELS[j] + (" [m]" if j == 5 else " [rad]"))
+    axes[0, 0].set_title("demonstrations")
+    axes[0, 1].set_title("heteroscedastic GP: mean and 95% band" if policy.info.get("heteroscedastic") else "GP: mean and 95% band")
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 1].set_xlabel("time step")
+    return save(fig, path)
+
+
+def plot_figure_eight(result: Any, policy: Any, demos: DemonstrationSet, task: Any, path: str | Path) -> Path:
+    """Fig. 4.4: the executed path over the ideal curve, with the demonstrations and the policy's 95% crosses."""
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.5))
+    curve = task.curve(800)
+    ax = axes[0]
+    for d in demos.demos:
+        ax.plot(d.tcp_pos[:, 1], d.tcp_pos[:, 0], color="0.6", lw=0.7)
+    ax.plot(curve[:, 1], curve[:, 0], "k--", lw=1, label="ideal curve")
+    ex = result.log.tcp_pos
+    ax.plot(ex[:, 1], ex[:, 0], "C3", lw=1.6, label="executed (MuJoCo)")
+    rep = result.reproduction.tcp
+    ax.plot(rep[::3, 1], rep[::3, 0], "C0+", ms=6, label="policy steps")
+    ax.set(xlabel="y [m]", ylabel="x [m]", aspect="equal",
+           title=f"rms {result.score.rms_error_m * 1e3:.2f} mm, Hausdorff {result.score.hausdorff_m * 1e3:.1f} mm")
+    ax.legend(fontsize=8)
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(task.curve(4000))
+    ax = axes[1]
+    for i, d in enumerate(demos.demos):
+        ax.plot(d.time / d.time[-1], tree.query(d.tcp_pos)[0] * 1e3, lw=0.8, label=f"demo {i}")
+    ax.plot(result.log.time / result.log.time[-1], tree.query(ex)[0] * 1e3, "C3", lw=1.6, label="reproduction")
+    ax.set(xlabel="normalised time", ylabel="distance to the ideal curve [mm]")
+    ax.legend(fontsize=8)
+    return save(fig, path)
+
+
+def plot_object_policies(policy: Any, path: str | Path) -> Path:
+    """Fig. 4.9: the TCP relative to each object's initial position, GP mean and 95% band per axis."""
+    M = len(policy.frames)
+    fig, axes = plt.subplots(3, M, figsize=(5.5 * M, 7.5), sharex=True, squeeze=False)
+    steps = np.arange(policy.T)
+    for m, frame in enumerate(policy.frames):
+        for a in range(3):
+            _band(axes[a, m], steps, policy.rel_mean[m, :, a], policy.rel_var[m, :, a], color=f"C{m}")
+            axes[a, m].set_ylabel(f"{'xyz'[a]} - {frame} [m]")
+        axes[0, m].set_title(f"relative to the {frame}")
+        axes[-1, m].set_xlabel("time step")
+    return save(fig, path)
+
+
+def plot_fusion(rep: Any, policy: Any, placement: Any, path: str | Path) -> Path:
+    """Fig. 4.11: per-frame targets, the joint policy and the fused reproduction; the fusion weights."""
+    fig, axes = plt.subplots(4, 2, figsize=(13, 10), sharex=True)
+    steps = np.arange(policy.T)
+    objs = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
+    styles = {"cup": ("C0", "--"), "trash": ("C2", "-.")}
+    for a in range(3):
+        ax = axes[a, 0]
+        for m, frame in enumerate(policy.frames):
+            c, ls = styles.get(frame, (f"C{m}", ":"))
+            ax.plot(steps, objs[frame][a] + policy.rel_mean[m, :, a], color=c, ls=ls, label=f"policy rel. {frame}")
+        ax.plot(steps, rep.tcp[:, a], "k", lw=1.6, label="fused (Algorithm 3.2)")
+        ax.set_ylabel(f"{'xyz'[a]} [m]")
+    axes[0, 0].legend(fontsize=7)
+    axes[0, 0].set_title("task space")
+    for j in range(3):
+        ax = axes[j, 1]
+        ax.plot(steps, policy.joint_mean[:, [0, 3, 4][j]], "C3:", label="joint policy")
+        ax.plot(steps, rep.joints[:, [0, 3, 4][j]], "k", lw=1.6, label="fused")
+        ax.set_ylabel([r"$\theta_1$", r"$\theta_4$", r"$\theta_5$"][j] + " [rad]")
+    axes[0, 1].legend(fontsize=7)
+    axes[0, 1].set_title("joint space")
+    ax = axes[3, 0]
+    ax.stackplot(steps, rep.weights.T, labels=["joint policy", *policy.frames], alpha=0.8)
+    ax.set(ylabel="share of precision", xlabel="time step", ylim=(0, 1))
+    ax.legend(fontsize=7, loc="upper right")
+    ax = axes[3, 1]
+    for m, frame in enumerate(policy.frames):
+        ax.semilogy(steps, np.sqrt(policy.rel_var[m].mean(axis=1)), label=f"std rel. {frame} [m]")
+    ax.semilogy(steps, np.sqrt(policy.joint_var[:, :5].mean(axis=1)), label="std joints [rad]")
+    ax.set(xlabel="time step")
+    ax.legend(fontsize=7)
+    return save(fig, path)

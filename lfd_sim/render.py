@@ -41,12 +41,25 @@ class Camera:
             raise RenderError(f"MuJoCo could not load the OpenGL back end MUJOCO_GL={backend} "
                               f"({sim.GL_IMPORT_ERROR}); {INSTALL_HINT}")
         try:
-            self._renderer = mujoco.Renderer(model, height=height, width=width)
+            self._renderer = mujoco.Renderer(model, height=height, width=width, max_geom=4000)
         except Exception as exc:  # the GL back ends raise assorted RuntimeError/ImportError/OSError types
             raise RenderError(f"cannot create an OpenGL context with MUJOCO_GL={backend}: {exc}; {INSTALL_HINT}") from exc
 
-    def render(self, data: mujoco.MjData) -> np.ndarray:
+    def render(self, data: mujoco.MjData, polylines: list[tuple[np.ndarray, tuple[float, ...], float]] = ()) -> np.ndarray:
+        """RGB image (height, width, 3) of ``data``; ``polylines`` are (points (n, 3) [m], rgba, width [px])
+        drawn as connected line segments (the ideal curve, an executed trail), visual only."""
         self._renderer.update_scene(data, camera=self.camera)
+        scene = self._renderer.scene
+        for points, rgba, width in polylines:
+            points = np.asarray(points, dtype=float)
+            for a, b in zip(points[:-1], points[1:]):
+                if scene.ngeom >= scene.maxgeom:
+                    break
+                geom = scene.geoms[scene.ngeom]
+                mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                                    np.asarray(rgba, dtype=np.float32))
+                mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_LINE, width, a, b)
+                scene.ngeom += 1
         return self._renderer.render()
 
     def close(self) -> None:

@@ -15,7 +15,9 @@ from typing import Callable
 import numpy as np
 
 from lfd_sim.errors import InputError
-from lfd_sim.learn.gaussian import gaussian_product
+from scipy.linalg import cho_solve
+
+from lfd_sim.learn.gaussian import cholesky_jitter, gaussian_product
 from lfd_sim.policy import Policy
 
 MODES = ("joint", "task", "joint+task")
@@ -27,8 +29,8 @@ class Reproduction:
 
     joints: (T, 5) [rad]; gripper: (T,) learned gap [m]; tcp: (T, 3) [m] by forward kinematics;
     weights: (T, 1 + M) share of each constraint in the fused precision (joint policy first, then
-    the frames), 0 where a constraint is not used; residual: (T, M) distance [m] between each frame's
-    target and the reproduced TCP; clipped: steps where a joint limit was hit.
+    the frames), 0 where a constraint is not used; residual: (T, M, 3) each frame's target minus the
+    reproduced TCP, per axis [m]; clipped: steps where a joint limit was hit.
     """
 
     time: np.ndarray
@@ -79,7 +81,7 @@ def reproduce(policy: Policy, objects: dict[str, np.ndarray], fk: Callable[[np.n
     joints = np.empty((T, 5))
     tcp = np.empty((T, 3))
     weights = np.zeros((T, 1 + len(policy.frames)))
-    residual = np.zeros((T, len(policy.frames)))
+    residual = np.zeros((T, len(policy.frames), 3))
     clipped = 0
     theta = np.clip(theta_hat[0], lower, upper)
     joints[0], tcp[0] = theta, fk(theta)
@@ -103,11 +105,12 @@ def reproduce(policy: Policy, objects: dict[str, np.ndarray], fk: Callable[[np.n
                 step = J_pinv @ fused.mean + nullstep
                 precisions = [J.T @ (v[:, None] * J) for v in s_inv]
             else:
-                # line 19 in information form: precisions J^T S^-1 J (rank 3) plus the joint policy's
-                means = [J_pinv @ dx + nullstep for dx in dxs] + [theta_hat[t + 1] - theta]  # line 13
+                # line 19 in information form: each frame's precision J^T S^-1 J (rank 3) and information
+                # J^T S^-1 dx (exact; its null-space part, line 13's alpha term, carries no precision), plus
+                # the joint policy's full precision; the sum is positive definite and solved by Cholesky
                 precisions = [J.T @ (v[:, None] * J) for v in s_inv] + [np.diag(1.0 / var_hat[t + 1])]
-                precisions = [0.5 * (P + P.T) for P in precisions]
-                step = gaussian_product(means, precisions=precisions).mean
+                info = sum(J.T @ (v * dx) for v, dx in zip(s_inv, dxs)) + (theta_hat[t + 1] - theta) / var_hat[t + 1]
+                step = cho_solve((cholesky_jitter(sum(precisions), what="fused precision"), True), info)
             theta_next = theta + step
             traces = np.array([np.trace(P) for P in precisions])
             share = traces / traces.sum()
@@ -121,7 +124,7 @@ def reproduce(policy: Policy, objects: dict[str, np.ndarray], fk: Callable[[np.n
         joints[t + 1] = theta
         tcp[t + 1] = fk(theta)
         if objs:
-            residual[t + 1] = [np.linalg.norm(o + policy.rel_mean[m, t + 1] - tcp[t + 1]) for m, o in enumerate(objs)]
+            residual[t + 1] = [o + policy.rel_mean[m, t + 1] - tcp[t + 1] for m, o in enumerate(objs)]
     if mode == "joint":
         weights[:, 0] = 1.0
     return Reproduction(policy.time(), joints, policy.joint_mean[:, 5].copy(), tcp, weights, residual, clipped, mode)

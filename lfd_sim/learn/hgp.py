@@ -5,11 +5,13 @@ estimate the log noise there (ESTIMATELOGNOISE), a second GP (GP_z) smooths thos
 noises, and the GP is refitted with input-dependent noise ``R(X) = diag(exp(GP_z(X)))``
 (Eq. 3.3). The last three steps repeat until the noise estimates stop changing.
 
-Cost: the EM iterations keep the hyperparameters of both GPs fixed while the noise
-settles (each iteration is then a few O(T^3) factorisations), re-optimise them
-(warm-started) once it has, and stop when a re-optimisation moves neither the
-hyperparameters nor the noise. The fixed point is that of Alg. 3.1 with ML-II in every
-iteration, at a fraction of the likelihood evaluations.
+Cost: ML-II of both GPs runs in the first EM iteration; later iterations keep those
+hyperparameters while the noise settles (each is then a few O(T^3) factorisations), then
+re-optimise them once, warm-started (``max_reoptimizations``), and stop when the noise has
+settled under the final hyperparameters. At a fixed point this is Alg. 3.1 with ML-II in
+every iteration, at a fraction of the likelihood evaluations. Two deliberate deviations,
+both switchable: the log-noise estimates are debiased (``debias``) and the fixed-point
+iteration is over-relaxed (``relaxation``).
 """
 
 from __future__ import annotations
@@ -21,14 +23,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from lfd_sim.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
-from lfd_sim.learn.repeats import Grouping, as_inputs, as_targets, group_inputs
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
+from lfd_sim.learn.repeats import Grouping, as_inputs, as_targets, group_inputs
 
 Array = NDArray[np.float64]
 
 __all__ = ["HeteroscedasticGP", "estimate_log_noise", "LOG_RESIDUAL_BIAS"]
 
 _TINY = np.finfo(float).tiny
+_LOG_LIMIT = 700.0  # |log r| beyond this would overflow exp (r is then 1e+-304)
 
 #: E[log((u^2 + 1) / 2)] for u ~ N(0, 1), by quadrature (checked in tests/test_hgp.py).
 #: At the EM's fixed point each ESTIMATELOGNOISE output is log(r (u^2 + 1) / 2) with u the
@@ -72,8 +75,7 @@ class HeteroscedasticGP:
         n_samples: S, samples per training point in ESTIMATELOGNOISE.
         max_iter: most EM iterations.
         tol: the noise has settled when the log noise at every distinct training input
-            changes by less than this (0.05 = 5% of r); the hyperparameters when no
-            log-hyperparameter moves by this much.
+            changes by less than this in one iteration (0.05 = 5% of r).
         n_restarts: extra ML-II starts of the first GP and of the first GP_z (later
             re-optimisations are warm-started).
         max_reoptimizations: most hyperparameter optimisations of GP_z and the GP (the
@@ -87,7 +89,7 @@ class HeteroscedasticGP:
         debias: subtract :data:`LOG_RESIDUAL_BIAS` from the log noise estimates (a deviation
             from the thesis, which would underestimate r by ~35%); False runs Alg. 3.1 as written.
         jitter: first relative Cholesky jitter.
-        collapse_repeats: exact O(T^3) collapse of repeated inputs (see :mod:`~lfd_sim.learn.gp`).
+        collapse_repeats: exact O(T^3) collapse of repeated inputs (:mod:`lfd_sim.learn.repeats`).
         seed: int or ``numpy.random.Generator``; all randomness of the fit comes from it.
 
     Fitted attributes: ``gp_`` (final GP on y, with fixed R(X)), ``noise_gp_`` (GP_z),
@@ -180,7 +182,7 @@ class HeteroscedasticGP:
                 kernel=z_kernel, noise_variance=z_noise, n_restarts=z_restarts, center_y=True, **common
             ).fit(xa, z, optimize=reoptimize, groups=groups)  # GP_z
             log_r = gpz.predict(u).mean  # (T,) log noise at the distinct inputs
-            noise_at_x = np.exp(log_r)[inv]
+            noise_at_x = np.exp(np.clip(log_r, -_LOG_LIMIT, _LOG_LIMIT))[inv]
             gp = GaussianProcess(kernel=gp.kernel_, n_restarts=0, **common).fit(
                 xa, ya, optimize=reoptimize, noise=noise_at_x, groups=groups
             )
@@ -219,7 +221,7 @@ class HeteroscedasticGP:
     def noise_variance(self, x_star: ArrayLike) -> Array:
         """Most likely noise variance r(x*) = exp(GP_z mean at x*), (M,) [y units^2]."""
         self._check_fitted("HeteroscedasticGP.noise_variance")
-        return np.exp(self.noise_gp_.predict(x_star).mean)
+        return np.exp(np.clip(self.noise_gp_.predict(x_star).mean, -_LOG_LIMIT, _LOG_LIMIT))
 
     def predict(self, x_star: ArrayLike, full_cov: bool = False) -> Prediction:
         """Predictive distribution of y at x_star, noise included (Eq. 3.3).

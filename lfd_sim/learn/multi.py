@@ -102,7 +102,7 @@ class IndependentGPs:
     def noise_lengthscale_(self) -> Array:
         """(D,) lengthscales of the log-noise GPs (nan for homoscedastic models)."""
         return np.array(
-            [getattr(m.noise_gp_, "lengthscale_") if isinstance(m, HeteroscedasticGP) else np.nan for m in self.models]
+            [m.noise_gp_.lengthscale_ if isinstance(m, HeteroscedasticGP) else np.nan for m in self.models]
         )
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from lfd_sim.errors import ModelError
 
 ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
-MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml"}
+MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml", "figure_eight": "figure_eight.xml"}
 ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5")
 GRIPPER_JOINTS = ("finger_left", "finger_right")
 GRIPPER_ACTUATOR = "gripper"

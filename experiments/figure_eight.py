@@ -1,0 +1,49 @@
+"""Experiment I (thesis section 4.2): learn the figure eight from kinesthetic demonstrations and draw it.
+
+    python experiments/figure_eight.py [--seed S] [--demos N|--demos FILE] [--out DIR] [--no-video]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
+from lfd_sim.cli import CliError, add_debug_flag, prepare_out_dir, run
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def demos_arg(value: str) -> int | Path:
+    """--demos takes a number of demonstrations to record or a .npz file."""
+    if value.isdigit():
+        return int(value)
+    return Path(value)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    parser.add_argument("--demos", type=demos_arg, default=4, help="number of demonstrations to record, or a .npz file (default 4)")
+    parser.add_argument("--out", type=Path, default=ROOT / "results" / "figure_eight", help="output folder")
+    parser.add_argument("--no-video", action="store_true", help="skip the MP4 (no OpenGL needed)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    add_debug_flag(parser)
+    args = parser.parse_args(argv)
+    if args.seed < 0:
+        raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
+    if isinstance(args.demos, int) and args.demos < 1:
+        raise CliError(f"--demos: expected a positive number or a .npz file, got {args.demos}")
+    out = prepare_out_dir(args.out)
+    from lfd_sim.experiment import run_figure_eight
+
+    m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots)
+    best = min(m["demo_rms_error_m"])
+    print(f"figure eight: rms {m['rms_error_m'] * 1e3:.2f} mm (best demonstration {best * 1e3:.2f} mm), "
+          f"Hausdorff {m['hausdorff_m'] * 1e3:.1f} mm, {m['wall_time_s']:.1f} s; wrote {out}/metrics.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(main))

@@ -1,0 +1,199 @@
+"""The two experiments of the thesis end to end: demonstrations -> policy -> reproduction -> physics -> score.
+
+The scripts in ``experiments/`` parse arguments and call :func:`run_figure_eight` and
+:func:`run_grasp_empty`; everything they write goes through temporary files and renames.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+
+from lfd_sim.cli import atomic_write_json
+from lfd_sim.errors import InputError
+from lfd_sim.pipeline import figure_eight_trial, grasp_trial
+from lfd_sim.policy import learn
+from lfd_sim.sim.model import load_model
+from lfd_sim.tasks.figure_eight import FigureEight, score_path
+from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
+from lfd_sim.teach.demofile import DemonstrationSet, load_demonstrations
+
+VIDEO_FPS = 25.0
+VIDEO_SIZE = (320, 240)
+
+
+def get_demos(spec: int | str | Path, task: str, seed: int, progress: Callable[[int, int], None] | None = None
+              ) -> DemonstrationSet:
+    """``spec`` is a number of demonstrations to record now (seeded by ``seed``) or a .npz file."""
+    if isinstance(spec, int):
+        if task == "figure-eight":
+            from lfd_sim.teach.figure_eight import demonstrations
+        else:
+            from lfd_sim.teach.grasp_empty import demonstrations
+        return demonstrations(spec, seed=seed, progress=progress)
+    demos = load_demonstrations(spec)
+    if demos.task != task:
+        raise InputError(f"{spec}: holds {demos.task!r} demonstrations; this experiment needs {task!r}")
+    return demos
+
+
+class VideoRecorder:
+    """Collects frames at VIDEO_FPS from a rollout sampled at 100 Hz (an ``on_sample`` callback)."""
+
+    def __init__(self, model: mujoco.MjModel, camera: str, markers: Callable[[], list] | None = None) -> None:
+        from lfd_sim.render import Camera  # rendering only when asked for
+
+        self.camera = Camera(model, camera, *VIDEO_SIZE)
+        self.frames: list[np.ndarray] = []
+        self.every = int(round(100.0 / VIDEO_FPS))
+        self.count = 0
+        self.markers = markers
+        self.trail: list[np.ndarray] = []
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        tcp = data.site_xpos[mujoco.mj_name2id(data.model, mujoco.mjtObj.mjOBJ_SITE, "tcp")]
+        if self.count % 2 == 0:
+            self.trail.append(tcp.copy())
+        if self.count % self.every == 0:
+            extra = self.markers() if self.markers else []
+            trail = [(np.array(self.trail[-400:]), (0.9, 0.1, 0.1, 1.0), 3.0)] if len(self.trail) > 1 else []
+            self.frames.append(self.camera.render(data, extra + trail))
+        self.count += 1
+
+    def write(self, path: Path) -> Path:
+        from lfd_sim.render import write_video
+
+        self.camera.close()
+        return write_video(path, self.frames, VIDEO_FPS)
+
+
+def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, video: bool = True,
+                     plots: bool = True, log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video."""
+    start = time.perf_counter()
+    task = FigureEight()
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    demos = get_demos(demos_spec, "figure-eight", seed)
+    timings["demonstrations_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    policy = learn(demos, seed=seed)
+    timings["learn_s"] = time.perf_counter() - t0
+    model = load_model("figure_eight")
+    recorder = None
+    if video:
+        curve = task.curve(150)
+        recorder = VideoRecorder(model, "front", lambda: [(curve, (0.1, 0.1, 0.1, 1.0), 2.0)])
+    t0 = time.perf_counter()
+    result = figure_eight_trial(policy, model, task, on_sample=recorder)
+    timings["reproduce_and_play_s"] = time.perf_counter() - t0
+    demo_scores = [score_path(d.tcp_pos, task) for d in demos.demos]
+    files = []
+    if recorder is not None:
+        t0 = time.perf_counter()
+        files.append(recorder.write(out / "figure_eight.mp4").name)
+        timings["video_s"] = time.perf_counter() - t0
+    if plots:
+        t0 = time.perf_counter()
+        from lfd_sim import plots as P
+
+        files += [P.plot_demonstrations(demos, out / "demonstrations.png", task.curve(400)).name,
+                  P.plot_joint_policy(policy, demos, out / "joint_policy.png").name,
+                  P.plot_figure_eight(result, policy, demos, task, out / "figure_eight.png").name]
+        timings["plots_s"] = time.perf_counter() - t0
+    metrics = {
+        "task": "figure-eight", "seed": seed, "n_demos": len(demos.demos),
+        "rms_error_m": result.score.rms_error_m, "hausdorff_m": result.score.hausdorff_m,
+        "max_error_m": result.score.max_error_m,
+        "demo_rms_error_m": [s.rms_error_m for s in demo_scores],
+        "demo_hausdorff_m": [s.hausdorff_m for s in demo_scores],
+        "diverged": result.log.diverged, "curve": task.to_dict(), "files": files,
+        "timings": timings, "wall_time_s": time.perf_counter() - start,
+    }
+    atomic_write_json(out / "metrics.json", metrics)
+    return metrics
+
+
+FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
+                            np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
+
+
+def trial_placements(n: int, seed: int, randomize: bool, demos: DemonstrationSet) -> list[Placement]:
+    """New placements: drawn from the regions (each trial from its own child of ``seed``) or one fixed.
+
+    Never one used by a demonstration: a draw within 1 cm of a demonstrated cup and bin is redrawn.
+    """
+    used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in demos.demos]
+    if not randomize:
+        return [FIXED_PLACEMENT] * n
+    out = []
+    for child in np.random.SeedSequence([seed, 1]).spawn(n):
+        rng = np.random.default_rng(child)
+        while True:
+            p = sample_placement(rng)
+            if all(np.linalg.norm(p.cup_xy - c) > 0.01 or np.linalg.norm(p.trash_xy - t) > 0.01 for c, t in used):
+                break
+        out.append(p)
+    return out
+
+
+def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, trials: int = 10,
+                    randomize: bool = True, video: bool = True, n_videos: int = 1, mode: str = "joint+task",
+                    plots: bool = True, placements: list[Placement] | None = None, allow_outside: bool = False,
+                    log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial."""
+    start = time.perf_counter()
+    if trials < 1:
+        raise InputError(f"trials: expected >= 1, got {trials}")
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    demos = get_demos(demos_spec, "grasp-empty", seed)
+    timings["demonstrations_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    policy = learn(demos, seed=seed)
+    timings["learn_s"] = time.perf_counter() - t0
+    placements = placements or trial_placements(trials, seed, randomize, demos)
+    for p in placements:
+        check_placement(p, allow_outside)
+    model = load_model("cup_trash")
+    records, files, first = [], [], None
+    t0 = time.perf_counter()
+    for i, p in enumerate(placements):
+        recorder = VideoRecorder(model, "front") if video and i < n_videos else None
+        tt = time.perf_counter()
+        res = grasp_trial(policy, model, p, mode=mode, on_sample=recorder)
+        rec = {"trial": i, **res.score.to_dict(), "wall_time_s": time.perf_counter() - tt}
+        records.append(rec)
+        first = first or res
+        if recorder is not None and recorder.frames:
+            files.append(recorder.write(out / f"grasp_empty_trial{i:02d}.mp4").name)
+        ok = sum(r["success"] for r in records)
+        log(f"[grasp-empty] trial {i + 1}/{len(placements)}: {'success' if res.score.success else res.score.failure}"
+            f" ({res.score.balls_in_trash}/{res.score.balls_total} balls), success so far {ok}/{i + 1}")
+    timings["trials_s"] = time.perf_counter() - t0
+    if plots:
+        t0 = time.perf_counter()
+        from lfd_sim import plots as P
+
+        files += [P.plot_demonstrations(demos, out / "demonstrations.png").name,
+                  P.plot_object_policies(policy, out / "object_policies.png").name,
+                  P.plot_joint_policy(policy, demos, out / "joint_policy.png").name]
+        if first is not None and first.reproduction is not None:
+            files.append(P.plot_fusion(first.reproduction, policy, placements[0], out / "fusion.png").name)
+        timings["plots_s"] = time.perf_counter() - t0
+    demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
+    metrics = {
+        "task": "grasp-empty", "seed": seed, "mode": mode, "randomize_objects": randomize,
+        "n_demos": len(demos.demos), "success_rate": float(np.mean([r["success"] for r in records])),
+        "trials": records, "demo_success": demo_ok, "demo_success_rate": float(np.mean(demo_ok)),
+        "demo_placements": [{"cup_xy": d.objects["cup"][:2].tolist(), "trash_xy": d.objects["trash"][:2].tolist()}
+                            for d in demos.demos],
+        "regions": {"cup": CUP_REGION.describe(), "trash": TRASH_REGION.describe()},
+        "files": files, "timings": timings, "wall_time_s": time.perf_counter() - start,
+    }
+    atomic_write_json(out / "metrics.json", metrics)
+    return metrics
