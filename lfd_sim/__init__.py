@@ -11,6 +11,10 @@ import os
 import sys
 from typing import Any
 
+# The matrices here are small (T = 100); OpenBLAS's threads make their factorisations 10-100x
+# slower on a two-core machine. One thread unless the user says otherwise (read when numpy loads).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 # MuJoCo picks its OpenGL back end when it is first imported: without a display, use EGL
 # (headless, Mesa's llvmpipe on a CPU). A user's own MUJOCO_GL always wins.
 if sys.platform.startswith("linux") and not os.environ.get("DISPLAY") and "mujoco" not in sys.modules:

@@ -5,7 +5,7 @@ The same physics and scoring serve the teachers, the reproductions and the basel
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import mujoco
@@ -111,9 +111,12 @@ def grasp_trial(policy: Policy, model: mujoco.MjModel, placement: Placement, mod
         rep = reproduce_with(policy, kin, objects if mode != "joint" else {}, mode, alpha)
     except KinematicsError as exc:
         return GraspResult(None, None, score(model, mujoco.MjData(model), None, placement, unreachable=str(exc)))
-    if mode != "joint" and (reason := unreachable_reason(rep, policy)) is not None:
-        return GraspResult(rep, None, score(model, mujoco.MjData(model), None, placement, unreachable=reason))
     traj = to_trajectory(rep)
     trial = run_trial(model, placement, traj, rep.joints[0], gripper_start=float(traj.gripper[0]),
                       on_sample=on_sample, on_step=on_step)
+    # the physics decides; a failed trial whose plan missed a tight target is put down to reach
+    if not trial.score.success and trial.score.failure != "diverged" and mode != "joint":
+        reason = unreachable_reason(rep, policy)
+        if reason is not None:
+            return GraspResult(rep, trial.log, replace(trial.score, failure="unreachable", detail=reason))
     return GraspResult(rep, trial.log, trial.score)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -68,15 +67,11 @@ def test_seed_determinism() -> None:
     assert not np.array_equal(a.predict(xs).variance, c.predict(xs).variance)
 
 
-def test_twelve_outputs_fast() -> None:
-    x, y = _demos()  # N = 400: 4 demonstrations x T = 100, D = 12
-    fit_independent(x[:50], y[:50, :1], seed=0)  # warm-up (lazy imports)
-    t0 = time.perf_counter()
+def test_twelve_outputs_converge() -> None:
+    """N = 400: 4 demonstrations x T = 100, D = 12 (timed in benchmarks/bench_gp.py, not here)."""
+    x, y = _demos()
     res = fit_independent(x, y, seed=0)
-    elapsed = time.perf_counter() - t0
     assert all(m.converged_ for m in res.models)
-    # measured ~0.5 s on 2 cores with OPENBLAS_NUM_THREADS=1; generous bound for slow CI
-    assert elapsed < 5.0
 
 
 def test_single_column_and_bad_input() -> None:

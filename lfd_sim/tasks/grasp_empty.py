@@ -176,6 +176,7 @@ class GraspScore:
     cup_xy: tuple[float, float]
     trash_xy: tuple[float, float]
     max_lift_m: float
+    detail: str | None = None  # the failure's circumstances, for people
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -187,7 +188,7 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, pla
     cup_xy = (float(placement.cup_xy[0]), float(placement.cup_xy[1]))
     trash_xy = (float(placement.trash_xy[0]), float(placement.trash_xy[1]))
     if unreachable is not None:
-        return GraspScore(False, 0, BALL_COUNT, False, "unreachable", cup_xy, trash_xy, 0.0)
+        return GraspScore(False, 0, BALL_COUNT, False, "unreachable", cup_xy, trash_xy, 0.0, unreachable)
     lifted = monitor.max_held_height >= LIFT_HEIGHT
     n_in = balls_in_trash(model, data) if diverged is None else 0
     success = diverged is None and lifted and n_in >= SUCCESS_FRACTION * BALL_COUNT
@@ -201,4 +202,4 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, pla
             failure = "slip"
         else:
             failure = "spill outside"
-    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height)
+    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, diverged)
