@@ -15,12 +15,20 @@ import numpy as np
 
 from lfd_sim.cli import atomic_write_json
 from lfd_sim.errors import InputError
+from lfd_sim.parallel import call, parallel_map
 from lfd_sim.pipeline import figure_eight_trial, grasp_trial
 from lfd_sim.policy import learn
 from lfd_sim.sim.model import load_model
 from lfd_sim.tasks.figure_eight import FigureEight, score_path
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
 from lfd_sim.teach.demofile import DemonstrationSet, load_demonstrations
+
+def _plot(name: str, *args: Any) -> Path:
+    """Draw one figure of :mod:`lfd_sim.plots` (imported here, so only plotting processes load matplotlib)."""
+    from lfd_sim import plots
+
+    return getattr(plots, name)(*args)
+
 
 VIDEO_FPS = 25.0
 VIDEO_SIZE = (320, 240)
@@ -99,11 +107,10 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
         timings["video_s"] = time.perf_counter() - t0
     if plots:
         t0 = time.perf_counter()
-        from lfd_sim import plots as P
-
-        files += [P.plot_demonstrations(demos, out / "demonstrations.png", task.curve(400)).name,
-                  P.plot_joint_policy(policy, demos, out / "joint_policy.png").name,
-                  P.plot_figure_eight(result, policy, demos, task, out / "figure_eight.png").name]
+        files += [p.name for p in parallel_map(call, [
+            (_plot, ("plot_demonstrations", demos, out / "demonstrations.png", task.curve(400)), {}),
+            (_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {}),
+            (_plot, ("plot_figure_eight", result, policy, demos, task, out / "figure_eight.png"), {})])]
         timings["plots_s"] = time.perf_counter() - t0
     metrics = {
         "task": "figure-eight", "seed": seed, "n_demos": len(demos.demos),
@@ -177,13 +184,12 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
     timings["trials_s"] = time.perf_counter() - t0
     if plots:
         t0 = time.perf_counter()
-        from lfd_sim import plots as P
-
-        files += [P.plot_demonstrations(demos, out / "demonstrations.png").name,
-                  P.plot_object_policies(policy, out / "object_policies.png").name,
-                  P.plot_joint_policy(policy, demos, out / "joint_policy.png").name]
+        jobs = [(_plot, ("plot_demonstrations", demos, out / "demonstrations.png"), {}),
+                (_plot, ("plot_object_policies", policy, out / "object_policies.png"), {}),
+                (_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {})]
         if first is not None and first.reproduction is not None:
-            files.append(P.plot_fusion(first.reproduction, policy, placements[0], out / "fusion.png").name)
+            jobs.append((_plot, ("plot_fusion", first.reproduction, policy, placements[0], out / "fusion.png"), {}))
+        files += [p.name for p in parallel_map(call, jobs)]
         timings["plots_s"] = time.perf_counter() - t0
     demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
     metrics = {

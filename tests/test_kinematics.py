@@ -46,6 +46,13 @@ def test_jacobian_matches_finite_differences(kin, orientation):
         np.testing.assert_allclose(jac, num, atol=1e-6)
 
 
+def test_closed_form_jacobian_equals_mj_jac_site(kin):
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        q = rng.uniform(kin.lower, kin.upper)
+        np.testing.assert_allclose(kin.jacobian(q, orientation=True), kin.jacobian_mujoco(q), atol=1e-12)
+
+
 def test_kinematics_has_no_side_effects(kin):
     q = np.array([3.0, 1.0, 2.0, 2.5, 3.0])
     p = kin.fk(q)

@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lfd_sim.errors import InputError
-from lfd_sim.sim.kinematics import Kinematics
+from lfd_sim.sim.kinematics import Kinematics, cross_rows
 
 
 class IKResult(NamedTuple):
@@ -23,7 +23,7 @@ def rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
 
     The trick: 0.5 * sum_i r_i x r*_i equals sin(angle) * axis for a rotation between the two frames.
     """
-    return 0.5 * np.cross(current.T, target.T).sum(axis=0)
+    return 0.5 * cross_rows(current.T, target.T).sum(axis=0)
 
 
 def damped_pinv(jac: np.ndarray, damping: float) -> np.ndarray:

@@ -34,6 +34,13 @@ def thesis_fk(theta: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(t1) * reach, np.sin(t1) * reach, height], axis=-1)
 
 
+def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays, written out: np.cross costs ~40 us of overhead a call."""
+    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+
+
 class Pose(NamedTuple):
     position: np.ndarray  # (3,) [m], world frame
     rotation: np.ndarray  # (3, 3) tcp frame axes as columns, world frame
@@ -52,6 +59,7 @@ class Kinematics:
         self.index = arm_index(self.model)
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
+        self._joint_ids = np.array([self.model.dof_jntid[a] for a in self.index.dof])
 
     @property
     def lower(self) -> np.ndarray:
@@ -83,19 +91,30 @@ class Kinematics:
 
     def jacobian(self, q: np.ndarray, orientation: bool = False) -> np.ndarray:
         """TCP Jacobian d x / d theta: (3, 5), or (6, 5) with the angular part below, world frame."""
+        return self.fk_and_jacobian(q, orientation)[1]
+
+    def fk_and_jacobian(self, q: np.ndarray, orientation: bool = False) -> tuple[Pose, np.ndarray]:
+        """Pose and Jacobian from one kinematics pass.
+
+        All five arm joints are hinges, so column j is axis_j x (p - anchor_j) (and axis_j for the
+        angular part), read from ``mj_kinematics``'s joint axes and anchors: the same numbers
+        ``mj_jacSite`` gives, without its centre-of-mass pass (tests compare both with finite
+        differences).
+        """
+        self._set(q)
+        d = self._data
+        p = d.site_xpos[self.index.tcp].copy()
+        axes = d.xaxis[self._joint_ids]  # (5, 3)
+        jp = cross_rows(axes, p - d.xanchor[self._joint_ids]).T  # (3, 5)
+        pose = Pose(p, d.site_xmat[self.index.tcp].reshape(3, 3).copy())
+        return pose, (np.vstack([jp, axes.T]) if orientation else jp)
+
+    def jacobian_mujoco(self, q: np.ndarray) -> np.ndarray:
+        """(6, 5) TCP Jacobian from ``mj_jacSite`` (reference for the closed form above)."""
         self._set(q)
         mujoco.mj_comPos(self.model, self._data)
         mujoco.mj_jacSite(self.model, self._data, self._jacp, self._jacr, self.index.tcp)
-        jp = self._jacp[:, self.index.dof]
-        if not orientation:
-            return jp.copy()
-        return np.vstack([jp, self._jacr[:, self.index.dof]])
-
-    def fk_and_jacobian(self, q: np.ndarray, orientation: bool = False) -> tuple[Pose, np.ndarray]:
-        """Pose and Jacobian with one kinematics pass."""
-        jac = self.jacobian(q, orientation)
-        return Pose(self._data.site_xpos[self.index.tcp].copy(),
-                    self._data.site_xmat[self.index.tcp].reshape(3, 3).copy()), jac
+        return np.vstack([self._jacp[:, self.index.dof], self._jacr[:, self.index.dof]])
 
     def shoulder(self) -> np.ndarray:
         """Position (3,) [m] of the shoulder point (joint 2's anchor) in the world frame."""

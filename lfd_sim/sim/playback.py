@@ -81,12 +81,20 @@ def servo_lead(model: mujoco.MjModel, index: ArmIndex | None = None) -> np.ndarr
     return (kv + model.dof_damping[index.dof]) / kp
 
 
+_FATAL_INDEX = np.array([int(w) for w in _FATAL_WARNINGS])
+
+
 def check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """Raise SimulationDiverged if MuJoCo warned of instability or the state is not finite."""
-    for warning, reason in _FATAL_WARNINGS.items():
-        if data.warning[warning].number > 0:
-            raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: {reason}")
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+    """Raise SimulationDiverged if MuJoCo warned of instability or the state is not finite.
+
+    MuJoCo resets a diverged state to qpos0 and carries on; its warning counters are the only
+    trace, so they are read after every step (one array read, about a microsecond).
+    """
+    counts = data.warning.number
+    if counts[_FATAL_INDEX].any():
+        first = _FATAL_INDEX[np.flatnonzero(counts[_FATAL_INDEX])[0]]
+        raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: {_FATAL_WARNINGS[mujoco.mjtWarning(first)]}")
+    if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
         raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: non-finite state")
 
 
@@ -153,10 +161,12 @@ def play(
 
     mujoco.mj_forward(model, data)
     sample()
+    # commands for every step at once: the reference at the time the step ends, plus the servo lead
+    t_steps = t0_traj + dt * np.arange(1, n_steps + 1)
+    ctrl_all = spline(np.clip(t_steps[:, None] + lead[None, :], t0_traj, t_end).ravel()).reshape(n_steps, 6, 6)
+    ctrl_all = ctrl_all[:, cols, cols]  # (n_steps, 6): joint j's spline at joint j's lead
     for step in range(1, n_steps + 1):
-        t = t0_traj + (data.time - start) + dt  # command for the state reached after this step
-        ctrl = spline(np.clip(t + lead, t0_traj, t_end))[cols, cols]
-        data.ctrl[act] = ctrl
+        data.ctrl[act] = ctrl_all[step - 1]
         try:
             mujoco.mj_step(model, data)
             if on_step is not None:

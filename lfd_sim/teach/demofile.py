@@ -20,6 +20,7 @@ import contextlib
 import json
 import os
 import tempfile
+import dataclasses
 import types
 import zipfile
 from collections.abc import Iterator, Mapping
@@ -178,6 +179,11 @@ class Demonstration:
         """time[-1] - time[0] [s]."""
         return float(self.time[-1] - self.time[0])
 
+    def __reduce__(self) -> tuple:
+        """Pickle (for process pools) through the constructor: read-only mappings travel as dicts."""
+        return (type(self), tuple(dict(v) if isinstance(v, types.MappingProxyType) else v
+                                  for v in (getattr(self, f.name) for f in dataclasses.fields(self))))
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Demonstration):
             return NotImplemented
@@ -252,6 +258,11 @@ class DemonstrationSet:
 
     def __getitem__(self, index: int) -> Demonstration:
         return self.demos[index]
+
+    def __reduce__(self) -> tuple:
+        """Pickle (for process pools) through the constructor: read-only mappings travel as dicts."""
+        return (type(self), tuple(dict(v) if isinstance(v, types.MappingProxyType) else v
+                                  for v in (getattr(self, f.name) for f in dataclasses.fields(self))))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, DemonstrationSet):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Callable
 
 import mujoco
@@ -14,6 +15,7 @@ from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, arm_index, home_qpos, 
 from lfd_sim.sim.playback import play
 from lfd_sim.tasks.figure_eight import FigureEight
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.parallel import call, parallel_map
 from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
 
@@ -74,17 +76,15 @@ def demonstrate(seed: int, task: FigureEight = FigureEight(), perturbation: Pert
 
 def demonstrations(n: int, seed: int = 0, task: FigureEight = FigureEight(),
                    perturbation: Perturbation = Perturbation(),
-                   progress: Callable[[int, int], None] | None = None) -> DemonstrationSet:
-    """``n`` demonstrations; demo i's seed is spawned from ``seed`` (reproducible alone)."""
+                   progress: Callable[[int, int], None] | None = None, workers: int | None = None) -> DemonstrationSet:
+    """``n`` demonstrations; demo i's seed is spawned from ``seed`` (reproducible alone).
+
+    Recorded in ``workers`` processes (default: up to 2); the result does not depend on it.
+    """
     if n < 1:
         raise InputError(f"number of demonstrations: expected >= 1, got {n}")
     seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
-    model = load_model("katana")
-    demos = []
-    for i, s in enumerate(seeds):
-        demos.append(demonstrate(s, task, perturbation, model))
-        if progress:
-            progress(i + 1, n)
+    demos = parallel_map(partial(demonstrate, task=task, perturbation=perturbation), seeds, workers, progress)
     return DemonstrationSet(task="figure-eight", seed=seed, rate_hz=RATE_HZ, joint_names=ARM_JOINTS,
                             gripper_name=GRIPPER_JOINTS[0],
                             task_params={"task": task.to_dict(), "perturbation": perturbation.to_dict(),

@@ -22,6 +22,7 @@ from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, play
 from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, GraspMonitor, GraspScore, Placement,
                                        check_placement, place_objects, sample_placement, score)
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.parallel import call, parallel_map
 from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
 
@@ -180,19 +181,18 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
 
 def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbation(),
                    placements: list[Placement] | None = None,
-                   progress: Callable[[int, int], None] | None = None) -> DemonstrationSet:
-    """``n`` demonstrations, each at its own placement drawn from the regions (or given)."""
+                   progress: Callable[[int, int], None] | None = None, workers: int | None = None) -> DemonstrationSet:
+    """``n`` demonstrations, each at its own placement drawn from the regions (or given).
+
+    Recorded in ``workers`` processes (default: up to 2); the result does not depend on it.
+    """
     if n < 1:
         raise InputError(f"number of demonstrations: expected >= 1, got {n}")
     if placements is not None and len(placements) != n:
         raise InputError(f"placements: expected {n}, got {len(placements)}")
     seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
-    model = load_model("cup_trash")
-    demos = []
-    for i, s in enumerate(seeds):
-        demos.append(demonstrate(s, placements[i] if placements else None, perturbation, model))
-        if progress:
-            progress(i + 1, n)
+    jobs = [(demonstrate, (s, placements[i] if placements else None, perturbation), {}) for i, s in enumerate(seeds)]
+    demos = parallel_map(call, jobs, workers, progress)
     params = {"perturbation": perturbation.to_dict(), "model": "cup_trash",
               "cup_region": {"radius_m": list(CUP_REGION.radius), "azimuth_rad": list(CUP_REGION.azimuth)},
               "trash_region": {"radius_m": list(TRASH_REGION.radius), "azimuth_rad": list(TRASH_REGION.azimuth)},

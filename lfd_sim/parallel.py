@@ -1,0 +1,51 @@
+"""A tiny process pool for independent jobs (demonstrations, figures) on a few cores.
+
+Results come back in input order, so what is computed does not depend on the worker count.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any, Callable, Iterable, TypeVar
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+def default_workers() -> int:
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+def parallel_map(fn: Callable[[T], R], items: Iterable[T], workers: int | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> list[R]:
+    """``[fn(x) for x in items]``, in ``workers`` forked processes when that can help.
+
+    Forking (not spawning) keeps start-up to milliseconds; it is used only on Linux and only for
+    pure computations that hold no OpenGL context. With one worker or one item it runs inline.
+    """
+    items = list(items)
+    workers = default_workers() if workers is None else workers
+    out: list[R] = []
+    if workers <= 1 or len(items) <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        results: Iterable[R] = map(fn, items)
+        pool = None
+    else:
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("fork"))
+        results = pool.map(fn, items)
+    try:
+        for r in results:
+            out.append(r)
+            if progress:
+                progress(len(out), len(items))
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    return out
+
+
+def call(job: tuple[Callable[..., Any], tuple, dict]) -> Any:
+    """Run one (function, args, kwargs) job: for parallel_map over heterogeneous calls."""
+    fn, args, kwargs = job
+    return fn(*args, **kwargs)
