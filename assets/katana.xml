@@ -48,7 +48,7 @@
   </visual>
 
   <worldbody>
-    <light name="katana_sun" pos="0.4 -0.4 1.8" dir="-0.2 0.2 -1" directional="true" diffuse="0.5 0.5 0.5"/>
+    <light name="katana_sun" pos="0.4 -0.4 1.8" dir="-0.2 0.2 -1" directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>
     <!-- The base plate lies in z = 0 of this body; the shoulder (joint 2 axis) is 201.5 mm above it. -->
     <body name="base" childclass="katana">
       <inertial pos="0 0 0.04" mass="1.4" diaginertia="0.004 0.004 0.004"/>

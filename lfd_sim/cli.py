@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import tempfile
 import time
@@ -12,6 +11,7 @@ import traceback
 from pathlib import Path
 from typing import Any, Callable
 
+from lfd_sim.atomic import atomic_write_text
 from lfd_sim.errors import LfdSimError
 
 
@@ -62,23 +62,6 @@ def prepare_out_dir(path: Path) -> Path:
         probe.close()
     except OSError as exc:
         raise CliError(f"output folder {str(path)!r} is not writable: {exc.strerror or exc}") from exc
-    return path
-
-
-def atomic_write_text(path: Path, text: str) -> Path:
-    """Write text to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return path
 
 

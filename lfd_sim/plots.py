@@ -5,8 +5,6 @@ matplotlib with the Agg back end; imported only when a plot is asked for.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from lfd_sim.atomic import atomic_path  # noqa: E402
 from lfd_sim.teach.demofile import DemonstrationSet  # noqa: E402
 
 JOINT_LABELS = [r"$\theta_1$", r"$\theta_2$", r"$\theta_3$", r"$\theta_4$", r"$\theta_5$", "gripper"]
@@ -23,19 +22,12 @@ JOINT_LABELS = [r"$\theta_1$", r"$\theta_2$", r"$\theta_3$", r"$\theta_4$", r"$\
 
 def save(fig: Any, path: str | Path) -> Path:
     """Save a figure through a temporary file and a rename; close it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", format=path.suffix.lstrip("."))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110, bbox_inches="tight", format=Path(path).suffix.lstrip("."))
     finally:
         plt.close(fig)
-    return path
+    return Path(path)
 
 
 def plot_demonstrations(demos: DemonstrationSet, path: str | Path, curve: np.ndarray | None = None) -> Path:

@@ -8,8 +8,6 @@ object's initial position. Pure numerics: the demonstrations carry all that is n
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from lfd_sim.atomic import atomic_path
 from lfd_sim.errors import InputError, PolicyFileError
 from lfd_sim.learn.align import align
 from lfd_sim.learn.multi import fit_independent
@@ -61,15 +60,8 @@ class Policy:
                   "joint_var": self.joint_var, "rel_mean": self.rel_mean, "rel_var": self.rel_var,
                   "meta": np.array(json.dumps({"task": self.task, "duration": self.duration,
                                                "frames": list(self.frames), "info": self.info}))}
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".npz")
-        os.close(fd)
-        try:
+        with atomic_path(path, suffix=".npz") as tmp:
             np.savez(tmp, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
         return path
 
     @staticmethod

@@ -7,7 +7,6 @@ Import this module only when pictures are wanted: physics never needs an OpenGL 
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 from lfd_sim import sim  # first: imports MuJoCo safely whatever MUJOCO_GL says
@@ -15,6 +14,7 @@ from lfd_sim import sim  # first: imports MuJoCo safely whatever MUJOCO_GL says
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from lfd_sim.atomic import atomic_path  # noqa: E402
 from lfd_sim.errors import InputError, RenderError
 from lfd_sim.sim.model import camera_id
 
@@ -81,10 +81,7 @@ def write_video(path: str | Path, frames: list[np.ndarray], fps: float) -> Path:
         raise InputError(f"{path}: no frames to write")
     import imageio.v2 as imageio  # imported here: only video writing needs it
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent, prefix=f".{path.stem}.")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         if path.suffix == ".mp4":
             with imageio.get_writer(tmp, fps=fps, codec="libx264", quality=7, macro_block_size=8,
                                     ffmpeg_log_level="error", format="FFMPEG") as writer:
@@ -92,10 +89,6 @@ def write_video(path: str | Path, frames: list[np.ndarray], fps: float) -> Path:
                     writer.append_data(frame)
         else:
             imageio.mimsave(tmp, frames, format="GIF", duration=1.0 / fps, loop=0)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return path
 
 
@@ -103,14 +96,6 @@ def save_png(path: str | Path, image: np.ndarray) -> Path:
     """Write one RGB image atomically."""
     import imageio.v2 as imageio
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent, prefix=f".{path.stem}.")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         imageio.imwrite(tmp, image, format="PNG")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return Path(path)
