@@ -16,9 +16,11 @@ from typing import Any
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 # MuJoCo picks its OpenGL back end when it is first imported: without a display, use EGL
-# (headless, Mesa's llvmpipe on a CPU). A user's own MUJOCO_GL always wins.
-if sys.platform.startswith("linux") and not os.environ.get("DISPLAY") and "mujoco" not in sys.modules:
-    os.environ.setdefault("MUJOCO_GL", "egl")
+# (headless, Mesa's llvmpipe on a CPU); a back end that cannot load disables rendering only.
+# A user's own MUJOCO_GL always wins when it works.
+from lfd_sim import _gl  # noqa: E402
+
+_gl.configure()
 
 from lfd_sim.errors import (
     DemonstrationFileError,

@@ -13,6 +13,19 @@ from pathlib import Path
 from typing import Iterator
 
 
+TEMP_MARK = ".lfdsim-tmp."  # in every temporary name, so that leftovers of a killed run can be found
+
+
+def remove_stale_temporaries(folder: str | Path) -> int:
+    """Delete temporary files a killed run left in ``folder`` (never a finished output). Returns the count."""
+    n = 0
+    for p in Path(folder).glob(f".*{TEMP_MARK}*"):
+        if p.is_file():
+            p.unlink(missing_ok=True)
+            n += 1
+    return n
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -29,7 +42,7 @@ def atomic_path(path: str | Path, suffix: str | None = None) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix or path.suffix)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}{TEMP_MARK}", suffix=suffix or path.suffix)
     os.close(fd)
     tmp = Path(name)
     try:

@@ -11,7 +11,7 @@ import traceback
 from pathlib import Path
 from typing import Any, Callable
 
-from lfd_sim.atomic import atomic_write_text
+from lfd_sim.atomic import atomic_write_text, remove_stale_temporaries
 from lfd_sim.errors import LfdSimError
 
 
@@ -60,6 +60,7 @@ def prepare_out_dir(path: Path) -> Path:
         path.mkdir(parents=True, exist_ok=True)
         probe = tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-", delete=True)
         probe.close()
+        remove_stale_temporaries(path)
     except OSError as exc:
         raise CliError(f"output folder {str(path)!r} is not writable: {exc.strerror or exc}") from exc
     return path

@@ -83,6 +83,10 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
                      plots: bool = True, log: Callable[[str], None] = print) -> dict[str, Any]:
     """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video."""
     start = time.perf_counter()
+    if video:
+        from lfd_sim.render import ensure_available
+
+        ensure_available()  # say so now, not after the work
     task = FigureEight()
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -156,6 +160,10 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
     start = time.perf_counter()
     if trials < 1:
         raise InputError(f"trials: expected >= 1, got {trials}")
+    if video and n_videos > 0:
+        from lfd_sim.render import ensure_available
+
+        ensure_available()
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     demos = get_demos(demos_spec, "grasp-empty", seed)

@@ -107,7 +107,7 @@ def plot_figure_eight(result: Any, policy: Any, demos: DemonstrationSet, task: A
     ax = axes[1]
     for i, d in enumerate(demos.demos):
         ax.plot(d.time / d.time[-1], tree.query(d.tcp_pos)[0] * 1e3, lw=0.8, label=f"demo {i}")
-    ax.plot(result.log.time / result.log.time[-1], tree.query(ex)[0] * 1e3, "C3", lw=1.6, label="reproduction")
+    ax.plot(result.log.time / result.log.time[-1], tree.query(ex)[0] * 1e3, "k", lw=1.8, label="reproduction")
     ax.set(xlabel="normalised time", ylabel="distance to the ideal curve [mm]")
     ax.legend(fontsize=8)
     return save(fig, path)

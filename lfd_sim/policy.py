@@ -94,6 +94,23 @@ def demo_matrix(demos: DemonstrationSet, frames: tuple[str, ...]) -> list[np.nda
     return out
 
 
+REACH_TOLERANCE = 0.05  # [m] horizontal distance within which a demonstration must pass each object
+
+
+def check_reaches_objects(demos: DemonstrationSet, frames: tuple[str, ...], tol: float = REACH_TOLERANCE) -> None:
+    """Refuse a demonstration whose TCP never passes within ``tol`` (horizontally) of an object.
+
+    Such a demonstration shows nothing about that object, and its relative trajectory would only
+    widen the variance the fusion relies on.
+    """
+    for i, d in enumerate(demos.demos):
+        for f in frames:
+            closest = float(np.min(np.linalg.norm(d.tcp_pos[:, :2] - d.objects[f][:2], axis=1)))
+            if closest > tol:
+                raise InputError(f"demonstration {i} never comes within {tol * 100:.0f} cm of the {f} "
+                                 f"(closest {closest * 100:.1f} cm, horizontally): it does not show the task")
+
+
 def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heteroscedastic: bool = True,
           frames: tuple[str, ...] | None = None, seed: int = 0, dtw_window: int | None = None) -> Policy:
     """Encode ``demos`` as a :class:`Policy`.
@@ -116,6 +133,7 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     missing = [f for f in frames if f not in demos.demos[0].objects]
     if missing:
         raise InputError(f"frames {missing} not among the demonstrations' objects {sorted(demos.demos[0].objects)}")
+    check_reaches_objects(demos, frames)
     mats = demo_matrix(demos, frames)
     times = [d.time for d in demos.demos]
     if use_dtw:

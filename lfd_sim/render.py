@@ -25,6 +25,13 @@ INSTALL_HINT = (
 )
 
 
+def ensure_available() -> None:
+    """Raise RenderError now (before long work) if this process cannot render."""
+    if sim.GL_IMPORT_ERROR is not None:
+        raise RenderError(f"MuJoCo could not load the OpenGL back end MUJOCO_GL={sim.REQUESTED_GL or '(unset)'} "
+                          f"({sim.GL_IMPORT_ERROR}); {INSTALL_HINT}")
+
+
 class Camera:
     """Renders one named camera of a model to RGB arrays (height, width, 3) uint8."""
 
@@ -37,9 +44,7 @@ class Camera:
                 f"{model.vis.global_.offwidth}x{model.vis.global_.offheight} (<visual><global offwidth/offheight>)")
         self.camera = camera_id(model, camera)
         backend = sim.REQUESTED_GL or "(unset)"
-        if sim.GL_IMPORT_ERROR is not None:
-            raise RenderError(f"MuJoCo could not load the OpenGL back end MUJOCO_GL={backend} "
-                              f"({sim.GL_IMPORT_ERROR}); {INSTALL_HINT}")
+        ensure_available()
         try:
             self._renderer = mujoco.Renderer(model, height=height, width=width, max_geom=4000)
         except Exception as exc:  # the GL back ends raise assorted RuntimeError/ImportError/OSError types

@@ -11,8 +11,10 @@ from __future__ import annotations
 import os
 import sys
 
-GL_IMPORT_ERROR: str | None = None
-REQUESTED_GL: str = os.environ.get("MUJOCO_GL", "")
+from lfd_sim import _gl
+
+GL_IMPORT_ERROR: str | None = _gl.GL_PROBLEM
+REQUESTED_GL: str = _gl.REQUESTED or os.environ.get("MUJOCO_GL", "")
 
 
 def _import_mujoco() -> None:

@@ -130,8 +130,8 @@ def play(
     """Drive the servos along ``trajectory`` from ``data``'s current state; record at ``rate_hz``.
 
     The trajectory's time is measured from ``data.time`` at the call. After its end the last
-    command is held for ``settle`` [s]. ``on_step`` is called after every physics step (for
-    fault injection or custom sensors), ``on_sample`` at every recorded sample (for video frames).
+    command is held for ``settle`` [s]. ``on_step`` is called before every physics step, after the
+    controls are set (for fault injection), ``on_sample`` at every recorded sample (video frames).
     A divergence stops the rollout and is reported in ``PlaybackLog.diverged``, never raised.
     """
     if rate_hz <= 0:
@@ -168,9 +168,9 @@ def play(
     for step in range(1, n_steps + 1):
         data.ctrl[act] = ctrl_all[step - 1]
         try:
-            mujoco.mj_step(model, data)
             if on_step is not None:
                 on_step(data)
+            mujoco.mj_step(model, data)
             check_state(model, data)
         except SimulationDiverged as exc:
             diverged = str(exc)

@@ -21,6 +21,7 @@ TRASH_INNER_HALF = 0.09  # [m] half width of the bin's inside
 TRASH_WALL_HEIGHT = 0.07  # [m]
 LIFT_HEIGHT = 0.05  # [m] the cup's bottom must rise this far above the table while held
 SUCCESS_FRACTION = 0.8  # of the balls in the bin
+POUR_ROLL_START = np.deg2rad(3.0)  # [rad] joint 5 rolled this far from its start: the pour has begun
 
 
 @dataclass(frozen=True)
@@ -137,7 +138,10 @@ class GraspMonitor:
         self.max_held_height = 0.0  # [m] highest bottom of the cup while held by both pads
         self.held_samples = 0
         self.released_after_lift = False
+        self.max_tilt_before_pour = 0.0  # [rad] of the cup's axis from vertical, while held, before joint 5 rolls
         self._lifted = False
+        self._roll0: float | None = None
+        self._q5 = int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "joint5")])
 
     def held(self, data: mujoco.MjData) -> bool:
         touching = set()
@@ -149,10 +153,15 @@ class GraspMonitor:
 
     def __call__(self, data: mujoco.MjData) -> None:
         bottom = float(data.geom_xpos[self.ids.cup_bottom][2]) - CUP_BOTTOM_HALF
+        roll = float(data.qpos[self._q5])
+        self._roll0 = roll if self._roll0 is None else self._roll0
         if self.held(data):
             self.held_samples += 1
             self.max_held_height = max(self.max_held_height, bottom)
             self._lifted = self._lifted or bottom >= LIFT_HEIGHT
+            if abs(roll - self._roll0) < POUR_ROLL_START:
+                tilt = float(np.arccos(np.clip(data.xmat[self.ids.cup][8], -1.0, 1.0)))
+                self.max_tilt_before_pour = max(self.max_tilt_before_pour, tilt)
         elif self._lifted and bottom > 0.01:
             self.released_after_lift = True  # let go of (or dropped) the cup in the air
 
@@ -177,6 +186,7 @@ class GraspScore:
     trash_xy: tuple[float, float]
     max_lift_m: float
     detail: str | None = None  # the failure's circumstances, for people
+    max_tilt_before_pour_deg: float = 0.0  # the cup's largest tilt while carried, before the pour
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -202,4 +212,5 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, pla
             failure = "slip"
         else:
             failure = "spill outside"
-    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, diverged)
+    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, diverged,
+                      float(np.rad2deg(monitor.max_tilt_before_pour)))

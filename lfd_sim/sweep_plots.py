@@ -1,0 +1,99 @@
+"""Figures of the sweeps (:mod:`lfd_sim.sweeps`), small PNGs written atomically."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from lfd_sim.plots import plt, save
+from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION
+
+
+def plot_rates(points: Sequence[Any], xlabel: str, title: str, path: Path, xscale: float = 1.0) -> Path:
+    """Success rate with Wilson 95% intervals against a swept value (``RatePoint``s); x shown times ``xscale``."""
+    x = np.array([p.value for p in points]) * xscale
+    rate = np.array([p.successes / p.n for p in points])
+    lo, hi = np.array([p.low for p in points]), np.array([p.high for p in points])
+    fig, ax = plt.subplots(figsize=(4.6, 3.0))
+    ax.errorbar(x, rate, yerr=[rate - lo, hi - rate], fmt="o-", capsize=4)
+    for xi, p in zip(x, points):
+        ax.annotate(f"{p.successes}/{p.n}", (xi, p.successes / p.n), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set(xlabel=xlabel, ylabel="success rate", ylim=(-0.05, 1.1), title=title)
+    return save(fig, path)
+
+
+def _region(ax: Any, region: Any, **kw: Any) -> None:
+    a = np.linspace(*region.azimuth, 50)
+    r0, r1 = region.radius
+    xs = np.r_[r0 * np.cos(a), r1 * np.cos(a[::-1]), r0 * np.cos(a[:1])]
+    ys = np.r_[r0 * np.sin(a), r1 * np.sin(a[::-1]), r0 * np.sin(a[:1])]
+    ax.plot(xs, ys, **kw)
+
+
+def plot_map(res: Any, path: Path) -> Path:
+    """Left: success over the grid of cup positions, the demonstrated cups and the regions; right: success
+    against the distance from the nearest demonstrated placement."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+    ok = res.success.astype(bool)
+    ax.scatter(res.cup_xy[ok, 0], res.cup_xy[ok, 1], c="C2", marker="o", s=30, label="success")
+    ax.scatter(res.cup_xy[~ok, 0], res.cup_xy[~ok, 1], c="C3", marker="x", s=30, label="failure")
+    ax.scatter(res.demo_cups[:, 0], res.demo_cups[:, 1], c="k", marker="*", s=90, label="demonstrated cup")
+    ax.scatter([res.trash_xy[0]], [res.trash_xy[1]], c="C1", marker="s", s=60, label="bin (fixed)")
+    _region(ax, CUP_REGION, color="C0", lw=1, label="cup region")
+    _region(ax, TRASH_REGION, color="C1", lw=1, ls="--", label="bin region")
+    ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="success over the table")
+    ax.legend(fontsize=6, loc="lower left")
+    bins = np.linspace(0, res.distance.max() + 1e-9, 6)
+    idx = np.clip(np.digitize(res.distance, bins) - 1, 0, len(bins) - 2)
+    centres = 0.5 * (bins[1:] + bins[:-1])
+    rate = [res.success[idx == b].mean() if np.any(idx == b) else np.nan for b in range(len(centres))]
+    bx.scatter(res.distance * 100, res.success + np.random.default_rng(0).uniform(-0.03, 0.03, res.success.size),
+               s=10, alpha=0.6, c="k")
+    bx.plot(centres * 100, rate, "o-", color="C0", label="rate per bin")
+    bx.set(xlabel="distance from nearest demonstrated placement [cm]", ylabel="success", ylim=(-0.1, 1.1),
+           title="interpolation vs extrapolation")
+    bx.legend(fontsize=7)
+    return save(fig, path)
+
+
+def plot_recovery(points: Sequence[Any], path: Path) -> Path:
+    n = [p.n_demos for p in points]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(8.0, 3.0))
+    ax.plot(n, [p.error_m * 1000 for p in points], "o-")
+    ax.set(xlabel="demonstrations", ylabel="mean distance [mm]", title="GP mean vs unperturbed path (cup frame)")
+    bx.plot(n, [p.coverage for p in points], "o-", label="held-out samples in band")
+    bx.axhline(0.95, color="k", ls=":", label="nominal 95%")
+    bx.set(xlabel="demonstrations", ylabel="coverage", ylim=(0, 1.02), title="95% band calibration")
+    bx.legend(fontsize=7)
+    return save(fig, path)
+
+
+def plot_weights(rep: Any, policy: Any, path: Path) -> Path:
+    """Fig. 4.11 style: the share of each constraint in the fused precision over time."""
+    fig, ax = plt.subplots(figsize=(6.0, 2.8))
+    steps = np.arange(rep.weights.shape[0])
+    for j, label in enumerate(["joint policy", *policy.frames]):
+        ax.plot(steps, rep.weights[:, j], label=label, lw=1.6)
+    ax.set(xlabel="time step", ylabel="share of fused precision", ylim=(0, 1.02),
+           title="which constraint rules when (joint+task)")
+    ax.legend(fontsize=7)
+    return save(fig, path)
+
+
+def plot_failures(summary: dict[str, Any], path: Path) -> Path:
+    """Failures by reason per method, from an evaluation's summary.json."""
+    names = list(summary["methods"])
+    reasons = sorted({k for m in names for k in summary["methods"][m]["failures"]})
+    fig, ax = plt.subplots(figsize=(1.0 * len(names) + 2.5, 3.0))
+    bottom = np.zeros(len(names))
+    for i, reason in enumerate(reasons):
+        c = np.array([summary["methods"][m]["failures"].get(reason, 0) for m in names])
+        ax.bar(names, c, bottom=bottom, label=reason, color=f"C{i + 1}")
+        bottom += c
+    ax.set(ylabel="failed trials", title=f"failures by reason ({summary['methods'][names[0]]['n']} trials each)")
+    ax.tick_params(axis="x", rotation=30)
+    if reasons:
+        ax.legend(fontsize=7)
+    return save(fig, path)

@@ -1,0 +1,218 @@
+"""The questions the harness answers, as sweeps: one function each, data out, plots in :mod:`lfd_sim.sweep_plots`.
+
+- :func:`sweep_demos`: success against the number of demonstrations (2, 3, 4, 6, 8).
+- :func:`sweep_perturbation`: success against the teacher's hand noise or the size of the time warps.
+- :func:`sweep_distance`: success over a grid of cup positions (a map over the table) and against the
+  distance of the placement from the demonstrated ones (interpolation versus extrapolation).
+- :func:`sweep_recovery`: how well the GP mean recovers the teacher's unperturbed path, and whether the
+  95% bands hold held-out demonstrations 95% of the time.
+- :func:`fusion_weights`: the share of each frame in the fused precision over time (Fig. 4.11).
+
+Every sweep takes one ``seed``; its trials run through :func:`lfd_sim.trials.run_trial_spec` on
+``workers`` processes, so results do not depend on the worker count.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, NamedTuple, Sequence
+
+import numpy as np
+
+from lfd_sim.stats import wilson_interval
+from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement
+from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.trials import TrialSpec, run_trial_spec
+
+
+class RatePoint(NamedTuple):
+    """Success at one setting of a sweep: value, successes, trials and the Wilson 95% interval."""
+
+    value: float
+    successes: int
+    n: int
+    low: float
+    high: float
+    failures: dict[str, int]
+
+
+def _record_set(args: tuple[int, int, dict, list | None]) -> Any:
+    import lfd_sim  # noqa: F401
+    from lfd_sim.teach.grasp_empty import demonstrations
+
+    n, seed, perturbation, placements = args
+    pl = [Placement(np.array(c), np.array(t)) for c, t in placements] if placements else None
+    return demonstrations(n, seed=seed, perturbation=Perturbation(**perturbation), placements=pl)
+
+
+def _map(fn: Any, items: list, workers: int) -> list:
+    """``fn`` over ``items`` in order, on ``workers`` spawned processes (in this one if 1)."""
+    if workers <= 1 or len(items) <= 1:
+        return [fn(x) for x in items]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(min(workers, len(items)), mp_context=multiprocessing.get_context("spawn")) as pool:
+        return list(pool.map(fn, items))
+
+
+def record_sets(specs: list[tuple[int, int, Perturbation, list[Placement] | None]], workers: int) -> list[Any]:
+    """Demonstration sets (n, seed, perturbation, placements) recorded in parallel."""
+    items = [(n, s, p.to_dict(), [(pl.cup_xy.tolist(), pl.trash_xy.tolist()) for pl in pls] if pls else None)
+             for n, s, p, pls in specs]
+    return _map(_record_set, items, workers)
+
+
+def _save(demos: Any, folder: Path, name: str) -> str:
+    from lfd_sim.teach.demofile import save_demonstrations
+
+    folder.mkdir(parents=True, exist_ok=True)
+    return str(save_demonstrations(folder / f"{name}.npz", demos).resolve())
+
+
+def placements(n: int, seed: int, demos: Any) -> list[Placement]:
+    from lfd_sim.experiment import trial_placements
+
+    return trial_placements(n, seed, True, demos)
+
+
+def run_conditions(conditions: list[tuple[str, list[Placement]]], seed: int, workers: int,
+                   method: str = "full") -> list[list[dict]]:
+    """Grasp trials of ``method`` for each (demonstrations file, placements); records per condition, in order."""
+    specs = [TrialSpec("grasp-empty", method, i, seed, path, tuple(map(float, p.cup_xy)), tuple(map(float, p.trash_xy)))
+             for path, pls in conditions for i, p in enumerate(pls)]
+    records = _map(run_trial_spec, specs, workers)
+    out, k = [], 0
+    for _, pls in conditions:
+        out.append(records[k:k + len(pls)])
+        k += len(pls)
+    return out
+
+
+def rate_point(value: float, records: list[dict]) -> RatePoint:
+    k = sum(r["success"] for r in records)
+    ci = wilson_interval(k, len(records))
+    fails: dict[str, int] = {}
+    for r in records:
+        if not r["success"]:
+            fails[r["failure"]] = fails.get(r["failure"], 0) + 1
+    return RatePoint(value, k, len(records), ci.low, ci.high, fails)
+
+
+def subset(demos: Any, k: int) -> Any:
+    """The first ``k`` demonstrations of a set, as a set."""
+    return replace(demos, demos=tuple(demos.demos[:k]))
+
+
+def sweep_demos(work: Path, counts: Sequence[int] = (2, 3, 4, 6, 8), trials: int = 20, seed: int = 0,
+                workers: int = 2) -> list[RatePoint]:
+    """Success of ``full`` against the number of demonstrations (the first k of one recorded set)."""
+    (full,) = record_sets([(max(counts), seed, Perturbation(), None)], workers)
+    pls = placements(trials, seed, full)
+    conds = [(_save(subset(full, k), work, f"demos_{k}"), pls) for k in counts]
+    return [rate_point(k, rs) for k, rs in zip(counts, run_conditions(conds, seed, workers))]
+
+
+def sweep_perturbation(work: Path, field: str, values: Sequence[float], n_demos: int = 4, trials: int = 20,
+                       seed: int = 0, workers: int = 2) -> list[RatePoint]:
+    """Success of ``full`` when the teacher's ``field`` (hand_rms [m] or warp_amplitude) takes ``values``.
+
+    The same seed at every level: the placements and the random draws differ only by the scale.
+    """
+    sets = record_sets([(n_demos, seed, replace(Perturbation(), **{field: v}), None) for v in values], workers)
+    pls = placements(trials, seed, sets[0])
+    conds = [(_save(d, work, f"{field}_{i}"), pls) for i, d in enumerate(sets)]
+    return [rate_point(v, rs) for v, rs in zip(values, run_conditions(conds, seed, workers))]
+
+
+class MapResult(NamedTuple):
+    """cup_xy: (n, 2) grid of cup positions [m]; success: (n,); distance: (n,) [m] of each placement from the
+    nearest demonstrated one; demo_cups: (k, 2); trash_xy: (2,) the bin, fixed at the demonstrated mean."""
+
+    cup_xy: np.ndarray
+    success: np.ndarray
+    distance: np.ndarray
+    demo_cups: np.ndarray
+    trash_xy: np.ndarray
+    failures: list[str | None]
+
+
+def sweep_distance(work: Path, grid: tuple[int, int] = (10, 8), n_demos: int = 4, seed: int = 0,
+                   workers: int = 2, margin: float = 0.04) -> MapResult:
+    """Success over a polar grid of cup positions around the cup region, ``margin`` [m / rad-equivalent] wider."""
+    from lfd_sim.baselines import placement_distance, placement_of
+
+    (demos,) = record_sets([(n_demos, seed, Perturbation(), None)], workers)
+    path = _save(demos, work, "map_demos")
+    trash = np.mean([d.objects["trash"][:2] for d in demos.demos], axis=0)
+    r = np.linspace(CUP_REGION.radius[0] - margin, CUP_REGION.radius[1] + margin, grid[0])
+    a = np.linspace(CUP_REGION.azimuth[0] - margin / 0.5, CUP_REGION.azimuth[1] + margin / 0.5, grid[1])
+    rr, aa = np.meshgrid(r, a, indexing="ij")
+    cups = np.column_stack([(rr * np.cos(aa)).ravel(), (rr * np.sin(aa)).ravel()])  # (n, 2)
+    pls = [Placement(c, trash) for c in cups]
+    (records,) = run_conditions([(path, pls)], seed, workers)
+    dist = np.array([min(placement_distance(p, placement_of(d)) for d in demos.demos) for p in pls])
+    return MapResult(cups, np.array([r["success"] for r in records]), dist,
+                     np.array([d.objects["cup"][:2] for d in demos.demos]), trash, [r["failure"] for r in records])
+
+
+class RecoveryPoint(NamedTuple):
+    """n_demos; error_m: mean distance [m] of the learned TCP path (relative to the cup) to the teacher's
+    unperturbed one; coverage: fraction of held-out samples inside the 95% band; n_held_out."""
+
+    n_demos: int
+    error_m: float
+    coverage: float
+    n_held_out: int
+
+
+def _band_coverage(policy: Any, demo: Any, frame: int) -> float:
+    """Fraction of ``demo``'s TCP-relative-to-object samples, DTW-aligned to the policy's time base by the
+    joint angles, that lie within the policy's mean +- 1.96 sd along each axis."""
+    from lfd_sim.learn.dtw import dtw
+    from lfd_sim.learn.resample import resample
+
+    rel = np.asarray(demo.tcp_pos) - np.asarray(demo.objects[policy.frames[frame]])  # (n, 3)
+    cols = resample(np.hstack([demo.joints, rel]), policy.T, time=np.asarray(demo.time)).values  # (T, 8)
+    path = dtw(policy.joint_mean[:, :5], cols[:, :5]).path  # (L, 2): (policy step, demo step)
+    mean, sd = policy.rel_mean[frame][path[:, 0]], np.sqrt(policy.rel_var[frame][path[:, 0]])
+    return float(np.mean(np.abs(cols[path[:, 1], 5:] - mean) <= 1.96 * sd))
+
+
+def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed: int = 0,
+                   workers: int = 2) -> list[RecoveryPoint]:
+    """All demonstrations at one placement; the teacher's unperturbed path is recorded with every
+    imperfection set to zero. Train on the first n of ``pool``, hold out the rest."""
+    from scipy.spatial import cKDTree
+
+    from lfd_sim.policy import learn
+
+    place = Placement(CUP_REGION.sample(np.random.default_rng(seed)), TRASH_REGION.sample(np.random.default_rng(seed)))
+    ideal = Perturbation(max_delay=0.0, duration_jitter=0.0, warp_amplitude=0.0, hand_rms=0.0, encoder_noise=0.0)
+    noisy, clean = record_sets([(pool, seed, Perturbation(), [place] * pool), (1, seed, ideal, [place])], workers)
+    d0 = clean.demos[0]
+    frame = sorted(d0.objects).index("cup")
+    truth = cKDTree(np.asarray(d0.tcp_pos) - np.asarray(d0.objects["cup"]))
+    out = []
+    for n in counts:
+        policy = learn(subset(noisy, n), seed=seed)
+        err = float(np.mean(truth.query(policy.rel_mean[frame])[0]))
+        held = noisy.demos[n:]
+        cov = float(np.mean([_band_coverage(policy, d, frame) for d in held])) if held else float("nan")
+        out.append(RecoveryPoint(n, err, cov, len(held)))
+    return out
+
+
+def fusion_weights(n_demos: int = 4, seed: int = 0) -> tuple[Any, Any, Placement]:
+    """One reproduction at a new placement: (Reproduction with ``weights`` (T, 1 + M), Policy, placement)."""
+    from lfd_sim.pipeline import reproduce_with
+    from lfd_sim.policy import learn
+    from lfd_sim.sim.kinematics import Kinematics
+    from lfd_sim.sim.model import load_model
+
+    (demos,) = record_sets([(n_demos, seed, Perturbation(), None)], 1)
+    policy = learn(demos, seed=seed)
+    place = placements(1, seed, demos)[0]
+    objects = {"cup": np.append(place.cup_xy, 0.0), "trash": np.append(place.trash_xy, 0.0)}
+    return reproduce_with(policy, Kinematics(load_model("cup_trash")), objects, "joint+task"), policy, place
