@@ -29,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "figure_eight", help="output folder")
     parser.add_argument("--no-video", action="store_true", help="skip the MP4 (no OpenGL needed)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    parser.add_argument("--gif", action="store_true", help="also write each video as a GIF")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
     if args.seed < 0:
@@ -38,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     out = prepare_out_dir(args.out)
     from lfd_sim.experiment import run_figure_eight
 
-    m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots)
+    m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots, gif=args.gif)
     best = min(m["demo_rms_error_m"])
     print(f"figure eight: rms {m['rms_error_m'] * 1e3:.2f} mm (best demonstration {best * 1e3:.2f} mm), "
           f"Hausdorff {m['hausdorff_m'] * 1e3:.1f} mm, {m['wall_time_s']:.1f} s; wrote {out}/metrics.json")

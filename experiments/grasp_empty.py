@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "grasp_empty", help="output folder")
     parser.add_argument("--no-video", action="store_true", help="skip the MP4s (no OpenGL needed)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    parser.add_argument("--gif", action="store_true", help="also write each video as a GIF")
     parser.add_argument("--cup", type=float, nargs=2, metavar=("X", "Y"), help="cup position [m] for every trial (with --trash)")
     parser.add_argument("--trash", type=float, nargs=2, metavar=("X", "Y"), help="bin position [m] for every trial (with --cup)")
     parser.add_argument("--allow-outside", action="store_true", help="accept placements outside the documented regions")
@@ -60,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
 
     m = run_grasp_empty(out, args.demos, args.seed, trials, args.randomize_objects, video=not args.no_video,
                         n_videos=args.videos, mode=args.mode, plots=not args.no_plots,
-                        placements=placements, allow_outside=args.allow_outside, log=lambda s: print(s, file=sys.stderr, flush=True))
+                        placements=placements, allow_outside=args.allow_outside, gif=args.gif, log=lambda s: print(s, file=sys.stderr, flush=True))
     n_ok = sum(t["success"] for t in m["trials"])
     print(f"grasp and empty ({m['mode']}): success {n_ok}/{len(m['trials'])} = {m['success_rate']:.2f}, "
           f"teacher {sum(m['demo_success'])}/{m['n_demos']}, {m['wall_time_s']:.1f} s; wrote {out}/metrics.json")

@@ -72,15 +72,19 @@ class VideoRecorder:
             self.frames.append(self.camera.render(data, extra + trail))
         self.count += 1
 
-    def write(self, path: Path) -> Path:
+    def write(self, path: Path, gif: bool = False) -> list[Path]:
+        """Write the MP4 (and a GIF beside it, at half the frame rate, when asked)."""
         from lfd_sim.render import write_video
 
         self.camera.close()
-        return write_video(path, self.frames, VIDEO_FPS)
+        out = [write_video(path, self.frames, VIDEO_FPS)]
+        if gif:
+            out.append(write_video(path.with_suffix(".gif"), self.frames[::2], VIDEO_FPS / 2))
+        return out
 
 
 def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, video: bool = True,
-                     plots: bool = True, log: Callable[[str], None] = print) -> dict[str, Any]:
+                     plots: bool = True, gif: bool = False, log: Callable[[str], None] = print) -> dict[str, Any]:
     """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video."""
     start = time.perf_counter()
     if video:
@@ -107,7 +111,7 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
     files = []
     if recorder is not None:
         t0 = time.perf_counter()
-        files.append(recorder.write(out / "figure_eight.mp4").name)
+        files += [p.name for p in recorder.write(out / "figure_eight.mp4", gif)]
         timings["video_s"] = time.perf_counter() - t0
     if plots:
         t0 = time.perf_counter()
@@ -155,7 +159,7 @@ def trial_placements(n: int, seed: int, randomize: bool, demos: DemonstrationSet
 def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, trials: int = 10,
                     randomize: bool = True, video: bool = True, n_videos: int = 1, mode: str = "joint+task",
                     plots: bool = True, placements: list[Placement] | None = None, allow_outside: bool = False,
-                    log: Callable[[str], None] = print) -> dict[str, Any]:
+                    gif: bool = False, log: Callable[[str], None] = print) -> dict[str, Any]:
     """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial."""
     start = time.perf_counter()
     if trials < 1:
@@ -185,7 +189,7 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
         records.append(rec)
         first = first or res
         if recorder is not None and recorder.frames:
-            files.append(recorder.write(out / f"grasp_empty_trial{i:02d}.mp4").name)
+            files += [p.name for p in recorder.write(out / f"grasp_empty_trial{i:02d}.mp4", gif)]
         ok = sum(r["success"] for r in records)
         log(f"[grasp-empty] trial {i + 1}/{len(placements)}: {'success' if res.score.success else res.score.failure}"
             f" ({res.score.balls_in_trash}/{res.score.balls_total} balls), success so far {ok}/{i + 1}")
