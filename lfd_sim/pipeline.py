@@ -119,4 +119,8 @@ def grasp_trial(policy: Policy, model: mujoco.MjModel, placement: Placement, mod
         reason = unreachable_reason(rep, policy)
         if reason is not None:
             return GraspResult(rep, trial.log, replace(trial.score, failure="unreachable", detail=reason))
+        if rep.clipped:
+            return GraspResult(rep, trial.log, replace(
+                trial.score, failure="joint limit",
+                detail=f"{rep.clipped} reproduction steps clipped at a joint limit ({trial.score.failure} followed)"))
     return GraspResult(rep, trial.log, trial.score)

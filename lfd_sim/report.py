@@ -108,7 +108,7 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     hi = np.array([summary["methods"][m]["wilson95"][1] for m in names])
     fig, ax = plt.subplots(figsize=(1.1 * len(names) + 2, 3.2))
     ax.bar(names, rates, color="C0", alpha=0.8)
-    ax.errorbar(names, rates, yerr=[rates - lo, hi - rates], fmt="none", ecolor="k", capsize=4)
+    ax.errorbar(names, rates, yerr=np.clip([rates - lo, hi - rates], 0.0, None), fmt="none", ecolor="k", capsize=4)
     ax.set(ylabel="success rate", ylim=(0, 1.05), title=f"{summary['task']}: success with 95% Wilson intervals")
     ax.tick_params(axis="x", rotation=30)
     paths = [save(fig, out / "success.png")]

@@ -28,8 +28,8 @@ class Reproduction:
     """Result of Algorithm 3.2 on the policy's T steps.
 
     joints: (T, 5) [rad]; gripper: (T,) learned gap [m]; tcp: (T, 3) [m] by forward kinematics;
-    weights: (T, 1 + M) share of each constraint in the fused precision (joint policy first, then
-    the frames), 0 where a constraint is not used; residual: (T, M, 3) each frame's target minus the
+    weights: (T, 1 + M) share of each constraint in the precision of the TCP position (joint policy
+    first, then the frames; :func:`tcp_shares`), 0 where a constraint is not used; residual: (T, M, 3) each frame's target minus the
     reproduced TCP, per axis [m]; clipped: steps where a joint limit was hit.
     """
 
@@ -41,6 +41,22 @@ class Reproduction:
     residual: np.ndarray
     clipped: int
     mode: str
+
+
+def tcp_shares(J: np.ndarray, frame_precisions: list[np.ndarray], joint_var: np.ndarray | None) -> np.ndarray:
+    """Share (1 + M,) of each constraint in the precision of the TCP position: who rules where the hand goes.
+
+    Every constraint is expressed as a 3-D precision of the TCP: a frame's is diag(1 / S) [m^-2]; the
+    joint policy's is (J diag(var) J^T)^-1, its joint-space covariance pushed through the Jacobian. The
+    shares are their traces over the sum (joint policy first, 0 when not used), as in Figure 4.11. Joint
+    5 and the gripper, which move the TCP not at all, do not count, as they should not.
+    """
+    traces = [0.0] + [float(np.sum(v)) for v in frame_precisions]
+    if joint_var is not None:
+        cov = (J * joint_var) @ J.T  # (3, 3)
+        traces[0] = float(np.trace(np.linalg.pinv(cov, hermitian=True)))
+    total = sum(traces)
+    return np.array(traces) / total if total > 0 else np.zeros(len(traces))
 
 
 def _check_objects(policy: Policy, objects: dict[str, np.ndarray]) -> list[np.ndarray]:
@@ -112,12 +128,7 @@ def reproduce(policy: Policy, objects: dict[str, np.ndarray], fk: Callable[[np.n
                 info = sum(J.T @ (v * dx) for v, dx in zip(s_inv, dxs)) + (theta_hat[t + 1] - theta) / var_hat[t + 1]
                 step = cho_solve((cholesky_jitter(sum(precisions), what="fused precision"), True), info)
             theta_next = theta + step
-            traces = np.array([np.trace(P) for P in precisions])
-            share = traces / traces.sum()
-            if mode == "joint+task":
-                weights[t + 1, 0], weights[t + 1, 1:] = share[-1], share[:-1]
-            else:
-                weights[t + 1, 1:] = share
+            weights[t + 1] = tcp_shares(J, s_inv, var_hat[t + 1] if mode == "joint+task" else None)
         bounded = np.clip(theta_next, lower, upper)
         clipped += int(np.any(bounded != theta_next))
         theta = bounded

@@ -76,7 +76,9 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> Interva
     z = _z(confidence)
     centre = (k + z**2 / 2.0) / (n + z**2)
     half = z / (n + z**2) * np.sqrt(k * (n - k) / n + z**2 / 4.0)
-    return Interval(k / n, float(max(0.0, centre - half)), float(min(1.0, centre + half)))
+    low = 0.0 if k == 0 else float(max(0.0, centre - half))  # exact ends: centre - half is 0 up to rounding
+    high = 1.0 if k == n else float(min(1.0, centre + half))
+    return Interval(k / n, low, high)
 
 
 def paired_table(a: Sequence[bool], b: Sequence[bool]) -> PairedTable:

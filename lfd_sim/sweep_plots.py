@@ -17,7 +17,7 @@ def plot_rates(points: Sequence[Any], xlabel: str, title: str, path: Path, xscal
     rate = np.array([p.successes / p.n for p in points])
     lo, hi = np.array([p.low for p in points]), np.array([p.high for p in points])
     fig, ax = plt.subplots(figsize=(4.6, 3.0))
-    ax.errorbar(x, rate, yerr=[rate - lo, hi - rate], fmt="o-", capsize=4)
+    ax.errorbar(x, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), fmt="o-", capsize=4)
     for xi, p in zip(x, points):
         ax.annotate(f"{p.successes}/{p.n}", (xi, p.successes / p.n), textcoords="offset points", xytext=(4, 4), fontsize=7)
     ax.set(xlabel=xlabel, ylabel="success rate", ylim=(-0.05, 1.1), title=title)

@@ -181,7 +181,7 @@ class GraspScore:
     balls_in_trash: int
     balls_total: int
     success: bool
-    failure: str | None  # missed grasp, slip, spill outside, unreachable, diverged
+    failure: str | None  # missed grasp, slip, spill outside, unreachable, joint limit, diverged
     cup_xy: tuple[float, float]
     trash_xy: tuple[float, float]
     max_lift_m: float

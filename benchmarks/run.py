@@ -1,0 +1,240 @@
+"""Where the time of a trial goes: every stage of the pipeline next to the same work done by a reference.
+
+Stages: recording demonstrations, DTW alignment, GP fitting, reproduction (Algorithm 3.2),
+actuated playback, rendering a frame and a short video, and a whole grasp trial. Each is timed
+in the same run against an established library or raw MuJoCo doing the same work:
+
+- demonstrations, playback, whole trial: a bare ``mujoco.mj_step`` loop of the same number of
+  physics steps on the same scene (the floor any Python-driven rollout pays);
+- DTW: dtaidistance's C ``dtw_ndim.distance`` on the same sequences (distance only, no path);
+- GP fitting: scikit-learn's ``GaussianProcessRegressor`` (ConstantKernel * RBF + WhiteKernel, no
+  restarts) on the same aligned data, fitted on ``--sklearn-outputs`` of the 12 outputs and scaled;
+- reproduction: the raw ``mj_kinematics`` + ``mj_comPos`` + ``mj_jacSite`` calls it needs;
+- rendering: a plain ``mujoco.Renderer`` at the same size.
+
+    python benchmarks/run.py [--seed 0] [--repeats 3] [--sklearn-outputs 2]
+
+scikit-learn and dtaidistance are optional (``pip install 'lfd_sim[bench]'``); without them the
+ratio reads "-". Prints a Markdown table and writes it with the machine to benchmarks/RESULTS_run.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import lfd_sim  # noqa: E402  (first: one BLAS thread, EGL)
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+RESULTS = Path(__file__).resolve().parent / "RESULTS_run.md"
+
+
+def best(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
+    """Best wall time [s] of ``repeats`` calls and the last result."""
+    out, t_best = None, np.inf
+    for _ in range(max(1, repeats)):
+        t0 = time.perf_counter()
+        out = fn()
+        t_best = min(t_best, time.perf_counter() - t0)
+    return t_best, out
+
+
+def bare_steps(model: mujoco.MjModel, placement, n_steps: int, q0: np.ndarray) -> None:
+    """n_steps of mj_step on the scene with the objects placed and the servos holding q0."""
+    from lfd_sim.sim.model import arm_index
+    from lfd_sim.tasks.grasp_empty import place_objects
+
+    data = mujoco.MjData(model)
+    index = arm_index(model)
+    data.qpos[index.qpos] = q0
+    data.ctrl[index.actuators] = q0
+    place_objects(model, data, placement)
+    for _ in range(n_steps):
+        mujoco.mj_step(model, data)
+
+
+def trial_steps(model: mujoco.MjModel, duration: float) -> int:
+    from lfd_sim.teach.grasp_empty import FINAL_SETTLE, SETTLE
+
+    dt = model.opt.timestep
+    return int(round(SETTLE / dt)) + int(round((duration + FINAL_SETTLE) / dt))
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def row(stage: str, ours: float, ref_name: str, ref: float | None, note: str = "") -> str:
+    ratio = f"{ours / ref:.2f}" if ref else "-"
+    ref_s = f"{ref * 1e3:.1f}" if ref else "-"
+    return f"| {stage} | {ours * 1e3:.1f} | {ref_name} | {ref_s} | {ratio} | {note} |"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3, help="repeats of the fast stages (best time)")
+    parser.add_argument("--sklearn-outputs", type=int, default=2, help="outputs scikit-learn fits (of 12; time scaled)")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+
+    from lfd_sim.baselines import placement_of
+    from lfd_sim.learn.align import align
+    from lfd_sim.learn.dtw import dtw
+    from lfd_sim.learn.multi import fit_independent
+    from lfd_sim.learn.resample import resample
+    from lfd_sim.pipeline import grasp_trial, reproduce_with, to_trajectory
+    from lfd_sim.policy import demo_matrix, learn
+    from lfd_sim.sim.kinematics import Kinematics
+    from lfd_sim.sim.model import TCP_SITE, load_model
+    from lfd_sim.tasks.grasp_empty import sample_placement
+    from lfd_sim.teach.grasp_empty import demonstrations, run_trial
+
+    rows: list[str] = []
+    model = load_model("cup_trash")
+    kin = Kinematics(model)
+    log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
+
+    log("demonstrations ...")
+    t_demo, demos = best(lambda: demonstrations(4, seed=args.seed), 1)
+    steps = sum(trial_steps(model, d.duration) for d in demos.demos)
+    t_bare, _ = best(lambda: [bare_steps(model, placement_of(d), trial_steps(model, d.duration), d.joints[0])
+                              for d in demos.demos], 1)
+    rows.append(row("record 4 demonstrations (plan, IK, physics, score)", t_demo, f"bare mj_step x {steps}", t_bare))
+
+    log("DTW ...")
+    frames = tuple(sorted(demos.demos[0].objects))
+    mats, times = demo_matrix(demos, frames), [d.time for d in demos.demos]
+    t_align, _ = best(lambda: align(mats, T=100, by=list(range(5)), times=times), args.repeats)
+    n_work = max(len(m) for m in mats)
+    work = [np.ascontiguousarray(resample(m, n_work, t).values[:, :5]) for m, t in zip(mats, times)]
+    pairs = [(p, q) for p in range(4) for q in range(p + 1, 4)]
+    t_one, _ = best(lambda: dtw(work[0], work[1]), args.repeats)
+    try:
+        from dtaidistance import dtw_ndim
+
+        t_c1, _ = best(lambda: dtw_ndim.distance(work[0], work[1], use_c=True), args.repeats)
+        t_c6, _ = best(lambda: [dtw_ndim.distance(work[p], work[q], use_c=True) for p, q in pairs], args.repeats)
+        name = "dtaidistance C (distance only)"
+    except ImportError:
+        t_c1 = t_c6 = None
+        name = "dtaidistance (not installed)"
+    rows.append(row(f"DTW one pair {n_work}x{n_work}x5 (distance + path)", t_one, name, t_c1))
+    rows.append(row("align 4 demonstrations (medoid: 6 DTWs, warp, resample)", t_align, name + " x 6", t_c6))
+
+    log("GP fitting ...")
+    aligned = align(mats, T=100, by=list(range(5)), times=times).aligned  # (4, 100, 12)
+    x = np.tile(np.arange(100, dtype=float), 4)
+    Y = aligned.reshape(400, -1)
+    Y = (Y - Y.mean(0)) / np.where(Y.std(0) > 1e-12, Y.std(0), 1.0)
+    t_hgp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=True, seed=args.seed), 1)
+    t_gp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=False, seed=args.seed), 1)
+    try:
+        from sklearn.gaussian_process import GaussianProcessRegressor
+        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+        k = max(1, min(args.sklearn_outputs, Y.shape[1]))
+
+        def sk() -> None:
+            for j in range(k):
+                kernel = ConstantKernel() * RBF(length_scale=10.0) + WhiteKernel(1e-2)
+                GaussianProcessRegressor(kernel, n_restarts_optimizer=0, random_state=args.seed).fit(x[:, None], Y[:, j])
+
+        t_sk, _ = best(sk, 1)
+        t_sk *= Y.shape[1] / k
+        sk_name = f"sklearn GPR ({k} of {Y.shape[1]} outputs fitted, scaled)"
+    except ImportError:
+        t_sk, sk_name = None, "scikit-learn (not installed)"
+    rows.append(row(f"fit {Y.shape[1]} homoscedastic GPs on 4 x 100", t_gp, sk_name, t_sk))
+    rows.append(row(f"fit {Y.shape[1]} heteroscedastic GPs (Algorithm 3.1)", t_hgp, sk_name, t_sk))
+    t_learn, policy = best(lambda: learn(demos, seed=args.seed), 1)
+    rows.append(row("learn (resample, DTW, 12 HGPs): whole stage", t_learn, "-", None))
+
+    log("reproduction ...")
+    placement = sample_placement(np.random.default_rng(args.seed + 1))
+    objects = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
+    t_rep, rep = best(lambda: reproduce_with(policy, kin, objects, "joint+task"), args.repeats)
+    data = mujoco.MjData(model)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, TCP_SITE)
+    jacp = np.zeros((3, model.nv))
+
+    def raw_kinematics() -> None:
+        for _ in range(2 * (policy.T - 1)):  # one fk and one Jacobian per step, as Algorithm 3.2 needs
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            mujoco.mj_jacSite(model, data, jacp, None, site)
+
+    t_raw, _ = best(raw_kinematics, args.repeats)
+    rows.append(row(f"reproduce, Algorithm 3.2 joint+task ({policy.T} steps)", t_rep,
+                    "raw mj_kinematics + mj_jacSite", t_raw))
+
+    log("playback ...")
+    traj = to_trajectory(rep)
+    n_play = trial_steps(model, traj.duration)
+    t_play, _ = best(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), 1)
+    t_bare, _ = best(lambda: bare_steps(model, placement, n_play, rep.joints[0]), 1)
+    rows.append(row(f"playback + scoring ({traj.duration:.1f} s motion)", t_play, f"bare mj_step x {n_play}", t_bare))
+    t_trial, _ = best(lambda: grasp_trial(policy, model, placement), 1)
+    rows.append(row("whole grasp trial (reproduce, play, score)", t_trial, f"bare mj_step x {n_play}", t_bare))
+
+    log("rendering ...")
+    try:
+        from lfd_sim.render import Camera, write_video
+
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        cam = Camera(model, "front", 320, 240)
+        t_frame, _ = best(lambda: cam.render(data), max(5, args.repeats))
+        plain = mujoco.Renderer(model, height=240, width=320)
+
+        def plain_frame() -> np.ndarray:
+            plain.update_scene(data, camera="front")
+            return plain.render()
+
+        t_plain, _ = best(plain_frame, max(5, args.repeats))
+        rows.append(row("render one 320x240 frame", t_frame, "plain mujoco.Renderer", t_plain))
+        tmp = Path("/tmp") / f"lfd_sim_bench_{os.getpid()}.mp4"
+        t_video, _ = best(lambda: write_video(tmp, [cam.render(data) for _ in range(50)], 25.0), 1)
+        t_plain50, _ = best(lambda: [plain_frame() for _ in range(50)], 1)
+        tmp.unlink(missing_ok=True)
+        rows.append(row("video: 50 frames rendered + MP4 encoded", t_video, "plain Renderer, 50 frames, no encoding",
+                        t_plain50))
+        cam.close()
+        plain.close()
+    except Exception as exc:  # noqa: BLE001 - no OpenGL here: say so in the table
+        rows.append(f"| rendering | - | not available: {type(exc).__name__}: {str(exc)[:80]} | - | - | |")
+
+    head = ["| stage | lfd_sim [ms] | reference | reference [ms] | ratio | note |", "|---|---|---|---|---|---|"]
+    table = "\n".join(head + rows)
+    import scipy
+
+    machine = (f"- nproc: {os.cpu_count()}; CPU: {cpu_model()}\n"
+               f"- Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+               f"mujoco {mujoco.__version__}; OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}\n"
+               f"- command: `{' '.join(['python benchmarks/run.py', *(argv if argv is not None else sys.argv[1:])])}`")
+    text = ("# Pipeline stages: time per stage against a reference doing the same work\n\n" + table +
+            "\n\nratio = lfd_sim / reference (above 1: lfd_sim is slower). Fast stages: best of "
+            f"{args.repeats}; the others once.\n\nMachine:\n{machine}\n")
+    from lfd_sim.cli import atomic_write_text
+
+    atomic_write_text(args.out, text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

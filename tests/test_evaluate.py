@@ -1,0 +1,151 @@
+"""The evaluation harness: determinism across worker counts, resume after a kill, the Dask path."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from lfd_sim.errors import InputError
+from lfd_sim.evaluate import EvalConfig, TrialStore, evaluate, plan
+from lfd_sim.teach.demofile import load_demonstrations, save_demonstrations
+from lfd_sim.trials import run_trial_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+METHODS = ("full", "nearest-demo")
+pytestmark = pytest.mark.filterwarnings("ignore:only 2 demonstrations")
+
+
+@pytest.fixture(scope="module")
+def demos_file(tmp_path_factory):
+    from lfd_sim.teach.grasp_empty import demonstrations
+
+    return str(save_demonstrations(tmp_path_factory.mktemp("demos") / "demos2.npz", demonstrations(2, seed=5)))
+
+
+def config(demos_file, **kw):
+    return EvalConfig(**{"methods": METHODS, "trials": 2, "seed": 1, "demos": demos_file, "workers": 1, **kw})
+
+
+def untimed(records):
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+
+
+def read_trials(out):
+    return sorted(untimed(TrialStore(Path(out) / "trials.jsonl").load().values()),
+                  key=lambda r: (r["method"], r["trial"]))
+
+
+def untimed_summary(out):
+    s = json.loads((Path(out) / "summary.json").read_text())
+    for m in s["methods"].values():
+        m.pop("mean_wall_time_s")
+    return s
+
+
+@pytest.fixture(scope="module")
+def reference(demos_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref")
+    evaluate(config(demos_file), out, plots=False, log=lambda s: None)
+    return out
+
+
+def test_reference_run_writes_everything(reference):
+    recs = read_trials(reference)
+    assert [(r["method"], r["trial"]) for r in recs] == [(m, i) for m in sorted(METHODS) for i in range(2)]
+    s = json.loads((reference / "summary.json").read_text())
+    assert set(s["methods"]) == set(METHODS)
+    full = s["methods"]["full"]
+    assert full["n"] == 2 and 0 <= full["wilson95"][0] <= full["wilson95"][1] <= 1
+    assert set(s["vs_full"]) == {"nearest-demo"} and 0 <= s["vs_full"]["nearest-demo"]["mcnemar_exact_p"] <= 1
+    assert "| full |" in (reference / "summary.md").read_text()
+
+
+def test_same_placements_for_all_methods_and_any_trial_count(demos_file):
+    demos = load_demonstrations(demos_file)
+    two, _ = plan(config(demos_file), demos_file, demos)
+    three, _ = plan(config(demos_file, trials=3), demos_file, demos)
+    by = lambda specs, m: [(s.cup_xy, s.trash_xy) for s in specs if s.method == m]  # noqa: E731
+    assert by(two, "full") == by(two, "nearest-demo") == by(three, "full")[:2]
+    assert by(two, "full")[0] != by(two, "full")[1]
+
+
+def test_a_trial_is_reproducible_alone(demos_file, reference):
+    specs, _ = plan(config(demos_file), demos_file, load_demonstrations(demos_file))
+    spec = next(s for s in specs if s.key == ("full", 1))
+    alone = untimed([run_trial_spec(spec)])[0]
+    assert alone == next(r for r in read_trials(reference) if (r["method"], r["trial"]) == ("full", 1))
+
+
+def test_workers_1_and_2_give_identical_records(demos_file, reference, tmp_path):
+    evaluate(config(demos_file, workers=2), tmp_path, plots=False, log=lambda s: None)
+    assert read_trials(tmp_path) == read_trials(reference)
+    assert untimed_summary(tmp_path) == untimed_summary(reference)
+
+
+def test_interrupted_and_resumed_with_a_torn_line_gives_the_same_summary(demos_file, reference, tmp_path):
+    evaluate(config(demos_file), tmp_path, plots=False, log=lambda s: None, limit=1)
+    assert len(read_trials(tmp_path)) == 1
+    with open(tmp_path / "trials.jsonl", "ab") as f:  # a kill in the middle of a write
+        f.write(b'{"method": "full", "trial": 1, "succ')
+    evaluate(config(demos_file), tmp_path, resume=True, plots=False, log=lambda s: None)
+    lines = (tmp_path / "trials.jsonl").read_text().splitlines()
+    assert len(lines) == 4 and all(json.loads(line) for line in lines)
+    assert untimed_summary(tmp_path) == untimed_summary(reference)
+
+
+def test_resume_refuses_other_settings(demos_file, reference):
+    with pytest.raises(InputError, match="seed"):
+        evaluate(config(demos_file, seed=2), reference, resume=True, plots=False, log=lambda s: None)
+
+
+def test_bad_method_names_the_choices(demos_file):
+    with pytest.raises(InputError, match="expected one of.*nearest-demo"):
+        config(demos_file, methods=("full", "best"))
+
+
+@pytest.mark.slow
+def test_sigkill_then_resume_gives_the_same_summary(demos_file, reference, tmp_path):
+    cmd = [sys.executable, str(ROOT / "experiments" / "evaluate.py"), "--methods", *METHODS, "--trials", "2",
+           "--seed", "1", "--demos", demos_file, "--workers", "1", "--out", str(tmp_path), "--no-plots"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    trials = tmp_path / "trials.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if trials.exists() and trials.read_bytes().count(b"\n") >= 1:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run finished before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 1 <= len(read_trials(tmp_path)) < 4
+    evaluate(config(demos_file), tmp_path, resume=True, plots=False, log=lambda s: None)
+    assert read_trials(tmp_path) == read_trials(reference)
+    assert untimed_summary(tmp_path) == untimed_summary(reference)
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_gives_identical_records(demos_file, reference, tmp_path):
+    pytest.importorskip("dask.distributed")
+    evaluate(config(demos_file, workers=2, scheduler="local"), tmp_path, plots=False, log=lambda s: None)
+    assert read_trials(tmp_path) == read_trials(reference)
+    assert untimed_summary(tmp_path) == untimed_summary(reference)
+
+
+def test_cli_names_bad_arguments(capsys, tmp_path):
+    sys.path.insert(0, str(ROOT / "experiments"))
+    try:
+        import evaluate as script
+    finally:
+        sys.path.pop(0)
+    from lfd_sim.cli import run
+
+    assert run(script.main, ["--methods", "full", "best", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "best" in err and "nearest-demo" in err and err.count("\n") == 1
+    assert run(script.main, ["--trials", "0", "--out", str(tmp_path)]) == 1
+    assert "--trials" in capsys.readouterr().err
