@@ -28,6 +28,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 import lfd_sim
+from _machine import cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS_dtw.md"
 
@@ -47,14 +48,6 @@ def sqeuclidean(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return cdist(x, y, "sqeuclidean")
 
 
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def bench_pair(n: int, dim: int, repeats: int, rng: np.random.Generator) -> list[str]:

@@ -33,6 +33,7 @@ import lfd_sim  # noqa: E402  (first: one BLAS thread, EGL)
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
+from _machine import cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS_run.md"
 
@@ -68,14 +69,6 @@ def trial_steps(model: mujoco.MjModel, duration: float) -> int:
     return int(round(SETTLE / dt)) + int(round((duration + FINAL_SETTLE) / dt))
 
 
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def row(stage: str, ours: float, ref_name: str, ref: float | None, note: str = "") -> str:

@@ -203,7 +203,10 @@ def execute(specs: list[TrialSpec], workers: int = 1, scheduler: str | None = No
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=multiprocessing.get_context("spawn"))
+    from lfd_sim.parallel import die_with_parent
+
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=die_with_parent)
     try:
         futures = [pool.submit(run_trial_spec, s) for s in specs]
         for fut in as_completed(futures):

@@ -15,7 +15,7 @@ import numpy as np
 
 from lfd_sim.cli import atomic_write_json
 from lfd_sim.errors import InputError
-from lfd_sim.parallel import call, parallel_map
+from lfd_sim.parallel import call, parallel_map, warm_pool
 from lfd_sim.pipeline import figure_eight_trial, grasp_trial
 from lfd_sim.policy import learn
 from lfd_sim.sim.model import load_model
@@ -28,6 +28,10 @@ def _plot(name: str, *args: Any) -> Path:
     from lfd_sim import plots
 
     return getattr(plots, name)(*args)
+
+
+def _import_plots() -> None:
+    import lfd_sim.plots  # noqa: F401
 
 
 VIDEO_FPS = 25.0
@@ -96,6 +100,7 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
     t0 = time.perf_counter()
     demos = get_demos(demos_spec, "figure-eight", seed)
     timings["demonstrations_s"] = time.perf_counter() - t0
+    pool = warm_pool(initializer=_import_plots) if plots else None  # matplotlib loads while we learn
     t0 = time.perf_counter()
     policy = learn(demos, seed=seed)
     timings["learn_s"] = time.perf_counter() - t0
@@ -115,11 +120,13 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
         timings["video_s"] = time.perf_counter() - t0
     if plots:
         t0 = time.perf_counter()
-        files += [p.name for p in parallel_map(call, [
-            (_plot, ("plot_demonstrations", demos, out / "demonstrations.png", task.curve(400)), {}),
-            (_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {}),
-            (_plot, ("plot_figure_eight", result, policy, demos, task, out / "figure_eight.png"), {})])]
+        # Fig. 4.3 (the demonstrations in x-y) is the grey part of figure_eight.png; Fig. 4.5 is joint_policy.png
+        jobs = [(_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {}),
+                (_plot, ("plot_figure_eight", result, policy, demos, task, out / "figure_eight.png"), {})]
+        files += [p.name for p in (pool.map(call, jobs) if pool is not None else map(call, jobs))]
         timings["plots_s"] = time.perf_counter() - t0
+    if pool is not None:
+        pool.shutdown()
     metrics = {
         "task": "figure-eight", "seed": seed, "n_demos": len(demos.demos),
         "rms_error_m": result.score.rms_error_m, "hausdorff_m": result.score.hausdorff_m,

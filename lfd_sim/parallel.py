@@ -5,13 +5,29 @@ Results come back in input order, so what is computed does not depend on the wor
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
+import signal
+import sys
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from typing import Any, Callable, Iterable, TypeVar
 
 T = TypeVar("T")
 R = TypeVar("R")
+
+
+def die_with_parent(then: Callable[[], None] | None = None) -> None:
+    """Worker initializer: ask Linux to SIGKILL this worker when its parent dies (a killed run leaves
+    no orphans behind), then run ``then``."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if then is not None:
+        then()
 
 
 def default_workers() -> int:
@@ -32,7 +48,8 @@ def parallel_map(fn: Callable[[T], R], items: Iterable[T], workers: int | None =
         results: Iterable[R] = map(fn, items)
         pool = None
     else:
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("fork"))
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("fork"),
+                                   initializer=die_with_parent)
         results = pool.map(fn, items)
     try:
         for r in results:
@@ -49,3 +66,20 @@ def call(job: tuple[Callable[..., Any], tuple, dict]) -> Any:
     """Run one (function, args, kwargs) job: for parallel_map over heterogeneous calls."""
     fn, args, kwargs = job
     return fn(*args, **kwargs)
+
+
+def warm_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> ProcessPoolExecutor | None:
+    """Fork ``workers`` processes now and run ``initializer`` in each (e.g. import matplotlib) while the
+    caller works on; submit to it later with ``pool.map``. None where forking is unavailable."""
+    workers = default_workers() if workers is None else workers
+    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
+                               initializer=partial(die_with_parent, initializer))
+    for _ in pool.map(_noop, range(workers)):  # start the workers (the pool forks lazily)
+        pass
+    return pool
+
+
+def _noop(_: int) -> None:
+    return None

@@ -15,8 +15,7 @@ from lfd_sim.errors import KinematicsError
 from lfd_sim.policy import Policy
 from lfd_sim.reproduce import Reproduction, reproduce
 from lfd_sim.sim.kinematics import Kinematics
-from lfd_sim.sim.model import arm_index
-from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, play
+from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
 from lfd_sim.tasks.figure_eight import FigureEight, PathScore, score_path
 from lfd_sim.tasks.grasp_empty import GraspScore, Placement, score
 from lfd_sim.teach.common import RATE_HZ, retime_to_speed_limit
@@ -65,13 +64,7 @@ def figure_eight_trial(policy: Policy, model: mujoco.MjModel, task: FigureEight 
     kin = Kinematics(model)
     rep = reproduce_with(policy, kin, {}, "joint")
     traj = to_trajectory(rep)
-    data = mujoco.MjData(model)
-    index = arm_index(model)
-    data.qpos[index.qpos] = rep.joints[0]
-    data.qpos[index.gripper_qpos] = traj.gripper[0]
-    data.ctrl[index.actuators] = rep.joints[0]
-    data.ctrl[index.gripper_actuator] = traj.gripper[0]
-    log = play(model, data, traj, rate_hz=RATE_HZ, on_sample=on_sample)
+    log = play(model, at_rest(model, rep.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ, on_sample=on_sample)
     if log.diverged:
         return FigureEightResult(rep, log, PathScore(float("inf"), float("inf"), float("inf")))
     return FigureEightResult(rep, log, score_path(log.tcp_pos, task))

@@ -53,7 +53,10 @@ def _map(fn: Any, items: list, workers: int) -> list:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(min(workers, len(items)), mp_context=multiprocessing.get_context("spawn")) as pool:
+    from lfd_sim.parallel import die_with_parent
+
+    with ProcessPoolExecutor(min(workers, len(items)), mp_context=multiprocessing.get_context("spawn"),
+                             initializer=die_with_parent) as pool:
         return list(pool.map(fn, items))
 
 

@@ -69,6 +69,17 @@ class JointTrajectory:
         return CubicSpline(self.time, np.column_stack([self.joints, self.gripper]), bc_type="clamped")
 
 
+def at_rest(model: mujoco.MjModel, joints: np.ndarray, gripper: float) -> mujoco.MjData:
+    """A fresh MjData with the arm resting at ``joints`` (5,) [rad], fingers at ``gripper`` [m], servos holding there."""
+    data = mujoco.MjData(model)
+    index = arm_index(model)
+    data.qpos[index.qpos] = joints
+    data.qpos[index.gripper_qpos] = gripper
+    data.ctrl[index.actuators] = joints
+    data.ctrl[index.gripper_actuator] = gripper
+    return data
+
+
 def servo_lead(model: mujoco.MjModel, index: ArmIndex | None = None) -> np.ndarray:
     """Feedforward lead (5,) [s] of each arm servo: (kv + joint damping) / kp.
 

@@ -11,8 +11,8 @@ import numpy as np
 from lfd_sim.errors import InputError
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
-from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, arm_index, home_qpos, load_model
-from lfd_sim.sim.playback import play
+from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
+from lfd_sim.sim.playback import at_rest, play
 from lfd_sim.tasks.figure_eight import FigureEight
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.parallel import call, parallel_map
@@ -62,13 +62,7 @@ def demonstrate(seed: int, task: FigureEight = FigureEight(), perturbation: Pert
     q0 = start_posture(kin, task)
     cart, realised = plan(task, perturbation, rng)
     traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
-    data = mujoco.MjData(model)
-    index = arm_index(model)
-    data.qpos[index.qpos] = q0
-    data.qpos[index.gripper_qpos] = GRIPPER_GAP
-    data.ctrl[index.actuators] = q0
-    data.ctrl[index.gripper_actuator] = GRIPPER_GAP
-    log = play(model, data, traj, rate_hz=RATE_HZ)
+    log = play(model, at_rest(model, q0, GRIPPER_GAP), traj, rate_hz=RATE_HZ)
     if log.diverged:
         raise AssertionError(f"teacher rollout diverged: {log.diverged}")  # a teacher bug, not user input
     return record(log, kin, rng, perturbation.encoder_noise, {}, {}, seed, realised)

@@ -17,8 +17,8 @@ import numpy as np
 from lfd_sim.errors import InputError, KinematicsError
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
-from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, arm_index, home_qpos, load_model
-from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, play
+from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
+from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
 from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, GraspMonitor, GraspScore, Placement,
                                        check_placement, place_objects, sample_placement, score)
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
@@ -133,12 +133,7 @@ def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory
 
     Used alike by the teacher and by reproduction: the same physics and the same scoring.
     """
-    data = mujoco.MjData(model)
-    index = arm_index(model)
-    data.qpos[index.qpos] = q_start
-    data.qpos[index.gripper_qpos] = gripper_start
-    data.ctrl[index.actuators] = q_start
-    data.ctrl[index.gripper_actuator] = gripper_start
+    data = at_rest(model, q_start, gripper_start)
     place_objects(model, data, placement)
     for _ in range(int(round(SETTLE / model.opt.timestep))):
         mujoco.mj_step(model, data)
