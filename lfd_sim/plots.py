@@ -151,7 +151,7 @@ def plot_fusion(rep: Any, policy: Any, placement: Any, path: str | Path) -> Path
     axes[0, 1].set_title("joint space")
     ax = axes[3, 0]
     ax.stackplot(steps, rep.weights.T, labels=["joint policy", *policy.frames], alpha=0.8)
-    ax.set(ylabel="share of precision", xlabel="time step", ylim=(0, 1))
+    ax.set(ylabel="share of the TCP precision", xlabel="time step", ylim=(0, 1))
     ax.legend(fontsize=7, loc="upper right")
     ax = axes[3, 1]
     for m, frame in enumerate(policy.frames):
