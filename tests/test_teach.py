@@ -65,3 +65,8 @@ def test_grasp_teacher_succeeds_over_a_batch_of_placements():
         assert d.outcome["balls_in_trash"] >= 0.8 * d.outcome["balls_total"]
     cups = np.array([d.objects["cup"] for d in demos.demos])
     assert np.ptp(cups[:, :2], axis=0).max() > 0.01  # each at its own placement
+
+
+def test_worker_count_does_not_change_the_demonstrations(f8):
+    one = figure_eight.demonstrations(4, seed=0, workers=1)
+    assert one == f8  # f8 was recorded in two forked workers
