@@ -112,18 +112,9 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     ax.set(ylabel="success rate", ylim=(0, 1.05), title=f"{summary['task']}: success with 95% Wilson intervals")
     ax.tick_params(axis="x", rotation=30)
     paths = [save(fig, out / "success.png")]
-    reasons = sorted({k for m in names for k in summary["methods"][m]["failures"]})
-    fig, ax = plt.subplots(figsize=(1.1 * len(names) + 2, 3.2))
-    bottom = np.zeros(len(names))
-    for i, reason in enumerate(reasons):
-        counts = np.array([summary["methods"][m]["failures"].get(reason, 0) for m in names])
-        ax.bar(names, counts, bottom=bottom, label=reason, color=f"C{i + 1}")
-        bottom += counts
-    ax.set(ylabel="failed trials", title="failures by reason")
-    ax.tick_params(axis="x", rotation=30)
-    if reasons:
-        ax.legend(fontsize=7)
-    paths.append(save(fig, out / "failures.png"))
+    from lfd_sim.sweep_plots import plot_failures
+
+    paths.append(plot_failures(summary, out / "failures.png"))
     return paths
 
 
