@@ -90,7 +90,7 @@ class HeteroscedasticGP:
             from the thesis, which would underestimate r by ~35%); False runs Alg. 3.1 as written.
         jitter: first relative Cholesky jitter.
         collapse_repeats: exact O(T^3) collapse of repeated inputs (:mod:`lfd_sim.learn.repeats`).
-        seed: int or ``numpy.random.Generator``; all randomness of the fit comes from it.
+        seed: int or ``numpy.random.Generator`` (default 0: the same data give the same fit); all randomness of the fit comes from it.
 
     Fitted attributes: ``gp_`` (final GP on y, with fixed R(X)), ``noise_gp_`` (GP_z),
     ``gp0_`` (the homoscedastic start), ``log_noise_`` (N,) last ESTIMATELOGNOISE output,
@@ -116,7 +116,7 @@ class HeteroscedasticGP:
         debias: bool = True,
         jitter: float = 1e-10,
         collapse_repeats: bool = True,
-        seed: int | np.random.Generator | None = None,
+        seed: int | np.random.Generator = 0,
     ) -> None:
         if int(n_samples) < 1:
             raise InputError(f"HeteroscedasticGP: n_samples must be >= 1, got {n_samples}")

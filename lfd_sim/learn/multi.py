@@ -110,7 +110,7 @@ def fit_independent(
     x: ArrayLike,
     Y: ArrayLike,
     heteroscedastic: bool = True,
-    seed: int | np.random.Generator | None = None,
+    seed: int | np.random.Generator = 0,
     **kw: Any,
 ) -> IndependentGPs:
     """Fit one GP per output column of Y on the shared inputs x.
