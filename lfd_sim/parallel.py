@@ -76,8 +76,8 @@ def warm_pool(workers: int | None = None, initializer: Callable[[], None] | None
         return None
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
                                initializer=partial(die_with_parent, initializer))
-    for _ in pool.map(_noop, range(workers)):  # start the workers (the pool forks lazily)
-        pass
+    for i in range(workers):  # fork the workers now (the pool forks lazily); do not wait for them
+        pool.submit(_noop, i)
     return pool
 
 
