@@ -25,7 +25,10 @@ from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.grasp_empty import Trial, run_trial
 from lfd_sim.sim.playback import JointTrajectory
 
-GMR_COMPONENTS = 8  # Gaussians per frame over (t, x); the task has 9 segments, several of them still
+# Gaussians per frame over (t, x). The task has 9 segments with sharp turns (descend, close, lift, roll);
+# measured on 8 placements with time scaled like the outputs: 8 components 1/8, 16: 3/6, 24: 0/8 (the
+# pour smeared), 32: 8/8. Fewer components than that average the grasp's height with its neighbours.
+GMR_COMPONENTS = 32
 GMR_REG = 1e-6  # R_diff of gmr's EM: stop when the responsibilities change less than this
 GMR_VARIANCE_FLOOR = 1e-8  # [m^2, rad^2] added to the conditional variances: a GMM can be arbitrarily sure
 
@@ -99,12 +102,13 @@ def _gmr_frame(t: np.ndarray, x: np.ndarray, T: int, n_components: int, seed: in
     """
     from gmr import GMM  # optional extra: imported only when asked for
 
+    scale = float(np.std(t)) or 1.0  # time on the scale of the standardised outputs, for EM and k-means++
     gmm = GMM(n_components=n_components, random_state=seed)
-    gmm.from_samples(np.column_stack([t, x]), R_diff=GMR_REG, init_params="kmeans++")
+    gmm.from_samples(np.column_stack([t / scale, x]), R_diff=GMR_REG, init_params="kmeans++")
     mean = np.empty((T, x.shape[1]))
     var = np.empty((T, x.shape[1]))
     for step in range(T):
-        mvn = gmm.condition([0], np.array([float(step)])).to_mvn()
+        mvn = gmm.condition([0], np.array([step / scale])).to_mvn()
         mean[step], var[step] = mvn.mean, np.diag(mvn.covariance) + GMR_VARIANCE_FLOOR
     return mean, var
 
