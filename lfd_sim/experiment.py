@@ -6,6 +6,7 @@ The scripts in ``experiments/`` parse arguments and call :func:`run_figure_eight
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -31,6 +32,8 @@ def _plot(name: str, *args: Any) -> Path:
 
 
 def _import_plots() -> None:
+    """Initializer of the figure workers: lower their priority, then import matplotlib."""
+    os.nice(10)
     import lfd_sim.plots  # noqa: F401
 
 
@@ -97,10 +100,11 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
         ensure_available()  # say so now, not after the work
     task = FigureEight()
     timings: dict[str, float] = {}
+    # figure workers load matplotlib at low priority, on whatever CPU the demonstrations and the learning leave
+    pool = warm_pool(initializer=_import_plots) if plots else None
     t0 = time.perf_counter()
     demos = get_demos(demos_spec, "figure-eight", seed)
     timings["demonstrations_s"] = time.perf_counter() - t0
-    pool = warm_pool(initializer=_import_plots) if plots else None  # matplotlib loads while we learn
     t0 = time.perf_counter()
     policy = learn(demos, seed=seed)
     timings["learn_s"] = time.perf_counter() - t0

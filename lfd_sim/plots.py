@@ -71,18 +71,19 @@ def _band(ax: Any, x: np.ndarray, mean: np.ndarray, var: np.ndarray, color: str 
 
 
 def plot_joint_policy(policy: Any, demos: DemonstrationSet, path: str | Path) -> Path:
-    """Fig. 4.5 / 4.10: the demonstrations per joint (left) and the GP mean with its 95% band (right)."""
-    fig, axes = plt.subplots(6, 2, figsize=(11, 11), sharex="col")
+    """Fig. 4.5 / 4.10 in one column: per joint the demonstrations (grey, on the policy's time steps by
+    their own normalised time) under the GP mean and its 95% band."""
+    fig, axes = plt.subplots(6, 1, figsize=(8, 10), sharex=True)
     steps = np.arange(policy.T)
-    for j in range(6):
+    for j, ax in enumerate(axes):
         for d in demos.demos:
-            axes[j, 0].plot(d.time, d.joints[:, j] if j < 5 else d.gripper, lw=0.8)
-        _band(axes[j, 1], steps, policy.joint_mean[:, j], policy.joint_var[:, j])
-        axes[j, 0].set_ylabel(JOINT_LABELS[j] + (" [m]" if j == 5 else " [rad]"))
-    axes[0, 0].set_title("demonstrations")
-    axes[0, 1].set_title("heteroscedastic GP: mean and 95% band" if policy.info.get("heteroscedastic") else "GP: mean and 95% band")
-    axes[-1, 0].set_xlabel("time [s]")
-    axes[-1, 1].set_xlabel("time step")
+            u = (d.time - d.time[0]) / (d.time[-1] - d.time[0]) * (policy.T - 1)
+            ax.plot(u, d.joints[:, j] if j < 5 else d.gripper, color="0.6", lw=0.6)
+        _band(ax, steps, policy.joint_mean[:, j], policy.joint_var[:, j])
+        ax.set_ylabel(JOINT_LABELS[j] + (" [m]" if j == 5 else " [rad]"))
+    kind = "heteroscedastic GP" if policy.info.get("heteroscedastic") else "GP"
+    axes[0].set_title(f"{kind}: mean and 95% band (red) over the {len(demos.demos)} demonstrations (grey, unaligned)")
+    axes[-1].set_xlabel("time step")
     return save(fig, path)
 
 
