@@ -38,12 +38,18 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     rows = []
+    # As a user's Python runs: with its bytecode cache (some sandboxes set PYTHONDONTWRITEBYTECODE, which
+    # recompiles lfd_sim's modules at every start, about 0.1-0.2 s) and after one untimed warm-up run.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     for label, cmd, per_trial in CASES:
         walls, trial_times = [], []
+        with tempfile.TemporaryDirectory() as out:
+            subprocess.run([sys.executable, *cmd, "--out", out], cwd=ROOT, check=True, env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         for _ in range(args.repeats):
             with tempfile.TemporaryDirectory() as out:
                 t0 = time.perf_counter()
-                subprocess.run([sys.executable, *cmd, "--out", out], cwd=ROOT, check=True,
+                subprocess.run([sys.executable, *cmd, "--out", out], cwd=ROOT, check=True, env=env,
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                 walls.append(time.perf_counter() - t0)
                 if per_trial:
@@ -61,7 +67,7 @@ def main() -> int:
                f"numpy {numpy.__version__}, mujoco {mujoco.__version__}, MUJOCO_GL={os.environ.get('MUJOCO_GL', 'egl')} "
                f"(Mesa llvmpipe)")
     text = (f"# Experiment wall times\n\nCommand: `python benchmarks/bench_experiments.py --repeats {args.repeats}` "
-            f"(each case a fresh process, as a user runs it).\n\nMachine: {machine}\n\n{table}\n")
+            f"(each case a fresh process, as a user runs it: bytecode cache on, one untimed warm-up run first).\n\nMachine: {machine}\n\n{table}\n")
     (ROOT / "benchmarks" / "RESULTS_experiments.md").write_text(text)
     print(text)
     return 0
