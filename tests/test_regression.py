@@ -1,12 +1,12 @@
 """End-to-end regression of both experiments on fixed seeds (CI guards the success rate).
 
 Thresholds come from measurements reported in the README:
-- figure eight, seeds 0-7: reproduction rms 0.66-0.91 of the best demonstration's, Hausdorff
-  3.4-8.6 mm (8 further seeds, README). Asserted: rms below the best demonstration's (the thesis's claim) and Hausdorff under
-  10 mm (the target is 20 mm).
-- grasp and empty, seed 0: 49/50 successes on random new placements (the one failure: a bin at the
-  edge of its region). Asserted: at least 8 of 10 placements, a floor 18 points under the measured
-  98% so that a single unlucky placement does not fail CI but a broken pipeline does.
+- figure eight, 8 sets of demonstrations: reproduction rms 0.64-0.94 of the best demonstration's,
+  Hausdorff 4.0-8.6 mm. Asserted: rms below the best demonstration's (the thesis's claim) and
+  Hausdorff under 10 mm (the issue's target is 20 mm).
+- grasp and empty, seed 0: 49/50 and 50/50 successes on random new placements in two runs.
+  Asserted: at least 8 of 10 placements, a floor 18 points under the measured 98-100% so that a
+  single unlucky placement does not fail CI but a broken pipeline does.
 """
 
 import numpy as np
