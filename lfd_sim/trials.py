@@ -202,6 +202,7 @@ def _grasp(spec: TrialSpec, method: Method) -> dict[str, Any]:
     return {"success": bool(score.success), "failure": score.failure, "detail": score.detail,
             "balls_in_trash": int(score.balls_in_trash), "balls_total": int(score.balls_total),
             "lifted": bool(score.lifted), "max_lift_m": float(score.max_lift_m),
+            "max_tilt_before_pour_deg": float(score.max_tilt_before_pour_deg),
             "cup_xy": list(score.cup_xy), "trash_xy": list(score.trash_xy), **extra}
 
 
