@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Callable
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import lfd_sim  # noqa: E402  (first: one BLAS thread, EGL)
+import lfd_sim  # noqa: E402, F401  (first: one BLAS thread, EGL)
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import sys
 from typing import Any
 
 # The matrices here are small (T = 100); OpenBLAS's threads make their factorisations 10-100x

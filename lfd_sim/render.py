@@ -6,7 +6,6 @@ Import this module only when pictures are wanted: physics never needs an OpenGL 
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from lfd_sim import sim  # first: imports MuJoCo safely whatever MUJOCO_GL says

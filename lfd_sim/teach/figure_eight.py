@@ -15,7 +15,7 @@ from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import at_rest, play
 from lfd_sim.tasks.figure_eight import FigureEight
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.parallel import call, parallel_map
+from lfd_sim.parallel import parallel_map
 from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
 
