@@ -6,10 +6,11 @@ The scripts in ``experiments/`` parse arguments and call :func:`run_figure_eight
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import mujoco
 import numpy as np
@@ -18,7 +19,7 @@ from lfd_sim.cli import atomic_write_json
 from lfd_sim.errors import InputError
 from lfd_sim.parallel import call, parallel_map, warm_pool
 from lfd_sim.pipeline import figure_eight_trial, grasp_trial
-from lfd_sim.policy import learn
+from lfd_sim.policy import Policy, learn
 from lfd_sim.sim.model import load_model
 from lfd_sim.tasks.figure_eight import FigureEight, score_path
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
@@ -29,6 +30,26 @@ def _plot(name: str, *args: Any) -> Path:
     from lfd_sim import plots
 
     return getattr(plots, name)(*args)
+
+
+@contextlib.contextmanager
+def _timed(timings: dict[str, float], key: str) -> Iterator[None]:
+    """Add the wall time [s] of the ``with`` block to ``timings[key]``."""
+    t0 = time.perf_counter()
+    try:
+        yield
+    finally:
+        timings[key] = time.perf_counter() - t0
+
+
+def demos_and_policy(spec: int | str | Path, task: str, seed: int, timings: dict[str, float]
+                     ) -> tuple[DemonstrationSet, Policy]:
+    """The demonstrations (recorded or read, see :func:`get_demos`) and the policy learned from them, timed."""
+    with _timed(timings, "demonstrations_s"):
+        demos = get_demos(spec, task, seed)
+    with _timed(timings, "learn_s"):
+        policy = learn(demos, seed=seed)
+    return demos, policy
 
 
 def _import_plots() -> None:
@@ -102,33 +123,25 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
     timings: dict[str, float] = {}
     # figure workers load matplotlib at low priority, on whatever CPU the demonstrations and the learning leave
     pool = warm_pool(initializer=_import_plots) if plots else None
-    t0 = time.perf_counter()
-    demos = get_demos(demos_spec, "figure-eight", seed)
-    timings["demonstrations_s"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    policy = learn(demos, seed=seed)
-    timings["learn_s"] = time.perf_counter() - t0
+    demos, policy = demos_and_policy(demos_spec, "figure-eight", seed, timings)
     model = load_model("figure_eight")
     recorder = None
     if video:
         curve = task.curve(150)
         recorder = VideoRecorder(model, "front", lambda: [(curve, (0.1, 0.1, 0.1, 1.0), 2.0)])
-    t0 = time.perf_counter()
-    result = figure_eight_trial(policy, model, task, on_sample=recorder)
-    timings["reproduce_and_play_s"] = time.perf_counter() - t0
+    with _timed(timings, "reproduce_and_play_s"):
+        result = figure_eight_trial(policy, model, task, on_sample=recorder)
     demo_scores = [score_path(d.tcp_pos, task) for d in demos.demos]
     files = []
     if recorder is not None:
-        t0 = time.perf_counter()
-        files += [p.name for p in recorder.write(out / "figure_eight.mp4", gif)]
-        timings["video_s"] = time.perf_counter() - t0
+        with _timed(timings, "video_s"):
+            files += [p.name for p in recorder.write(out / "figure_eight.mp4", gif)]
     if plots:
-        t0 = time.perf_counter()
         # Fig. 4.3 (the demonstrations in x-y) is the grey part of figure_eight.png; Fig. 4.5 is joint_policy.png
         jobs = [(_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {}),
                 (_plot, ("plot_figure_eight", result, policy, demos, task, out / "figure_eight.png"), {})]
-        files += [p.name for p in (pool.map(call, jobs) if pool is not None else map(call, jobs))]
-        timings["plots_s"] = time.perf_counter() - t0
+        with _timed(timings, "plots_s"):
+            files += [p.name for p in (pool.map(call, jobs) if pool is not None else map(call, jobs))]
     if pool is not None:
         pool.shutdown()
     metrics = {
@@ -180,12 +193,7 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
 
         ensure_available()
     timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-    demos = get_demos(demos_spec, "grasp-empty", seed)
-    timings["demonstrations_s"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    policy = learn(demos, seed=seed)
-    timings["learn_s"] = time.perf_counter() - t0
+    demos, policy = demos_and_policy(demos_spec, "grasp-empty", seed, timings)
     placements = placements or trial_placements(trials, seed, randomize, demos)
     for p in placements:
         check_placement(p, allow_outside)
@@ -206,14 +214,13 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
             f" ({res.score.balls_in_trash}/{res.score.balls_total} balls), success so far {ok}/{i + 1}")
     timings["trials_s"] = time.perf_counter() - t0
     if plots:
-        t0 = time.perf_counter()
         jobs = [(_plot, ("plot_demonstrations", demos, out / "demonstrations.png"), {}),
                 (_plot, ("plot_object_policies", policy, out / "object_policies.png"), {}),
                 (_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {})]
         if first is not None and first.reproduction is not None:
             jobs.append((_plot, ("plot_fusion", first.reproduction, policy, placements[0], out / "fusion.png"), {}))
-        files += [p.name for p in parallel_map(call, jobs)]
-        timings["plots_s"] = time.perf_counter() - t0
+        with _timed(timings, "plots_s"):
+            files += [p.name for p in parallel_map(call, jobs)]
     demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
     metrics = {
         "task": "grasp-empty", "seed": seed, "mode": mode, "randomize_objects": randomize,
