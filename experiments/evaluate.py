@@ -16,13 +16,9 @@ import sys
 from pathlib import Path
 
 import lfd_sim  # noqa: F401  (first: one BLAS thread, EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, prepare_out_dir, run
+from lfd_sim.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def demos_arg(value: str) -> int | str:
-    return int(value) if value.isdigit() else value
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,6 +52,8 @@ def main(argv: list[str] | None = None) -> int:
             raise CliError(f"{name}: expected an integer >= {low}, got {value}")
     if isinstance(args.demos, int) and args.demos < 2:
         raise CliError(f"--demos: expected at least 2 demonstrations or a .npz file, got {args.demos}")
+    if isinstance(args.demos, Path):
+        args.demos = str(args.demos)  # EvalConfig keeps it as text (it goes into run.json)
     if isinstance(args.demos, str) and not Path(args.demos).is_file():
         raise CliError(f"--demos: {args.demos!r} is neither a number nor an existing .npz file")
     out = prepare_out_dir(args.out)

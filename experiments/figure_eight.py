@@ -10,16 +10,9 @@ import sys
 from pathlib import Path
 
 import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, prepare_out_dir, run
+from lfd_sim.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def demos_arg(value: str) -> int | Path:
-    """--demos takes a number of demonstrations to record or a .npz file."""
-    if value.isdigit():
-        return int(value)
-    return Path(value)
 
 
 def main(argv: list[str] | None = None) -> int:

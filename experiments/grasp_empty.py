@@ -11,14 +11,10 @@ import sys
 from pathlib import Path
 
 import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, prepare_out_dir, run
+from lfd_sim.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run
 
 ROOT = Path(__file__).resolve().parents[1]
 MODES = ("joint+task", "task", "joint")
-
-
-def demos_arg(value: str) -> int | Path:
-    return int(value) if value.isdigit() else Path(value)
 
 
 def main(argv: list[str] | None = None) -> int:

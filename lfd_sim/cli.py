@@ -19,6 +19,11 @@ class CliError(LfdSimError):
     """A command-line argument is invalid (the message names it)."""
 
 
+def demos_arg(value: str) -> int | Path:
+    """Argument type of ``--demos``: a number of demonstrations to record, or a demonstrations file."""
+    return int(value) if value.isdigit() else Path(value)
+
+
 def add_debug_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
 
