@@ -238,3 +238,11 @@ def test_deterministic() -> None:
     x, y = _data(50)
     a, b = GaussianProcess().fit(x, y), GaussianProcess().fit(x, y)
     np.testing.assert_array_equal(a.theta_, b.theta_)
+
+
+def test_outputs_constant_at_nearly_zero_fit_without_a_math_error():
+    """Found by hypothesis: y = 3.5e-162 everywhere made the ML-II grid take log(0)."""
+    x = np.tile(np.arange(3, dtype=float), 2)
+    y = np.full(6, 3.519077329621538e-162)
+    gp = GaussianProcess().fit(x, y)
+    assert np.all(np.isfinite(gp.predict(np.arange(3.0)).mean))

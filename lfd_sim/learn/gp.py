@@ -46,6 +46,7 @@ _LOG_2PI = math.log(2.0 * math.pi)
 _potrs = scipy.linalg.lapack.dpotrs
 _potri = scipy.linalg.lapack.dpotri
 _BAD_OBJECTIVE = 1e25  # returned to L-BFGS-B where even the jittered Cholesky fails
+_MIN_POWER = 1e-200  # [y units^2] the smallest mean square output taken as the data's scale
 _FTOL = 1e-8  # L-BFGS-B relative change of -log p at which ML-II stops (|log p| ~ N)
 _GTOL = 1e-4  # ... and largest projected gradient component
 
@@ -264,7 +265,9 @@ class GaussianProcess:
         """ML-II: maximise Eq. 2.35 over log-hyperparameters from several starts."""
         p = kernel.n_params
         m2 = float(np.mean(yc * yc))
-        m2 = m2 if (math.isfinite(m2) and m2 > 0.0) else 1.0
+        # the output power sets the hyperparameters' scale; data constant at (nearly) zero has none, and
+        # below _MIN_POWER the grid's fractions of it would underflow to 0 (found by hypothesis)
+        m2 = m2 if (math.isfinite(m2) and m2 > _MIN_POWER) else 1.0
         bounds = self._bounds(kernel, ev, m2)
         lo, hi = np.array(bounds).T
 
