@@ -134,7 +134,8 @@ class GraspMonitor:
     def __init__(self, model: mujoco.MjModel) -> None:
         self.model = model
         self.ids = SceneIds.of(model)
-        self._cup_geoms = set(self.ids.cup_geoms.tolist())
+        self._is_cup = np.zeros(model.ngeom, dtype=bool)  # geom id -> part of the cup
+        self._is_cup[self.ids.cup_geoms] = True
         self.max_held_height = 0.0  # [m] highest bottom of the cup while held by both pads
         self.held_samples = 0
         self.released_after_lift = False
@@ -144,12 +145,13 @@ class GraspMonitor:
         self._q5 = int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "joint5")])
 
     def held(self, data: mujoco.MjData) -> bool:
-        touching = set()
-        for c in data.contact[: data.ncon]:
-            for pad, other in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
-                if pad in self.ids.pads and other in self._cup_geoms:
-                    touching.add(int(pad))
-        return len(touching) == 2
+        """Both finger pads touch the cup (any of its geoms) in this step's contacts."""
+        if data.ncon == 0:
+            return False
+        g = data.contact.geom  # (ncon, 2) geom ids of the active contacts
+        # a contact counts for a pad when its other geom is the cup's, whichever side the pad is on
+        return all(bool(np.any(((g[:, 0] == pad) & self._is_cup[g[:, 1]]) | ((g[:, 1] == pad) & self._is_cup[g[:, 0]])))
+                   for pad in self.ids.pads)
 
     def __call__(self, data: mujoco.MjData) -> None:
         bottom = float(data.geom_xpos[self.ids.cup_bottom][2]) - CUP_BOTTOM_HALF
