@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 
 from lfd_sim.errors import InputError
-from lfd_sim.sim.kinematics import Kinematics, cross_rows
+from lfd_sim.sim.kinematics import Kinematics
 
 
 class IKResult(NamedTuple):
@@ -23,7 +24,10 @@ def rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
 
     The trick: 0.5 * sum_i r_i x r*_i equals sin(angle) * axis for a rotation between the two frames.
     """
-    return 0.5 * cross_rows(current.T, target.T).sum(axis=0)
+    a, b = current, target
+    # component k of sum_i a[:, i] x b[:, i], the three terms i summed in order (as a row-wise cross product would)
+    return 0.5 * np.array([(a[1] * b[2] - a[2] * b[1]).sum(), (a[2] * b[0] - a[0] * b[2]).sum(),
+                           (a[0] * b[1] - a[1] * b[0]).sum()])
 
 
 def damped_pinv(jac: np.ndarray, damping: float) -> np.ndarray:
@@ -55,19 +59,22 @@ def solve_ik(
     position = np.asarray(position, dtype=float)
     if position.shape != (3,) or not np.all(np.isfinite(position)):
         raise InputError(f"IK target position: expected 3 finite values, got {position}")
-    q = np.clip(np.asarray(q0, dtype=float).copy(), kin.lower, kin.upper)
+    lower, upper = kin.lower, kin.upper
+    q0 = np.asarray(q0, dtype=float)
+    if q0.shape != (5,) or not np.all(np.isfinite(q0)):
+        raise InputError(f"IK start q0: expected 5 finite joint angles [rad], got {q0}")
+    q = np.minimum(np.maximum(q0, lower), upper)  # np.clip, without its overhead
     use_rot = rotation is not None
     perr = rerr = np.inf
     for it in range(1, max_iter + 1):
-        pose, jac = kin.fk_and_jacobian(q, orientation=use_rot)
+        pose, jac = kin.fk_and_jacobian(q, orientation=use_rot, check=False)  # q is finite, (5,)
         err = position - pose.position
-        perr = float(np.linalg.norm(err))
+        perr = math.sqrt(err.dot(err))  # np.linalg.norm, without its overhead
         if use_rot:
             rot_err = rotation_error(pose.rotation, rotation)
-            rerr = float(np.linalg.norm(rot_err))
+            rerr = math.sqrt(rot_err.dot(rot_err))
             err = np.concatenate([err, rotation_weight * rot_err])
-            jac = jac.copy()
-            jac[3:] *= rotation_weight
+            jac[3:] *= rotation_weight  # a fresh array: ours to scale
         else:
             rerr = 0.0
         if perr < tol and rerr < tol * 10:
@@ -76,21 +83,23 @@ def solve_ik(
         norm = np.abs(dq).max()
         if norm > max_step:
             dq *= max_step / norm
-        q = np.clip(q + dq, kin.lower, kin.upper)
+        q = np.minimum(np.maximum(q + dq, lower), upper)
     pose = kin.pose(q)
     perr = float(np.linalg.norm(position - pose.position))
     rerr = float(np.linalg.norm(rotation_error(pose.rotation, rotation))) if use_rot else 0.0
     return IKResult(q, perr, rerr, max_iter, perr < 1e-4 and rerr < 1e-3)
 
 
-def side_grasp_rotation(azimuth: float) -> np.ndarray:
+def side_grasp_rotation(azimuth: float | np.ndarray) -> np.ndarray:
     """TCP frame for a horizontal side grasp at ``azimuth`` [rad] (measured about world z).
 
     Columns: x up (the cup's axis), y tangential (the fingers' closing direction), z radial outward
-    (the approach direction, along the last link).
+    (the approach direction, along the last link). An array of azimuths (...,) gives (..., 3, 3).
     """
     c, s = np.cos(azimuth), np.sin(azimuth)
-    z = np.array([c, s, 0.0])
-    x = np.array([0.0, 0.0, 1.0])
-    y = np.cross(z, x)
-    return np.column_stack([x, y, z])
+    zero, one = np.zeros_like(c), np.ones_like(c)
+    # columns x = (0, 0, 1), z = (c, s, 0) and y = z cross x = (s, -c, 0), term by term as np.cross has them
+    y = (s * one - zero * zero, zero * zero - c * one, c * zero - s * zero)
+    return np.stack([np.stack([zero, y[0], c], axis=-1),
+                     np.stack([zero, y[1], s], axis=-1),
+                     np.stack([one, y[2], zero], axis=-1)], axis=-2)

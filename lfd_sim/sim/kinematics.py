@@ -34,11 +34,11 @@ def thesis_fk(theta: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(t1) * reach, np.sin(t1) * reach, height], axis=-1)
 
 
-def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays, written out: np.cross costs ~40 us of overhead a call."""
-    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """A run of consecutive indices as a slice (a view, cheaper to index with), else the indices."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
 
 
 class Pose(NamedTuple):
@@ -59,7 +59,8 @@ class Kinematics:
         self.index = arm_index(self.model)
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
-        self._joint_ids = np.array([self.model.dof_jntid[a] for a in self.index.dof])
+        self._joint_ids = _as_slice(np.array([self.model.dof_jntid[a] for a in self.index.dof]))
+        self._qpos = _as_slice(self.index.qpos)
 
     @property
     def lower(self) -> np.ndarray:
@@ -69,13 +70,14 @@ class Kinematics:
     def upper(self) -> np.ndarray:
         return self.index.upper
 
-    def _set(self, q: np.ndarray) -> None:
-        q = np.asarray(q, dtype=float)
-        if q.shape != (5,):
-            raise InputError(f"joint angles: expected shape (5,), got {q.shape}")
-        if not np.all(np.isfinite(q)):
-            raise InputError(f"joint angles: expected finite values, got {q}")
-        self._data.qpos[self.index.qpos] = q
+    def _set(self, q: np.ndarray, check: bool = True) -> None:
+        if check:
+            q = np.asarray(q, dtype=float)
+            if q.shape != (5,):
+                raise InputError(f"joint angles: expected shape (5,), got {q.shape}")
+            if not np.all(np.isfinite(q)):
+                raise InputError(f"joint angles: expected finite values, got {q}")
+        self._data.qpos[self._qpos] = q
         mujoco.mj_kinematics(self.model, self._data)
 
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -93,21 +95,27 @@ class Kinematics:
         """TCP Jacobian d x / d theta: (3, 5), or (6, 5) with the angular part below, world frame."""
         return self.fk_and_jacobian(q, orientation)[1]
 
-    def fk_and_jacobian(self, q: np.ndarray, orientation: bool = False) -> tuple[Pose, np.ndarray]:
-        """Pose and Jacobian from one kinematics pass.
+    def fk_and_jacobian(self, q: np.ndarray, orientation: bool = False, check: bool = True
+                        ) -> tuple[Pose, np.ndarray]:
+        """Pose and Jacobian from one kinematics pass; both are new arrays, the caller's to keep.
 
         All five arm joints are hinges, so column j is axis_j x (p - anchor_j) (and axis_j for the
         angular part), read from ``mj_kinematics``'s joint axes and anchors: the same numbers
         ``mj_jacSite`` gives, without its centre-of-mass pass (tests compare both with finite
-        differences).
+        differences). ``check=False`` skips validating q, for loops that made q themselves (IK).
         """
-        self._set(q)
+        self._set(q, check)
         d = self._data
         p = d.site_xpos[self.index.tcp].copy()
-        axes = d.xaxis[self._joint_ids]  # (5, 3)
-        jp = cross_rows(axes, p - d.xanchor[self._joint_ids]).T  # (3, 5)
-        pose = Pose(p, d.site_xmat[self.index.tcp].reshape(3, 3).copy())
-        return pose, (np.vstack([jp, axes.T]) if orientation else jp)
+        a = d.xaxis[self._joint_ids]  # (5, 3)
+        r = p - d.xanchor[self._joint_ids]  # (5, 3)
+        jac = np.empty((6 if orientation else 3, 5))
+        jac[0] = a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1]  # the cross products, written out (np.cross is slow)
+        jac[1] = a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2]
+        jac[2] = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]
+        if orientation:
+            jac[3:] = a.T
+        return Pose(p, d.site_xmat[self.index.tcp].reshape(3, 3).copy()), jac
 
     def jacobian_mujoco(self, q: np.ndarray) -> np.ndarray:
         """(6, 5) TCP Jacobian from ``mj_jacSite`` (reference for the closed form above)."""

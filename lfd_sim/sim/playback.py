@@ -99,7 +99,7 @@ def check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
     """Raise SimulationDiverged if MuJoCo warned of instability or the state is not finite.
 
     MuJoCo resets a diverged state to qpos0 and carries on; its warning counters are the only
-    trace, so they are read after every step (one array read, about a microsecond).
+    trace, so :func:`play` reads them after every step and calls this when they move.
     """
     counts = data.warning.number
     if counts[_FATAL_INDEX].any():
@@ -176,13 +176,17 @@ def play(
     t_steps = t0_traj + dt * np.arange(1, n_steps + 1)
     ctrl_all = spline(np.clip(t_steps[:, None] + lead[None, :], t0_traj, t_end).ravel()).reshape(n_steps, 6, 6)
     ctrl_all = ctrl_all[:, cols, cols]  # (n_steps, 6): joint j's spline at joint j's lead
+    counts = data.warning.number  # a live view of MuJoCo's warning counters
     for step in range(1, n_steps + 1):
         data.ctrl[act] = ctrl_all[step - 1]
         try:
             if on_step is not None:
                 on_step(data)
             mujoco.mj_step(model, data)
-            check_state(model, data)
+            # MuJoCo flags a non-finite state itself (and resets it), so its counters, read every step,
+            # catch a divergence; the full check, which names the reason, runs when they move and at samples
+            if step % every == 0 or counts.any():
+                check_state(model, data)
         except SimulationDiverged as exc:
             diverged = str(exc)
             break

@@ -47,7 +47,7 @@ def plan(task: FigureEight, perturbation: Perturbation, rng: np.random.Generator
     envelope = min_jerk((t - delay) / 1.0) * min_jerk((delay + duration - t) / 1.0)
     hand = smooth_noise(rng, t, 3, perturbation.hand_rms, perturbation.hand_max_freq) * np.array([1.0, 1.0, 0.4])
     pos = pos + envelope[:, None] * hand
-    rot = np.array([side_grasp_rotation(float(np.arctan2(p[1], p[0]))) for p in pos])
+    rot = side_grasp_rotation(np.arctan2(pos[:, 1], pos[:, 0]))  # (n, 3, 3)
     realised = {"delay_s": delay, "duration_s": duration, "hand_rms_m": float(np.sqrt(np.mean(np.sum(
         (envelope[:, None] * hand) ** 2, axis=1)))), "max_warp_shift": float(np.abs(warp(u) - u).max())}
     return CartesianPlan(t, pos, rot, np.full(t.size, GRIPPER_GAP)), realised
