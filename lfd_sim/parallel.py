@@ -39,10 +39,13 @@ def parallel_map(fn: Callable[[T], R], items: Iterable[T], workers: int | None =
     """``[fn(x) for x in items]``, in ``workers`` forked processes when that can help.
 
     Forking (not spawning) keeps start-up to milliseconds; it is used only on Linux and only for
-    pure computations that hold no OpenGL context. With one worker or one item it runs inline.
+    pure computations that hold no OpenGL context. With one worker or one item it runs inline, and
+    so it does in a daemonic process (a pool's worker), which may not have children.
     """
     items = list(items)
     workers = default_workers() if workers is None else workers
+    if multiprocessing.current_process().daemon:
+        workers = 1
     out: list[R] = []
     if workers <= 1 or len(items) <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         results: Iterable[R] = map(fn, items)

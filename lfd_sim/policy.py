@@ -112,14 +112,16 @@ def check_reaches_objects(demos: DemonstrationSet, frames: tuple[str, ...], tol:
 
 
 def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heteroscedastic: bool = True,
-          frames: tuple[str, ...] | None = None, seed: int = 0, dtw_window: int | None = None) -> Policy:
+          frames: tuple[str, ...] | None = None, seed: int = 0, dtw_window: int | None = None,
+          workers: int | None = None) -> Policy:
     """Encode ``demos`` as a :class:`Policy`.
 
     Alignment (DTW against the medoid demonstration) is driven by the joint angles; all other
     dimensions follow the same warp. Outputs are standardised per dimension before the GP fit and
     the predictions mapped back, so the zero-mean prior suits every dimension.
     A single demonstration is refused (a GP over one sample per step has no spread to learn);
-    two are allowed with a warning.
+    two are allowed with a warning. The GPs are fitted in ``workers`` processes (None: up to 2);
+    the policy does not depend on it.
     """
     n = len(demos.demos)
     if n < 2:
@@ -137,7 +139,8 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     mats = demo_matrix(demos, frames)
     times = [d.time for d in demos.demos]
     if use_dtw:
-        aligned = align(mats, T=T, by=list(range(5)), times=times, window=dtw_window).aligned  # (n, T, D)
+        aligned = align(mats, T=T, by=list(range(5)), times=times, window=dtw_window,
+                        workers=workers).aligned  # (n, T, D)
     else:
         aligned = np.stack([resample(m, T, time=t).values for m, t in zip(mats, times)])  # (n, T, D)
     D = aligned.shape[2]
@@ -145,7 +148,7 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     Y = aligned.reshape(n * T, D)
     mu, sd = Y.mean(axis=0), Y.std(axis=0)
     sd = np.where(sd > 1e-12, sd, 1.0)
-    model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed)
+    model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed, workers=workers)
     mean, var = model.predict(np.arange(T, dtype=float))  # (T, D)
     mean, var = mean * sd + mu, var * sd**2
     M = len(frames)

@@ -155,7 +155,7 @@ def policy_for(method: Method, demos: Any, demos_key: str, seed: int) -> Any:
             else:
                 from lfd_sim.policy import learn
 
-                policy = learn(demos, seed=seed, **dict(method.learn))
+                policy = learn(demos, seed=seed, workers=1, **dict(method.learn))  # trials run in parallel already
         _remember(_POLICIES, key, policy)
     return _POLICIES[key]
 

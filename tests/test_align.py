@@ -107,3 +107,13 @@ def test_identical_demonstrations_and_1d() -> None:
 def test_bad_input(demos: list[np.ndarray], kwargs: dict, match: str) -> None:
     with pytest.raises(InputError, match=match):
         align(demos, **kwargs)
+
+
+@pytest.mark.parametrize("reference", [None, 2])
+def test_worker_processes_give_the_same_alignment(reference: int | None) -> None:
+    demos, _ = delayed_demos(np.random.default_rng(4))
+    one = align(demos, T=50, by=[0, 1, 2], reference=reference, workers=1)
+    two = align(demos, T=50, by=[0, 1, 2], reference=reference, workers=2)
+    assert one.reference == two.reference
+    np.testing.assert_array_equal(one.aligned, two.aligned)
+    np.testing.assert_array_equal(one.distances, two.distances)

@@ -83,3 +83,14 @@ def test_single_column_and_bad_input() -> None:
         fit_independent(x, y2)
     with pytest.raises(InputError, match="shape"):
         fit_independent(x, y2[:10])
+
+
+@pytest.mark.parametrize("heteroscedastic", [True, False])
+def test_worker_processes_give_the_same_fit(heteroscedastic: bool) -> None:
+    """Each column is fitted alone with its own child generator: two processes give the same bits as one."""
+    x, y = _demos(d=3)
+    xs = np.linspace(0, 1, 9)
+    one = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=3, workers=1).predict(xs)
+    two = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=3, workers=2).predict(xs)
+    np.testing.assert_array_equal(one.mean, two.mean)
+    np.testing.assert_array_equal(one.variance, two.variance)

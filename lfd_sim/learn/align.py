@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError
 from lfd_sim.learn.dtw import DTWResult, dtw
 from lfd_sim.learn.resample import as_time, as_trajectory, resample
+from lfd_sim.parallel import parallel_map
 
 __all__ = ["AlignResult", "align"]
 
@@ -66,6 +67,7 @@ def align(
     working_length: int | None = None,
     slope_weight: float = 1.0,
     step_pattern: str = "symmetric",
+    workers: int | None = 1,
 ) -> AlignResult:
     """Align demonstrations in time with DTW and put them on a common time base.
 
@@ -87,6 +89,7 @@ def align(
         working_length: N, the common length for DTW; None: the longest demonstration.
         slope_weight: eta of Eq. 3.16, passed to :func:`dtw`.
         step_pattern: ``"symmetric"`` or ``"slope"``, passed to :func:`dtw`.
+        workers: processes to run the DTWs in (None: up to 2); the result does not depend on it.
 
     Returns:
         :class:`AlignResult`.
@@ -108,17 +111,16 @@ def align(
     work = np.stack([resample(d, n_work, t).values for d, t in zip(demos, stamps)])  # (k, N, D)
     keys = work[:, :, cols]  # (k, N, len(by))
 
-    def run(p: int, q: int) -> DTWResult:
-        return dtw(keys[p], keys[q], window=window, slope_weight=slope_weight, step_pattern=step_pattern)
-
-    results: dict[tuple[int, int], DTWResult] = {}
+    # every DTW needed, computed at once (in ``workers`` processes): all pairs for the medoid, else reference-demo
+    pairs = [(p, q) for p in range(k) for q in range(p + 1, k)] if reference is None else \
+        [(reference, q) for q in range(k) if q != reference]
+    jobs = [_Pair(keys[p], keys[q], window, slope_weight, step_pattern) for p, q in pairs]
+    results: dict[tuple[int, int], DTWResult] = dict(zip(pairs, parallel_map(_dtw_pair, jobs, workers)))
     if reference is None:
         totals = np.zeros(k)
-        for p in range(k):
-            for q in range(p + 1, k):
-                results[p, q] = run(p, q)
-                totals[p] += results[p, q].distance
-                totals[q] += results[p, q].distance
+        for (p, q), res in results.items():  # in the order of the pairs: the same sums as a double loop
+            totals[p] += res.distance
+            totals[q] += res.distance
         reference = int(np.argmin(totals))
     r = reference
 
@@ -130,11 +132,8 @@ def align(
             path = np.repeat(np.arange(n_work, dtype=np.int64)[:, None], 2, axis=1)  # (N, 2)
         elif (r, q) in results:
             path, distances[q] = results[r, q].path, results[r, q].distance
-        elif (q, r) in results:  # same distance; swap the columns to (reference, demo)
+        else:  # (q, r): the same distance; swap the columns to (reference, demo)
             path, distances[q] = results[q, r].path[:, ::-1], results[q, r].distance
-        else:
-            res = run(r, q)
-            path, distances[q] = res.path, res.distance
         paths.append(np.ascontiguousarray(path))
         warped[q] = _average_matches(work[q], path, n_work)
 
@@ -145,6 +144,18 @@ def align(
     if one_d:
         aligned = aligned[:, :, 0]  # (k, T)
     return AlignResult(aligned, time, r, tuple(paths), distances, n_work)
+
+
+class _Pair(NamedTuple):
+    a: NDArray[np.float64]  # (N, len(by))
+    b: NDArray[np.float64]  # (N, len(by))
+    window: int | None
+    slope_weight: float
+    step_pattern: str
+
+
+def _dtw_pair(job: _Pair) -> DTWResult:
+    return dtw(job.a, job.b, window=job.window, slope_weight=job.slope_weight, step_pattern=job.step_pattern)
 
 
 def _average_matches(x: NDArray[np.float64], path: NDArray[np.int64], n_ref: int) -> NDArray[np.float64]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,6 +19,7 @@ from lfd_sim.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.hgp import HeteroscedasticGP
 from lfd_sim.learn.repeats import as_inputs, group_inputs
+from lfd_sim.parallel import parallel_map
 
 Array = NDArray[np.float64]
 
@@ -111,6 +112,7 @@ def fit_independent(
     Y: ArrayLike,
     heteroscedastic: bool = True,
     seed: int | np.random.Generator = 0,
+    workers: int | None = 1,
     **kw: Any,
 ) -> IndependentGPs:
     """Fit one GP per output column of Y on the shared inputs x.
@@ -122,6 +124,7 @@ def fit_independent(
             :class:`GaussianProcess` with ML-II.
         seed: int or Generator; column d uses the d-th child generator (``Generator.spawn``),
             so results do not depend on how many columns there are before it.
+        workers: processes to fit the columns in (None: up to 2); the result does not depend on it.
         **kw: passed to every model's constructor (e.g. ``n_restarts``, ``kernel``, ``tol``).
 
     Returns:
@@ -141,13 +144,25 @@ def fit_independent(
     if "seed" in kw:
         raise InputError(f"{where}: pass `seed` as the argument, not inside **kw")
     groups = group_inputs(xa, kw.get("collapse_repeats", True))
-    models: list[GaussianProcess | HeteroscedasticGP] = []
     if heteroscedastic:
         root = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-        children: Sequence[np.random.Generator] = root.spawn(ya.shape[1])
-        for d in range(ya.shape[1]):
-            models.append(HeteroscedasticGP(seed=children[d], **kw).fit(xa, ya[:, d], groups=groups))
+        children: Sequence[np.random.Generator | None] = root.spawn(ya.shape[1])
     else:
-        for d in range(ya.shape[1]):
-            models.append(GaussianProcess(**kw).fit(xa, ya[:, d], groups=groups))
+        children = [None] * ya.shape[1]
+    jobs = [_Column(xa, ya[:, d], groups, children[d], kw) for d in range(ya.shape[1])]
+    models = parallel_map(_fit_column, jobs, workers)  # each column alone: the same fit in any worker
     return IndependentGPs(tuple(models), heteroscedastic)
+
+
+class _Column(NamedTuple):
+    x: Array  # (N, d_in)
+    y: Array  # (N,)
+    groups: Any
+    generator: np.random.Generator | None  # the column's own child generator; None: homoscedastic
+    kw: dict[str, Any]
+
+
+def _fit_column(job: _Column) -> GaussianProcess | HeteroscedasticGP:
+    if job.generator is None:
+        return GaussianProcess(**job.kw).fit(job.x, job.y, groups=job.groups)
+    return HeteroscedasticGP(seed=job.generator, **job.kw).fit(job.x, job.y, groups=job.groups)
