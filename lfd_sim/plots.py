@@ -6,34 +6,54 @@ matplotlib with the Agg back end; imported only when a plot is asked for.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402  (no pyplot: a tenth of a second less to import, no global state)
 
 from lfd_sim.atomic import atomic_path  # noqa: E402
-from lfd_sim.teach.demofile import DemonstrationSet  # noqa: E402
+
+if TYPE_CHECKING:
+    from lfd_sim.teach.demofile import DemonstrationSet
 
 JOINT_LABELS = [r"$\theta_1$", r"$\theta_2$", r"$\theta_3$", r"$\theta_4$", r"$\theta_5$", "gripper"]
+DPI = 110
 
 
-def save(fig: Any, path: str | Path) -> Path:
-    """Save a figure through a temporary file and a rename; close it."""
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, bbox_inches="tight", format=Path(path).suffix.lstrip("."))
-    finally:
-        plt.close(fig)
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], margins: dict[str, float] | None = None,
+             **kw: Any) -> tuple[Figure, Any]:
+    """A figure and its axes, like ``pyplot.subplots`` but owned by no global state.
+
+    ``margins`` (``left``, ``right``, ``bottom``, ``top``, ``hspace``, ``wspace``, as fractions) fix the
+    layout for :func:`save` with ``tight=False``.
+    """
+    fig = Figure(figsize=figsize)
+    if margins:
+        fig.subplots_adjust(**margins)
+    return fig, fig.subplots(nrows, ncols, **kw)
+
+
+def save(fig: Figure, path: str | Path, tight: bool = True) -> Path:
+    """Save a figure through a temporary file and a rename.
+
+    ``tight`` crops the figure to its contents, which costs a second drawing pass; the experiments'
+    figures set their margins instead (see :func:`subplots`) and pass False.
+    """
+    fmt = Path(path).suffix.lstrip(".")
+    extra: dict[str, Any] = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=DPI, bbox_inches="tight" if tight else None, format=fmt, **extra)
     return Path(path)
 
 
 def plot_demonstrations(demos: DemonstrationSet, path: str | Path, curve: np.ndarray | None = None) -> Path:
     """x-y paths (Fig. 4.3), joints over time (Fig. 4.5) and, with objects, 3-D paths (Fig. 4.8a)."""
     has_objects = bool(demos.demos[0].objects)
-    fig = plt.figure(figsize=(15, 5.5))
+    fig = Figure(figsize=(15, 5.5))
+    fig.subplots_adjust(left=0.05, right=0.98, bottom=0.09, top=0.91, wspace=0.25, hspace=0.15)
     ax = fig.add_subplot(1, 3, 1, projection="3d" if has_objects else None)
     for i, d in enumerate(demos.demos):
         p = d.tcp_pos
@@ -60,8 +80,8 @@ def plot_demonstrations(demos: DemonstrationSet, path: str | Path, curve: np.nda
         if j < 5:
             a.tick_params(labelbottom=False)
     a.set_xlabel("time [s]")
-    fig.suptitle(f"{demos.task}: {len(demos)} demonstrations (seed {demos.seed})")
-    return save(fig, path)
+    fig.suptitle(f"{demos.task}: {len(demos.demos)} demonstrations (seed {demos.seed})")
+    return save(fig, path, tight=False)
 
 
 def _band(ax: Any, x: np.ndarray, mean: np.ndarray, var: np.ndarray, color: str = "C3", label: str | None = None) -> None:
@@ -73,7 +93,8 @@ def _band(ax: Any, x: np.ndarray, mean: np.ndarray, var: np.ndarray, color: str 
 def plot_joint_policy(policy: Any, demos: DemonstrationSet, path: str | Path) -> Path:
     """Fig. 4.5 / 4.10 in one column: per joint the demonstrations (grey, on the policy's time steps by
     their own normalised time) under the GP mean and its 95% band."""
-    fig, axes = plt.subplots(6, 1, figsize=(8, 10), sharex=True)
+    fig, axes = subplots(6, 1, figsize=(8, 10), sharex=True,
+                         margins=dict(left=0.11, right=0.97, bottom=0.06, top=0.96, hspace=0.16))
     steps = np.arange(policy.T)
     for j, ax in enumerate(axes):
         for d in demos.demos:
@@ -82,15 +103,22 @@ def plot_joint_policy(policy: Any, demos: DemonstrationSet, path: str | Path) ->
         _band(ax, steps, policy.joint_mean[:, j], policy.joint_var[:, j])
         ax.set_ylabel(JOINT_LABELS[j] + (" [m]" if j == 5 else " [rad]"))
     kind = "heteroscedastic GP" if policy.info.get("heteroscedastic") else "GP"
-    axes[0].set_title(f"{kind}: mean and 95% band (red) over the {len(demos.demos)} demonstrations (grey, unaligned)")
+    axes[0].set_title(f"{kind}: mean and 95% band (red) over the {len(demos.demos)} demonstrations (grey, unaligned)",
+                      fontsize=10)
     axes[-1].set_xlabel("time step")
-    return save(fig, path)
+    return save(fig, path, tight=False)
 
 
-def plot_figure_eight(result: Any, policy: Any, demos: DemonstrationSet, task: Any, path: str | Path) -> Path:
-    """Fig. 4.4: the executed path over the ideal curve, with the demonstrations and the policy's 95% crosses."""
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.5))
-    curve = task.curve(800)
+def plot_figure_eight(result: Any, demos: DemonstrationSet, curve: np.ndarray, distances: Any,
+                      path: str | Path) -> Path:
+    """Fig. 4.4: the executed path over the ideal curve, with the demonstrations and the policy's steps;
+    right, each path's distance to the curve over time.
+
+    curve: (n, 3) dense samples of the ideal curve [m]; distances: (per demonstration (n_i,), the
+    executed path's (n,)) distances to it [m], as :func:`lfd_sim.tasks.figure_eight.distances_to_curve` gives.
+    """
+    demo_dist, executed_dist = distances
+    fig, axes = subplots(1, 2, figsize=(13, 5.5), margins=dict(left=0.06, right=0.98, bottom=0.1, top=0.93, wspace=0.18))
     ax = axes[0]
     for d in demos.demos:
         ax.plot(d.tcp_pos[:, 1], d.tcp_pos[:, 0], color="0.6", lw=0.7)
@@ -101,23 +129,21 @@ def plot_figure_eight(result: Any, policy: Any, demos: DemonstrationSet, task: A
     ax.plot(rep[::3, 1], rep[::3, 0], "C0+", ms=6, label="policy steps")
     ax.set(xlabel="y [m]", ylabel="x [m]", aspect="equal",
            title=f"rms {result.score.rms_error_m * 1e3:.2f} mm, Hausdorff {result.score.hausdorff_m * 1e3:.1f} mm")
-    ax.legend(fontsize=8)
-    from scipy.spatial import cKDTree
-
-    tree = cKDTree(task.curve(4000))
+    ax.legend(fontsize=8, loc="lower center")
     ax = axes[1]
-    for i, d in enumerate(demos.demos):
-        ax.plot(d.time / d.time[-1], tree.query(d.tcp_pos)[0] * 1e3, lw=0.8, label=f"demo {i}")
-    ax.plot(result.log.time / result.log.time[-1], tree.query(ex)[0] * 1e3, "k", lw=1.8, label="reproduction")
+    for i, (d, dist) in enumerate(zip(demos.demos, demo_dist)):
+        ax.plot(d.time / d.time[-1], dist * 1e3, lw=0.8, label=f"demo {i}")
+    ax.plot(result.log.time / result.log.time[-1], executed_dist * 1e3, "k", lw=1.8, label="reproduction")
     ax.set(xlabel="normalised time", ylabel="distance to the ideal curve [mm]")
-    ax.legend(fontsize=8)
-    return save(fig, path)
+    ax.legend(fontsize=8, loc="upper right")
+    return save(fig, path, tight=False)
 
 
 def plot_object_policies(policy: Any, path: str | Path) -> Path:
     """Fig. 4.9: the TCP relative to each object's initial position, GP mean and 95% band per axis."""
     M = len(policy.frames)
-    fig, axes = plt.subplots(3, M, figsize=(5.5 * M, 7.5), sharex=True, squeeze=False)
+    fig, axes = subplots(3, M, figsize=(5.5 * M, 7.5), sharex=True, squeeze=False,
+                         margins=dict(left=0.09, right=0.98, bottom=0.07, top=0.95, wspace=0.3, hspace=0.1))
     steps = np.arange(policy.T)
     for m, frame in enumerate(policy.frames):
         for a in range(3):
@@ -125,12 +151,13 @@ def plot_object_policies(policy: Any, path: str | Path) -> Path:
             axes[a, m].set_ylabel(f"{'xyz'[a]} - {frame} [m]")
         axes[0, m].set_title(f"relative to the {frame}")
         axes[-1, m].set_xlabel("time step")
-    return save(fig, path)
+    return save(fig, path, tight=False)
 
 
 def plot_fusion(rep: Any, policy: Any, placement: Any, path: str | Path) -> Path:
     """Fig. 4.11: per-frame targets, the joint policy and the fused reproduction; the fusion weights."""
-    fig, axes = plt.subplots(4, 2, figsize=(13, 10), sharex=True)
+    fig, axes = subplots(4, 2, figsize=(13, 10), sharex=True,
+                         margins=dict(left=0.07, right=0.98, bottom=0.06, top=0.96, wspace=0.18, hspace=0.1))
     steps = np.arange(policy.T)
     objs = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
     styles = {"cup": ("C0", "--"), "trash": ("C2", "-.")}
@@ -160,4 +187,4 @@ def plot_fusion(rep: Any, policy: Any, placement: Any, path: str | Path) -> Path
     ax.semilogy(steps, np.sqrt(policy.joint_var[:, :5].mean(axis=1)), label="std joints [rad]")
     ax.set(xlabel="time step")
     ax.legend(fontsize=7)
-    return save(fig, path)
+    return save(fig, path, tight=False)

@@ -98,7 +98,7 @@ def markdown(summary: dict[str, Any]) -> str:
 
 def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     """success.png (rate per method with its Wilson interval) and failures.png (counts by reason)."""
-    from lfd_sim.plots import plt, save
+    from lfd_sim.plots import save, subplots
 
     names = list(summary["methods"])
     if not names:
@@ -106,7 +106,7 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     rates = np.array([summary["methods"][m]["rate"] or 0.0 for m in names])
     lo = np.array([summary["methods"][m]["wilson95"][0] for m in names])
     hi = np.array([summary["methods"][m]["wilson95"][1] for m in names])
-    fig, ax = plt.subplots(figsize=(1.1 * len(names) + 2, 3.2))
+    fig, ax = subplots(figsize=(1.1 * len(names) + 2, 3.2))
     ax.bar(names, rates, color="C0", alpha=0.8)
     ax.errorbar(names, rates, yerr=np.clip([rates - lo, hi - rates], 0.0, None), fmt="none", ecolor="k", capsize=4)
     ax.set(ylabel="success rate", ylim=(0, 1.05), title=f"{summary['task']}: success with 95% Wilson intervals")

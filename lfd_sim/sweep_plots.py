@@ -7,7 +7,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from lfd_sim.plots import plt, save
+from lfd_sim.plots import save, subplots
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION
 
 
@@ -16,7 +16,7 @@ def plot_rates(points: Sequence[Any], xlabel: str, title: str, path: Path, xscal
     x = np.array([p.value for p in points]) * xscale
     rate = np.array([p.successes / p.n for p in points])
     lo, hi = np.array([p.low for p in points]), np.array([p.high for p in points])
-    fig, ax = plt.subplots(figsize=(4.6, 3.0))
+    fig, ax = subplots(figsize=(4.6, 3.0))
     ax.errorbar(x, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), fmt="o-", capsize=4)
     for xi, p in zip(x, points):
         ax.annotate(f"{p.successes}/{p.n}", (xi, p.successes / p.n), textcoords="offset points", xytext=(4, 4), fontsize=7)
@@ -35,7 +35,7 @@ def _region(ax: Any, region: Any, **kw: Any) -> None:
 def plot_map(res: Any, path: Path) -> Path:
     """Left: success over the grid of cup positions, the demonstrated cups and the regions; right: success
     against the distance from the nearest demonstrated placement."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+    fig, (ax, bx) = subplots(1, 2, figsize=(9.0, 3.8))
     ok = res.success.astype(bool)
     ax.scatter(res.cup_xy[ok, 0], res.cup_xy[ok, 1], c="C2", marker="o", s=30, label="success")
     ax.scatter(res.cup_xy[~ok, 0], res.cup_xy[~ok, 1], c="C3", marker="x", s=30, label="failure")
@@ -60,7 +60,7 @@ def plot_map(res: Any, path: Path) -> Path:
 
 def plot_recovery(points: Sequence[Any], path: Path) -> Path:
     n = [p.n_demos for p in points]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(8.0, 3.0))
+    fig, (ax, bx) = subplots(1, 2, figsize=(8.0, 3.0))
     ax.plot(n, [p.error_m * 1000 for p in points], "o-")
     ax.set(xlabel="demonstrations", ylabel="mean distance [mm]", title="GP mean vs unperturbed path (cup frame)")
     bx.plot(n, [p.coverage for p in points], "o-", label="held-out samples in band")
@@ -72,7 +72,7 @@ def plot_recovery(points: Sequence[Any], path: Path) -> Path:
 
 def plot_weights(rep: Any, policy: Any, path: Path) -> Path:
     """Fig. 4.11 style: the share of each constraint in the fused precision over time."""
-    fig, ax = plt.subplots(figsize=(6.0, 2.8))
+    fig, ax = subplots(figsize=(6.0, 2.8))
     steps = np.arange(rep.weights.shape[0])
     for j, label in enumerate(["joint policy", *policy.frames]):
         ax.plot(steps, rep.weights[:, j], label=label, lw=1.6)
@@ -86,7 +86,7 @@ def plot_failures(summary: dict[str, Any], path: Path) -> Path:
     """Failures by reason per method, from an evaluation's summary.json."""
     names = list(summary["methods"])
     reasons = sorted({k for m in names for k in summary["methods"][m]["failures"]})
-    fig, ax = plt.subplots(figsize=(1.0 * len(names) + 2.5, 3.0))
+    fig, ax = subplots(figsize=(1.0 * len(names) + 2.5, 3.0))
     bottom = np.zeros(len(names))
     for i, reason in enumerate(reasons):
         c = np.array([summary["methods"][m]["failures"].get(reason, 0) for m in names])
