@@ -6,11 +6,12 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import contextlib
 from pathlib import Path
 
 import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run
+from lfd_sim.cli import CliError, add_debug_flag, demos_arg, exit_now, prepare_out_dir, run
+from lfd_sim.figures import FigureServer
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -30,9 +31,12 @@ def main(argv: list[str] | None = None) -> int:
     if isinstance(args.demos, int) and args.demos < 1:
         raise CliError(f"--demos: expected a positive number or a .npz file, got {args.demos}")
     out = prepare_out_dir(args.out)
-    from lfd_sim.experiment import run_figure_eight
+    # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
+    with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
+        from lfd_sim.experiment import run_figure_eight
 
-    m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots, gif=args.gif)
+        m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots,
+                             gif=args.gif, figures=figures)
     best = min(m["demo_rms_error_m"])
     print(f"figure eight: rms {m['rms_error_m'] * 1e3:.2f} mm (best demonstration {best * 1e3:.2f} mm), "
           f"Hausdorff {m['hausdorff_m'] * 1e3:.1f} mm, {m['wall_time_s']:.1f} s; wrote {out}/metrics.json")
@@ -40,4 +44,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(run(main))
+    exit_now(run(main))

@@ -7,11 +7,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
 import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run
+from lfd_sim.cli import CliError, add_debug_flag, demos_arg, exit_now, prepare_out_dir, run
+from lfd_sim.figures import FigureServer
 
 ROOT = Path(__file__).resolve().parents[1]
 MODES = ("joint+task", "task", "joint")
@@ -53,11 +55,14 @@ def main(argv: list[str] | None = None) -> int:
         check_placement(placement, args.allow_outside)  # before any work: refuse outside the regions
         placements = [placement] * trials
     out = prepare_out_dir(args.out)
-    from lfd_sim.experiment import run_grasp_empty
+    # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
+    with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
+        from lfd_sim.experiment import run_grasp_empty
 
-    m = run_grasp_empty(out, args.demos, args.seed, trials, args.randomize_objects, video=not args.no_video,
-                        n_videos=args.videos, mode=args.mode, plots=not args.no_plots,
-                        placements=placements, allow_outside=args.allow_outside, gif=args.gif, log=lambda s: print(s, file=sys.stderr, flush=True))
+        m = run_grasp_empty(out, args.demos, args.seed, trials, args.randomize_objects, video=not args.no_video,
+                            n_videos=args.videos, mode=args.mode, plots=not args.no_plots, placements=placements,
+                            allow_outside=args.allow_outside, gif=args.gif, figures=figures,
+                            log=lambda s: print(s, file=sys.stderr, flush=True))
     n_ok = sum(t["success"] for t in m["trials"])
     print(f"grasp and empty ({m['mode']}): success {n_ok}/{len(m['trials'])} = {m['success_rate']:.2f}, "
           f"teacher {sum(m['demo_success'])}/{m['n_demos']}, {m['wall_time_s']:.1f} s; wrote {out}/metrics.json")
@@ -65,4 +70,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(run(main))
+    exit_now(run(main))

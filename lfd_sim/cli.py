@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import time
 import traceback
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, NoReturn
 
 from lfd_sim.atomic import atomic_write_text, remove_stale_temporaries
 from lfd_sim.errors import LfdSimError
@@ -56,6 +57,18 @@ def run(main: Callable[[list[str] | None], int], argv: list[str] | None = None) 
             traceback.print_exc()
         print(f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", file=sys.stderr)
         return 3
+
+
+def exit_now(code: int) -> NoReturn:
+    """End a command with ``code`` at once: flush the standard streams and skip the interpreter's teardown.
+
+    Freeing MuJoCo's, NumPy's and SciPy's module state takes about 0.1 s at exit; by then every file
+    the command wrote is complete and renamed into place, and its worker processes are closed.
+    For the ``__main__`` block of a script only (never in-process, as tests call :func:`run`).
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 def prepare_out_dir(path: Path) -> Path:

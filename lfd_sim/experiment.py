@@ -7,7 +7,6 @@ The scripts in ``experiments/`` parse arguments and call :func:`run_figure_eight
 from __future__ import annotations
 
 import contextlib
-import os
 import time
 from pathlib import Path
 from typing import Any, Callable, Iterator
@@ -17,19 +16,24 @@ import numpy as np
 
 from lfd_sim.cli import atomic_write_json
 from lfd_sim.errors import InputError
-from lfd_sim.parallel import call, parallel_map, warm_pool
+from lfd_sim.figures import FigureServer
 from lfd_sim.pipeline import figure_eight_trial, grasp_trial
 from lfd_sim.policy import Policy, learn
 from lfd_sim.sim.model import load_model
-from lfd_sim.tasks.figure_eight import FigureEight, score_path
+from lfd_sim.tasks.figure_eight import FigureEight, distances_to_curve, score_path
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
 from lfd_sim.teach.demofile import DemonstrationSet, load_demonstrations
 
-def _plot(name: str, *args: Any) -> Path:
-    """Draw one figure of :mod:`lfd_sim.plots` (imported here, so only plotting processes load matplotlib)."""
-    from lfd_sim import plots
-
-    return getattr(plots, name)(*args)
+@contextlib.contextmanager
+def _figure_server(plots: bool, given: FigureServer | None) -> Iterator[FigureServer | None]:
+    """The caller's figure server, or one of our own (closed on leaving), or None without plots."""
+    if not plots:
+        yield None
+    elif given is not None:
+        yield given
+    else:
+        with FigureServer() as server:
+            yield server
 
 
 @contextlib.contextmanager
@@ -50,12 +54,6 @@ def demos_and_policy(spec: int | str | Path, task: str, seed: int, timings: dict
     with _timed(timings, "learn_s"):
         policy = learn(demos, seed=seed)
     return demos, policy
-
-
-def _import_plots() -> None:
-    """Initializer of the figure workers: lower their priority, then import matplotlib."""
-    os.nice(10)
-    import lfd_sim.plots  # noqa: F401
 
 
 VIDEO_FPS = 25.0
@@ -112,8 +110,13 @@ class VideoRecorder:
 
 
 def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, video: bool = True,
-                     plots: bool = True, gif: bool = False, log: Callable[[str], None] = print) -> dict[str, Any]:
-    """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video."""
+                     plots: bool = True, gif: bool = False, log: Callable[[str], None] = print,
+                     figures: FigureServer | None = None) -> dict[str, Any]:
+    """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video.
+
+    ``figures``: a :class:`~lfd_sim.figures.FigureServer` the caller started early (a command does, so
+    that matplotlib loads while it imports the rest); None: one is started here when ``plots``.
+    """
     start = time.perf_counter()
     if video:
         from lfd_sim.render import ensure_available
@@ -121,29 +124,30 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
         ensure_available()  # say so now, not after the work
     task = FigureEight()
     timings: dict[str, float] = {}
-    # figure workers load matplotlib at low priority, on whatever CPU the demonstrations and the learning leave
-    pool = warm_pool(initializer=_import_plots) if plots else None
-    demos, policy = demos_and_policy(demos_spec, "figure-eight", seed, timings)
-    model = load_model("figure_eight")
-    recorder = None
-    if video:
-        curve = task.curve(150)
-        recorder = VideoRecorder(model, "front", lambda: [(curve, (0.1, 0.1, 0.1, 1.0), 2.0)])
-    with _timed(timings, "reproduce_and_play_s"):
-        result = figure_eight_trial(policy, model, task, on_sample=recorder)
-    demo_scores = [score_path(d.tcp_pos, task) for d in demos.demos]
-    files = []
-    if recorder is not None:
-        with _timed(timings, "video_s"):
-            files += [p.name for p in recorder.write(out / "figure_eight.mp4", gif)]
-    if plots:
-        # Fig. 4.3 (the demonstrations in x-y) is the grey part of figure_eight.png; Fig. 4.5 is joint_policy.png
-        jobs = [(_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {}),
-                (_plot, ("plot_figure_eight", result, policy, demos, task, out / "figure_eight.png"), {})]
-        with _timed(timings, "plots_s"):
-            files += [p.name for p in (pool.map(call, jobs) if pool is not None else map(call, jobs))]
-    if pool is not None:
-        pool.shutdown()
+    with _figure_server(plots, figures) as figures:
+        demos, policy = demos_and_policy(demos_spec, "figure-eight", seed, timings)
+        if figures is not None:  # Fig. 4.5, drawn while the reproduction plays
+            figures.draw("plot_joint_policy", policy, demos, out / "joint_policy.png")
+        model = load_model("figure_eight")
+        recorder = None
+        if video:
+            marks = task.curve(150)
+            recorder = VideoRecorder(model, "front", lambda: [(marks, (0.1, 0.1, 0.1, 1.0), 2.0)])
+        with _timed(timings, "reproduce_and_play_s"):
+            result = figure_eight_trial(policy, model, task, on_sample=recorder)
+        if figures is not None:  # Fig. 4.4, with the demonstrations of Fig. 4.3 in grey
+            curve = task.curve()
+            distances = ([distances_to_curve(d.tcp_pos, curve) for d in demos.demos],
+                         distances_to_curve(result.log.tcp_pos, curve))
+            figures.draw("plot_figure_eight", result, demos, curve, distances, out / "figure_eight.png")
+        demo_scores = [score_path(d.tcp_pos, task) for d in demos.demos]
+        files = []
+        if recorder is not None:
+            with _timed(timings, "video_s"):
+                files += [p.name for p in recorder.write(out / "figure_eight.mp4", gif)]
+        if figures is not None:
+            with _timed(timings, "plots_s"):  # the wait for the figures once all else is done
+                files += [p.name for p in figures.results()]
     metrics = {
         "task": "figure-eight", "seed": seed, "n_demos": len(demos.demos),
         "rms_error_m": result.score.rms_error_m, "hausdorff_m": result.score.hausdorff_m,
@@ -183,8 +187,12 @@ def trial_placements(n: int, seed: int, randomize: bool, demos: DemonstrationSet
 def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, trials: int = 10,
                     randomize: bool = True, video: bool = True, n_videos: int = 1, mode: str = "joint+task",
                     plots: bool = True, placements: list[Placement] | None = None, allow_outside: bool = False,
-                    gif: bool = False, log: Callable[[str], None] = print) -> dict[str, Any]:
-    """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial."""
+                    gif: bool = False, log: Callable[[str], None] = print,
+                    figures: FigureServer | None = None) -> dict[str, Any]:
+    """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial.
+
+    ``figures``: as for :func:`run_figure_eight`.
+    """
     start = time.perf_counter()
     if trials < 1:
         raise InputError(f"trials: expected >= 1, got {trials}")
@@ -193,34 +201,35 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
 
         ensure_available()
     timings: dict[str, float] = {}
-    demos, policy = demos_and_policy(demos_spec, "grasp-empty", seed, timings)
-    placements = placements or trial_placements(trials, seed, randomize, demos)
-    for p in placements:
-        check_placement(p, allow_outside)
-    model = load_model("cup_trash")
-    records, files, first = [], [], None
-    t0 = time.perf_counter()
-    for i, p in enumerate(placements):
-        recorder = VideoRecorder(model, "front") if video and i < n_videos else None
-        tt = time.perf_counter()
-        res = grasp_trial(policy, model, p, mode=mode, on_sample=recorder)
-        rec = {"trial": i, **res.score.to_dict(), "wall_time_s": time.perf_counter() - tt}
-        records.append(rec)
-        first = first or res
-        if recorder is not None and recorder.frames:
-            files += [p.name for p in recorder.write(out / f"grasp_empty_trial{i:02d}.mp4", gif)]
-        ok = sum(r["success"] for r in records)
-        log(f"[grasp-empty] trial {i + 1}/{len(placements)}: {'success' if res.score.success else res.score.failure}"
-            f" ({res.score.balls_in_trash}/{res.score.balls_total} balls), success so far {ok}/{i + 1}")
-    timings["trials_s"] = time.perf_counter() - t0
-    if plots:
-        jobs = [(_plot, ("plot_demonstrations", demos, out / "demonstrations.png"), {}),
-                (_plot, ("plot_object_policies", policy, out / "object_policies.png"), {}),
-                (_plot, ("plot_joint_policy", policy, demos, out / "joint_policy.png"), {})]
-        if first is not None and first.reproduction is not None:
-            jobs.append((_plot, ("plot_fusion", first.reproduction, policy, placements[0], out / "fusion.png"), {}))
-        with _timed(timings, "plots_s"):
-            files += [p.name for p in parallel_map(call, jobs)]
+    with _figure_server(plots, figures) as figures:
+        demos, policy = demos_and_policy(demos_spec, "grasp-empty", seed, timings)
+        placements = placements or trial_placements(trials, seed, randomize, demos)
+        for p in placements:
+            check_placement(p, allow_outside)
+        if figures is not None:  # drawn while the trials run (Figs. 4.8a, 4.9, 4.10)
+            figures.draw("plot_demonstrations", demos, out / "demonstrations.png")
+            figures.draw("plot_object_policies", policy, out / "object_policies.png")
+            figures.draw("plot_joint_policy", policy, demos, out / "joint_policy.png")
+        model = load_model("cup_trash")
+        records, files = [], []
+        t0 = time.perf_counter()
+        for i, p in enumerate(placements):
+            recorder = VideoRecorder(model, "front") if video and i < n_videos else None
+            tt = time.perf_counter()
+            res = grasp_trial(policy, model, p, mode=mode, on_sample=recorder)
+            rec = {"trial": i, **res.score.to_dict(), "wall_time_s": time.perf_counter() - tt}
+            records.append(rec)
+            if i == 0 and figures is not None and res.reproduction is not None:  # Fig. 4.11
+                figures.draw("plot_fusion", res.reproduction, policy, p, out / "fusion.png")
+            if recorder is not None and recorder.frames:
+                files += [p.name for p in recorder.write(out / f"grasp_empty_trial{i:02d}.mp4", gif)]
+            ok = sum(r["success"] for r in records)
+            log(f"[grasp-empty] trial {i + 1}/{len(placements)}: {'success' if res.score.success else res.score.failure}"
+                f" ({res.score.balls_in_trash}/{res.score.balls_total} balls), success so far {ok}/{i + 1}")
+        timings["trials_s"] = time.perf_counter() - t0
+        if figures is not None:
+            with _timed(timings, "plots_s"):  # the wait for the figures once the trials are done
+                files += [p.name for p in figures.results()]
     demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
     metrics = {
         "task": "grasp-empty", "seed": seed, "mode": mode, "randomize_objects": randomize,

@@ -8,10 +8,10 @@ from __future__ import annotations
 import ctypes
 import multiprocessing
 import os
+import pickle
 import signal
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from functools import partial
 from typing import Any, Callable, Iterable, TypeVar
 
 T = TypeVar("T")
@@ -71,18 +71,135 @@ def call(job: tuple[Callable[..., Any], tuple, dict]) -> Any:
     return fn(*args, **kwargs)
 
 
-def warm_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> ProcessPoolExecutor | None:
-    """Fork ``workers`` processes now and run ``initializer`` in each (e.g. import matplotlib) while the
-    caller works on; submit to it later with ``pool.map``. None where forking is unavailable."""
-    workers = default_workers() if workers is None else workers
-    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
-        return None
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
-                               initializer=partial(die_with_parent, initializer))
-    for i in range(workers):  # fork the workers now (the pool forks lazily); do not wait for them
-        pool.submit(_noop, i)
-    return pool
+class ForkServer:
+    """A process forked now that prepares itself while the caller works on, then forks one child per job.
+
+    ``initializer`` (say, importing matplotlib) runs once, in the server, at low priority (``nice``);
+    every job then starts in a fresh fork of the prepared server, so jobs submitted together run
+    side by side and none pays for the preparation again. Results come back in submission order
+    from :meth:`results`; a job's exception is raised there. Where forking is unavailable the jobs
+    run inline when their results are asked for. Use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self, initializer: Callable[[], None] | None = None, nice: int = 10) -> None:
+        self._jobs: list[tuple[Callable[..., Any], tuple]] = []
+        self._conn = None
+        self._process = None
+        if "fork" not in multiprocessing.get_all_start_methods():
+            self._initializer = initializer
+            return
+        ctx = multiprocessing.get_context("fork")
+        self._conn, child = ctx.Pipe()
+        self._process = ctx.Process(target=_serve, args=(child, initializer, nice), daemon=True)
+        self._process.start()
+        child.close()
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> None:
+        """Start ``fn(*args)`` in a child of the server now (inline: later, in :meth:`results`)."""
+        if self._conn is None:
+            self._jobs.append((fn, args))
+            return
+        # pickled here and unpickled in the job's own process: the server itself never imports for a job
+        self._conn.send((len(self._jobs), pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)))
+        self._jobs.append((fn, ()))
+
+    def results(self) -> list[Any]:
+        """Wait for every job submitted so far; their results in submission order."""
+        jobs, self._jobs = self._jobs, []
+        if self._conn is None:
+            if jobs and self._initializer is not None:
+                self._initializer()
+                self._initializer = None
+            return [fn(*args) for fn, args in jobs]
+        out: dict[int, Any] = {}
+        error: BaseException | None = None
+        while len(out) < len(jobs):
+            try:
+                job, ok, value = self._conn.recv()
+            except EOFError:
+                raise RuntimeError("the fork server died before its jobs finished") from None
+            out[job] = value
+            if not ok and error is None:
+                error = value
+        if error is not None:
+            raise error
+        return [out[i] for i in range(len(jobs))]
+
+    def close(self) -> None:
+        """Stop the server; jobs still running are killed with it."""
+        if self._process is None:
+            return
+        try:
+            self._conn.send(None)
+        except (BrokenPipeError, OSError):
+            pass
+        self._conn.close()
+        self._process.join(timeout=5.0)
+        if self._process.is_alive():
+            self._process.kill()
+            self._process.join()
+        self._process = None
+
+    def __enter__(self) -> ForkServer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
-def _noop(_: int) -> None:
-    return None
+def _serve(conn: Any, initializer: Callable[[], None] | None, nice: int) -> None:
+    """The server's loop: fork a child per job; pass each child's (job, ok, value) back in turn."""
+    from multiprocessing.connection import wait
+
+    die_with_parent()
+    os.nice(nice)
+    if initializer is not None:
+        initializer()
+    running: dict[Any, tuple[int, int]] = {}  # reader -> (job, child pid)
+    accepting = True
+    while accepting or running:
+        for ready in wait(([conn] if accepting else []) + list(running)):
+            if ready is conn:
+                try:
+                    msg = conn.recv()
+                except EOFError:
+                    msg = None
+                if msg is None:
+                    accepting = False
+                    continue
+                job, payload = msg
+                reader, writer = multiprocessing.Pipe(duplex=False)
+                pid = os.fork()
+                if pid == 0:  # the job's process: run, report, leave without the server's clean-up
+                    code = 0
+                    try:
+                        reader.close()
+                        die_with_parent()
+                        try:
+                            fn, args = pickle.loads(payload)
+                            reply = (job, True, fn(*args))
+                        except BaseException as exc:  # noqa: BLE001  (handed to the caller, raised there)
+                            reply = (job, False, exc)
+                        try:
+                            writer.send(reply)
+                        except Exception:  # noqa: BLE001  (an unpicklable result or exception)
+                            writer.send((job, False, RuntimeError(f"job {job}: {reply[2]!r}")))
+                    except BaseException:  # noqa: BLE001
+                        code = 1
+                    finally:
+                        os._exit(code)
+                writer.close()
+                running[reader] = (job, pid)
+            else:
+                job, pid = running.pop(ready)
+                try:
+                    reply = ready.recv()
+                except EOFError:
+                    reply = (job, False, RuntimeError(f"job {job}: its process {pid} died without a result"))
+                ready.close()
+                os.waitpid(pid, 0)
+                try:
+                    conn.send(reply)
+                except (BrokenPipeError, OSError):
+                    accepting, running = False, {}  # the caller is gone
+    conn.close()

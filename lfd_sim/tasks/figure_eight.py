@@ -54,6 +54,11 @@ class PathScore(NamedTuple):
     max_error_m: float  # largest distance of a path sample to the curve
 
 
+def distances_to_curve(path: np.ndarray, curve: np.ndarray) -> np.ndarray:
+    """Distance (n,) [m] of each point of ``path`` (n, 3) to the nearest sample of ``curve`` (m, 3)."""
+    return cKDTree(curve).query(path)[0]
+
+
 def score_path(path: np.ndarray, task: FigureEight, n_curve: int = 4000) -> PathScore:
     """Score an executed path (n, 3) [m] against the ideal curve.
 
@@ -66,7 +71,7 @@ def score_path(path: np.ndarray, task: FigureEight, n_curve: int = 4000) -> Path
     if not np.all(np.isfinite(path)):
         raise InputError("path: contains NaN or inf")
     curve = task.curve(n_curve)
-    d_path, _ = cKDTree(curve).query(path)  # path -> curve
-    d_curve, _ = cKDTree(path).query(curve)  # curve -> path
+    d_path = distances_to_curve(path, curve)  # path -> curve
+    d_curve = distances_to_curve(curve, path)  # curve -> path
     return PathScore(float(np.sqrt(np.mean(d_path**2))), float(max(d_path.max(), d_curve.max())),
                      float(d_path.max()))

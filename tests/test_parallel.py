@@ -1,0 +1,91 @@
+"""The process helpers: parallel_map and the fork server behind the experiments' figures."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+
+import pytest
+
+from lfd_sim.parallel import ForkServer, parallel_map
+
+_STATE: dict[str, int] = {}
+
+
+def _prepare() -> None:
+    _STATE["prepared_in"] = os.getpid()
+
+
+def _where(tag: str) -> tuple[str, int, int, int | None]:
+    """(tag, this process, its parent, the process the initializer ran in)."""
+    return tag, os.getpid(), os.getppid(), _STATE.get("prepared_in")
+
+
+def _fail(message: str) -> None:
+    raise ValueError(message)
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_parallel_map_keeps_the_input_order_with_any_worker_count() -> None:
+    assert parallel_map(_square, range(7), workers=2) == parallel_map(_square, range(7), workers=1) == [
+        x * x for x in range(7)]
+
+
+def test_fork_server_runs_each_job_in_a_fork_of_the_prepared_server() -> None:
+    with ForkServer(initializer=_prepare) as server:
+        for tag in "abc":
+            server.submit(_where, tag)
+        out = server.results()
+    assert [o[0] for o in out] == ["a", "b", "c"]  # submission order
+    pids, parents, prepared = {o[1] for o in out}, {o[2] for o in out}, {o[3] for o in out}
+    assert len(pids) == 3 and os.getpid() not in pids  # one fresh process per job
+    assert parents == prepared and len(parents) == 1  # all children of the one server, prepared once
+    assert "prepared_in" not in _STATE  # ... and not here
+
+
+def test_fork_server_raises_a_jobs_error_and_goes_on() -> None:
+    with ForkServer() as server:
+        server.submit(_square, 3)
+        server.submit(_fail, "figure 2 broke")
+        with pytest.raises(ValueError, match="figure 2 broke"):
+            server.results()
+        server.submit(_square, 4)  # the server still serves; earlier results do not leak into later calls
+        assert server.results() == [16]
+
+
+def test_fork_server_without_fork_runs_jobs_inline(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    server = ForkServer(initializer=_prepare)
+    try:
+        server.submit(_where, "x")
+        assert "prepared_in" not in _STATE  # nothing ran yet
+        (tag, pid, _, prepared), = server.results()
+        assert tag == "x" and pid == prepared == os.getpid()
+    finally:
+        server.close()
+        _STATE.clear()
+
+
+def test_closing_the_fork_server_ends_its_process() -> None:
+    server = ForkServer()
+    process = server._process
+    assert process is not None and process.is_alive()
+    server.close()
+    assert not process.is_alive()
+    server.close()  # twice is harmless
+
+
+def test_a_job_that_cannot_be_unpickled_fails_alone() -> None:
+    """Jobs are unpickled in their own process: a missing function fails that job, not the server."""
+    with ForkServer() as server:
+        global _late
+        def _late() -> int:  # noqa: E306  (defined after the server forked: the server has no such name)
+            return 1
+        server.submit(_late)
+        with pytest.raises(AttributeError, match="_late"):
+            server.results()
+        server.submit(_square, 5)
+        assert server.results() == [25]
