@@ -9,7 +9,7 @@ import argparse
 import contextlib
 from pathlib import Path
 
-import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
+import lfd_sim  # first: chooses EGL when there is no display
 from lfd_sim.cli import CliError, add_debug_flag, demos_arg, exit_now, prepare_out_dir, run
 from lfd_sim.figures import FigureServer
 
@@ -31,6 +31,8 @@ def main(argv: list[str] | None = None) -> int:
     if isinstance(args.demos, int) and args.demos < 1:
         raise CliError(f"--demos: expected a positive number or a .npz file, got {args.demos}")
     out = prepare_out_dir(args.out)
+    if args.no_video:
+        lfd_sim.physics_only()  # before MuJoCo loads: no OpenGL back end
     # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
     with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
         from lfd_sim.experiment import run_figure_eight

@@ -18,6 +18,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 # (headless, Mesa's llvmpipe on a CPU); a back end that cannot load disables rendering only.
 # A user's own MUJOCO_GL always wins when it works.
 from lfd_sim import _gl  # noqa: E402
+from lfd_sim._gl import physics_only  # noqa: E402,F401  (public: a run without pictures loads no GL)
 
 _gl.configure()
 
@@ -65,6 +66,7 @@ __all__ = [
     "SimulationDiverged",
     "RenderError",
     "PolicyFileError",
+    "physics_only",
     *_LAZY,
 ]
 

@@ -21,6 +21,11 @@ REQUESTED: str = ""
 
 
 def _loads(name: str) -> bool:
+    try:  # the usual soname first: find_library runs ldconfig in a subprocess (~10 ms)
+        ctypes.CDLL(f"lib{name}.so.1")
+        return True
+    except OSError:
+        pass
     path = ctypes.util.find_library(name)
     if path is None:
         return False
@@ -51,3 +56,16 @@ def configure() -> None:
             GL_PROBLEM = f"MUJOCO_GL={REQUESTED} but the library {', '.join('lib' + m for m in missing)} cannot be loaded"
     if GL_PROBLEM is not None:
         os.environ["MUJOCO_GL"] = "disable"
+
+
+def physics_only() -> None:
+    """Let MuJoCo load no OpenGL back end, for a run that renders nothing (``--no-video``).
+
+    Call before MuJoCo is imported (later it does nothing): EGL and PyOpenGL stay unloaded, about
+    50 ms less at start-up, and rendering in this process then reports why it is unavailable.
+    """
+    global GL_PROBLEM
+    if "mujoco" in sys.modules:
+        return
+    os.environ["MUJOCO_GL"] = "disable"
+    GL_PROBLEM = "rendering was switched off for this run (physics only, e.g. --no-video)"

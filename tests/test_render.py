@@ -64,3 +64,19 @@ def test_unavailable_backend_gives_render_error_with_advice():
         assert "MUJOCO_GL" in out.stdout and "--no-video" in out.stdout
     else:
         assert out.returncode == 0, out.stderr
+
+
+def test_physics_only_loads_no_gl_and_says_so_when_a_picture_is_asked_for():
+    code = (
+        "import sys, lfd_sim\n"
+        "lfd_sim.physics_only()\n"
+        "from lfd_sim.render import ensure_available\n"
+        "print('gl loaded', any(m.split('.')[0] == 'OpenGL' for m in sys.modules))\n"
+        "try:\n"
+        "    ensure_available()\n"
+        "except lfd_sim.RenderError as e:\n"
+        "    print('RenderError', e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert "gl loaded False" in out.stdout and "RenderError" in out.stdout and "switched off" in out.stdout
