@@ -103,11 +103,15 @@ def main(argv: list[str] | None = None) -> int:
     log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
 
     log("demonstrations ...")
-    t_demo, demos = best(lambda: demonstrations(4, seed=args.seed), 1)
+    # lfd_sim against each reference in one process, like for like; the experiments' own stages use two
+    t_demo, demos = best(lambda: demonstrations(4, seed=args.seed, workers=1), 1)
+    t_demo2, _ = best(lambda: demonstrations(4, seed=args.seed, workers=2), 1)
     steps = sum(trial_steps(model, d.duration) for d in demos.demos)
     t_bare, _ = best(lambda: [bare_steps(model, placement_of(d), trial_steps(model, d.duration), d.joints[0])
                               for d in demos.demos], 1)
     rows.append(row("record 4 demonstrations (plan, IK, physics, score)", t_demo, f"bare mj_step x {steps}", t_bare))
+    rows.append(row("record 4 demonstrations, 2 processes (as the experiments do)", t_demo2, f"bare mj_step x {steps}",
+                    t_bare))
 
     log("DTW ...")
     frames = tuple(sorted(demos.demos[0].objects))
@@ -154,8 +158,10 @@ def main(argv: list[str] | None = None) -> int:
         t_sk, sk_name = None, "scikit-learn (not installed)"
     rows.append(row(f"fit {Y.shape[1]} homoscedastic GPs on 4 x 100", t_gp, sk_name, t_sk))
     rows.append(row(f"fit {Y.shape[1]} heteroscedastic GPs (Algorithm 3.1)", t_hgp, sk_name, t_sk))
-    t_learn, policy = best(lambda: learn(demos, seed=args.seed), 1)
+    t_learn, policy = best(lambda: learn(demos, seed=args.seed, workers=1), 1)
     rows.append(row("learn (resample, DTW, 12 HGPs): whole stage", t_learn, "-", None))
+    t_learn2, _ = best(lambda: learn(demos, seed=args.seed, workers=2), 1)
+    rows.append(row("learn, 2 processes (as the experiments do)", t_learn2, "-", None))
 
     log("reproduction ...")
     placement = sample_placement(np.random.default_rng(args.seed + 1))

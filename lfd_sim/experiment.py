@@ -17,6 +17,7 @@ import numpy as np
 from lfd_sim.cli import atomic_write_json
 from lfd_sim.errors import InputError
 from lfd_sim.figures import FigureServer
+from lfd_sim.parallel import shared_pool
 from lfd_sim.pipeline import figure_eight_trial, grasp_trial
 from lfd_sim.policy import Policy, learn
 from lfd_sim.sim.model import load_model
@@ -48,11 +49,15 @@ def _timed(timings: dict[str, float], key: str) -> Iterator[None]:
 
 def demos_and_policy(spec: int | str | Path, task: str, seed: int, timings: dict[str, float]
                      ) -> tuple[DemonstrationSet, Policy]:
-    """The demonstrations (recorded or read, see :func:`get_demos`) and the policy learned from them, timed."""
-    with _timed(timings, "demonstrations_s"):
-        demos = get_demos(spec, task, seed)
-    with _timed(timings, "learn_s"):
-        policy = learn(demos, seed=seed)
+    """The demonstrations (recorded or read, see :func:`get_demos`) and the policy learned from them, timed.
+
+    Both stages run in one pool of two forked workers (recording, DTW pairs, GP columns).
+    """
+    with shared_pool():
+        with _timed(timings, "demonstrations_s"):
+            demos = get_demos(spec, task, seed)
+        with _timed(timings, "learn_s"):
+            policy = learn(demos, seed=seed)
     return demos, policy
 
 

@@ -5,6 +5,7 @@ Results come back in input order, so what is computed does not depend on the wor
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import multiprocessing
 import os
@@ -12,7 +13,7 @@ import pickle
 import signal
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from typing import Any, Callable, Iterable, TypeVar
+from typing import Any, Callable, Iterable, Iterator, TypeVar
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -47,22 +48,62 @@ def parallel_map(fn: Callable[[T], R], items: Iterable[T], workers: int | None =
     if multiprocessing.current_process().daemon:
         workers = 1
     out: list[R] = []
+    shared = _SHARED.get(os.getpid())
+    own = None
     if workers <= 1 or len(items) <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         results: Iterable[R] = map(fn, items)
-        pool = None
+    elif shared is not None:
+        if shared.pool is None:
+            shared.pool = _fork_pool(shared.workers)
+        results = shared.pool.map(fn, items)
     else:
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("fork"),
-                                   initializer=die_with_parent)
-        results = pool.map(fn, items)
+        own = _fork_pool(min(workers, len(items)))
+        results = own.map(fn, items)
     try:
         for r in results:
             out.append(r)
             if progress:
                 progress(len(out), len(items))
     finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+        if own is not None:
+            own.shutdown(cancel_futures=True)
     return out
+
+
+def _fork_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
+                               initializer=die_with_parent)
+
+
+class _Shared:
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self.pool: ProcessPoolExecutor | None = None
+
+
+_SHARED: dict[int, _Shared] = {}  # process id -> the pool of its open shared_pool() block
+
+
+@contextlib.contextmanager
+def shared_pool(workers: int | None = None) -> Iterator[None]:
+    """Within the block, this process's :func:`parallel_map` calls share one pool of forked workers.
+
+    An experiment calls parallel_map three times (demonstrations, DTW pairs, GP columns); each would
+    fork and join its own workers. The shared pool forks them at the first call that needs them and
+    joins them when the block ends. Jobs carry their own inputs, so the results are the same; only
+    what the process changed in its own memory after the fork is not seen by the workers.
+    """
+    pid = os.getpid()
+    if pid in _SHARED:  # nested: the outer block's pool serves
+        yield
+        return
+    _SHARED[pid] = shared = _Shared(default_workers() if workers is None else workers)
+    try:
+        yield
+    finally:
+        del _SHARED[pid]
+        if shared.pool is not None:
+            shared.pool.shutdown(cancel_futures=True)
 
 
 def call(job: tuple[Callable[..., Any], tuple, dict]) -> Any:

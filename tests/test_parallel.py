@@ -89,3 +89,20 @@ def test_a_job_that_cannot_be_unpickled_fails_alone() -> None:
             server.results()
         server.submit(_square, 5)
         assert server.results() == [25]
+
+
+def _pid(_: int) -> int:
+    return os.getpid()
+
+
+def test_a_shared_pool_serves_every_call_in_its_block_with_the_same_workers() -> None:
+    from lfd_sim.parallel import shared_pool
+
+    with shared_pool(workers=2):
+        first = set(parallel_map(_pid, range(6), workers=2))
+        second = set(parallel_map(_pid, range(6), workers=2))
+        with shared_pool():  # nested: the outer pool serves
+            third = set(parallel_map(_pid, range(6), workers=2))
+    used = first | second | third
+    assert len(used) <= 2 and os.getpid() not in used  # the same two workers throughout
+    assert set(parallel_map(_pid, range(6), workers=2)).isdisjoint(used)  # after the block: fresh workers
