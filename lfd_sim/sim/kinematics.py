@@ -109,7 +109,9 @@ class Kinematics:
         p = d.site_xpos[self.index.tcp].copy()
         a = d.xaxis[self._joint_ids]  # (5, 3)
         r = p - d.xanchor[self._joint_ids]  # (5, 3)
-        jac = np.empty((6 if orientation else 3, 5))
+        # the memory layouts the Jacobian always had (callers' BLAS products round by layout):
+        # (6, 5) C-ordered with the angular part, else (3, 5) F-ordered
+        jac = np.empty((6, 5)) if orientation else np.empty((5, 3)).T
         jac[0] = a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1]  # the cross products, written out (np.cross is slow)
         jac[1] = a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2]
         jac[2] = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]
