@@ -80,7 +80,7 @@ def row(stage: str, ours: float, ref_name: str, ref: float | None, note: str = "
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--repeats", type=int, default=3, help="repeats of the fast stages (best time)")
+    parser.add_argument("--repeats", type=int, default=3, help="calls of every stage and reference; the best time counts (default 3)")
     parser.add_argument("--sklearn-outputs", type=int, default=2, help="outputs scikit-learn fits (of 12; time scaled)")
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
@@ -104,8 +104,8 @@ def main(argv: list[str] | None = None) -> int:
 
     log("demonstrations ...")
     # lfd_sim against each reference in one process, like for like; the experiments' own stages use two
-    t_demo, demos = best(lambda: demonstrations(4, seed=args.seed, workers=1), 1)
-    t_demo2, _ = best(lambda: demonstrations(4, seed=args.seed, workers=2), 1)
+    t_demo, demos = best(lambda: demonstrations(4, seed=args.seed, workers=1), args.repeats)
+    t_demo2, _ = best(lambda: demonstrations(4, seed=args.seed, workers=2), args.repeats)
     steps = sum(trial_steps(model, d.duration) for d in demos.demos)
     t_bare, _ = best(lambda: [bare_steps(model, placement_of(d), trial_steps(model, d.duration), d.joints[0])
                               for d in demos.demos], 1)
@@ -138,8 +138,8 @@ def main(argv: list[str] | None = None) -> int:
     x = np.tile(np.arange(100, dtype=float), 4)
     Y = aligned.reshape(400, -1)
     Y = (Y - Y.mean(0)) / np.where(Y.std(0) > 1e-12, Y.std(0), 1.0)
-    t_hgp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=True, seed=args.seed), 1)
-    t_gp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=False, seed=args.seed), 1)
+    t_hgp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=True, seed=args.seed), args.repeats)
+    t_gp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=False, seed=args.seed), args.repeats)
     try:
         from sklearn.gaussian_process import GaussianProcessRegressor
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
@@ -151,16 +151,16 @@ def main(argv: list[str] | None = None) -> int:
                 kernel = ConstantKernel() * RBF(length_scale=10.0) + WhiteKernel(1e-2)
                 GaussianProcessRegressor(kernel, n_restarts_optimizer=0, random_state=args.seed).fit(x[:, None], Y[:, j])
 
-        t_sk, _ = best(sk, 1)
+        t_sk, _ = best(sk, args.repeats)
         t_sk *= Y.shape[1] / k
         sk_name = f"sklearn GPR ({k} of {Y.shape[1]} outputs fitted, scaled)"
     except ImportError:
         t_sk, sk_name = None, "scikit-learn (not installed)"
     rows.append(row(f"fit {Y.shape[1]} homoscedastic GPs on 4 x 100", t_gp, sk_name, t_sk))
     rows.append(row(f"fit {Y.shape[1]} heteroscedastic GPs (Algorithm 3.1)", t_hgp, sk_name, t_sk))
-    t_learn, policy = best(lambda: learn(demos, seed=args.seed, workers=1), 1)
+    t_learn, policy = best(lambda: learn(demos, seed=args.seed, workers=1), args.repeats)
     rows.append(row("learn (resample, DTW, 12 HGPs): whole stage", t_learn, "-", None))
-    t_learn2, _ = best(lambda: learn(demos, seed=args.seed, workers=2), 1)
+    t_learn2, _ = best(lambda: learn(demos, seed=args.seed, workers=2), args.repeats)
     rows.append(row("learn, 2 processes (as the experiments do)", t_learn2, "-", None))
 
     log("reproduction ...")
@@ -184,10 +184,10 @@ def main(argv: list[str] | None = None) -> int:
     log("playback ...")
     traj = to_trajectory(rep)
     n_play = trial_steps(model, traj.duration)
-    t_play, _ = best(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), 1)
-    t_bare, _ = best(lambda: bare_steps(model, placement, n_play, rep.joints[0]), 1)
+    t_play, _ = best(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), args.repeats)
+    t_bare, _ = best(lambda: bare_steps(model, placement, n_play, rep.joints[0]), args.repeats)
     rows.append(row(f"playback + scoring ({traj.duration:.1f} s motion)", t_play, f"bare mj_step x {n_play}", t_bare))
-    t_trial, _ = best(lambda: grasp_trial(policy, model, placement), 1)
+    t_trial, _ = best(lambda: grasp_trial(policy, model, placement), args.repeats)
     rows.append(row("whole grasp trial (reproduce, play, score)", t_trial, f"bare mj_step x {n_play}", t_bare))
 
     log("rendering ...")
@@ -207,8 +207,8 @@ def main(argv: list[str] | None = None) -> int:
         t_plain, _ = best(plain_frame, max(5, args.repeats))
         rows.append(row("render one 320x240 frame", t_frame, "plain mujoco.Renderer", t_plain))
         tmp = Path("/tmp") / f"lfd_sim_bench_{os.getpid()}.mp4"
-        t_video, _ = best(lambda: write_video(tmp, [cam.render(data) for _ in range(50)], 25.0), 1)
-        t_plain50, _ = best(lambda: [plain_frame() for _ in range(50)], 1)
+        t_video, _ = best(lambda: write_video(tmp, [cam.render(data) for _ in range(50)], 25.0), args.repeats)
+        t_plain50, _ = best(lambda: [plain_frame() for _ in range(50)], args.repeats)
         tmp.unlink(missing_ok=True)
         rows.append(row("video: 50 frames rendered + MP4 encoded", t_video, "plain Renderer, 50 frames, no encoding",
                         t_plain50))
@@ -226,8 +226,8 @@ def main(argv: list[str] | None = None) -> int:
                f"mujoco {mujoco.__version__}; OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}\n"
                f"- command: `{' '.join(['python benchmarks/run.py', *(argv if argv is not None else sys.argv[1:])])}`")
     text = ("# Pipeline stages: time per stage against a reference doing the same work\n\n" + table +
-            "\n\nratio = lfd_sim / reference (above 1: lfd_sim is slower). Fast stages: best of "
-            f"{args.repeats}; the others once.\n\nMachine:\n{machine}\n")
+            "\n\nratio = lfd_sim / reference (above 1: lfd_sim is slower). Every stage and reference: the best of "
+            f"{args.repeats} calls (this shared machine's speed varies from minute to minute).\n\nMachine:\n{machine}\n")
     from lfd_sim.cli import atomic_write_text
 
     atomic_write_text(args.out, text)
