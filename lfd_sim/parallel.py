@@ -141,7 +141,12 @@ class ForkServer:
             self._jobs.append((fn, args))
             return
         # pickled here and unpickled in the job's own process: the server itself never imports for a job
-        self._conn.send((len(self._jobs), pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)))
+        payload = pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            self._conn.send((len(self._jobs), payload))
+        except OSError as exc:  # BrokenPipeError: the server is gone
+            raise RuntimeError(f"the fork server has died (exit code {self._process.exitcode}); "
+                               "its jobs cannot run") from exc
         self._jobs.append((fn, ()))
 
     def results(self) -> list[Any]:
@@ -194,8 +199,12 @@ def _serve(conn: Any, initializer: Callable[[], None] | None, nice: int) -> None
 
     die_with_parent()
     os.nice(nice)
+    failed: BaseException | None = None  # a failed preparation fails every job, with its own error
     if initializer is not None:
-        initializer()
+        try:
+            initializer()
+        except Exception as exc:  # noqa: BLE001  (say, matplotlib missing: reported through the jobs)
+            failed = exc
     running: dict[Any, tuple[int, int]] = {}  # reader -> (job, child pid)
     accepting = True
     while accepting or running:
@@ -209,6 +218,9 @@ def _serve(conn: Any, initializer: Callable[[], None] | None, nice: int) -> None
                     accepting = False
                     continue
                 job, payload = msg
+                if failed is not None:
+                    conn.send((job, False, failed))
+                    continue
                 reader, writer = multiprocessing.Pipe(duplex=False)
                 pid = os.fork()
                 if pid == 0:  # the job's process: run, report, leave without the server's clean-up

@@ -106,3 +106,24 @@ def test_a_shared_pool_serves_every_call_in_its_block_with_the_same_workers() ->
     used = first | second | third
     assert len(used) <= 2 and os.getpid() not in used  # the same two workers throughout
     assert set(parallel_map(_pid, range(6), workers=2)).isdisjoint(used)  # after the block: fresh workers
+
+
+def _no_such_module() -> None:
+    import lfd_sim_no_such_module  # noqa: F401
+
+
+def test_a_failed_preparation_fails_each_job_with_its_error() -> None:
+    with ForkServer(initializer=_no_such_module) as server:
+        server.submit(_square, 2)
+        with pytest.raises(ModuleNotFoundError, match="lfd_sim_no_such_module"):
+            server.results()
+
+
+def test_submitting_to_a_dead_server_says_so() -> None:
+    server = ForkServer()
+    server._process.kill()
+    server._process.join()
+    with pytest.raises(RuntimeError, match="fork server has died"):
+        for _ in range(100):  # the first sends may still fill the pipe's buffer
+            server.submit(_square, 2)
+    server.close()
