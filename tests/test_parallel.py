@@ -78,14 +78,20 @@ def test_closing_the_fork_server_ends_its_process() -> None:
     server.close()  # twice is harmless
 
 
+def _refuse(message: str) -> None:
+    raise ValueError(message)
+
+
+class _BreaksOnUnpickling:
+    def __reduce__(self) -> tuple:
+        return _refuse, ("cannot be rebuilt",)
+
+
 def test_a_job_that_cannot_be_unpickled_fails_alone() -> None:
-    """Jobs are unpickled in their own process: a missing function fails that job, not the server."""
+    """Jobs are unpickled in their own process: a broken one fails that job, not the server."""
     with ForkServer() as server:
-        global _late
-        def _late() -> int:  # noqa: E306  (defined after the server forked: the server has no such name)
-            return 1
-        server.submit(_late)
-        with pytest.raises(AttributeError, match="_late"):
+        server.submit(_square, _BreaksOnUnpickling())
+        with pytest.raises(ValueError, match="cannot be rebuilt"):
             server.results()
         server.submit(_square, 5)
         assert server.results() == [25]
