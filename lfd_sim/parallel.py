@@ -19,9 +19,15 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 
+_IN_WORKER = False  # this process is a worker lfd_sim started (set by die_with_parent)
+
+
 def die_with_parent(then: Callable[[], None] | None = None) -> None:
     """Worker initializer: ask Linux to SIGKILL this worker when its parent dies (a killed run leaves
-    no orphans behind), then run ``then``."""
+    no orphans behind), then run ``then``. Also marks the process as a worker, so that its own
+    :func:`parallel_map` calls run inline instead of forking workers of their own."""
+    global _IN_WORKER
+    _IN_WORKER = True
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
@@ -36,28 +42,29 @@ def default_workers() -> int:
 
 
 def parallel_map(fn: Callable[[T], R], items: Iterable[T], workers: int | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> list[R]:
-    """``[fn(x) for x in items]``, in ``workers`` forked processes when that can help.
+                 progress: Callable[[int, int], None] | None = None, start: str = "fork") -> list[R]:
+    """``[fn(x) for x in items]``, in ``workers`` processes when that can help.
 
-    Forking (not spawning) keeps start-up to milliseconds; it is used only on Linux and only for
-    pure computations that hold no OpenGL context. With one worker or one item it runs inline, and
-    so it does in a daemonic process (a pool's worker), which may not have children.
+    Forking (the default ``start``) keeps start-up to milliseconds; it is used only on Linux and only
+    for pure computations that hold no OpenGL context; ``start="spawn"`` gives fresh interpreters.
+    With one worker or one item it runs inline, and so it does inside a worker (of lfd_sim's pools,
+    or a daemonic one), so that nested calls do not multiply the processes on a few cores.
     """
     items = list(items)
     workers = default_workers() if workers is None else workers
-    if multiprocessing.current_process().daemon:
+    if _IN_WORKER or multiprocessing.current_process().daemon:
         workers = 1
     out: list[R] = []
-    shared = _SHARED.get(os.getpid())
+    shared = _SHARED.get(os.getpid()) if start == "fork" else None
     own = None
-    if workers <= 1 or len(items) <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+    if workers <= 1 or len(items) <= 1 or start not in multiprocessing.get_all_start_methods():
         results: Iterable[R] = map(fn, items)
     elif shared is not None:
         if shared.pool is None:
-            shared.pool = _fork_pool(shared.workers)
+            shared.pool = _pool(shared.workers, start)
         results = shared.pool.map(fn, items)
     else:
-        own = _fork_pool(min(workers, len(items)))
+        own = _pool(min(workers, len(items)), start)
         results = own.map(fn, items)
     try:
         for r in results:
@@ -70,8 +77,8 @@ def parallel_map(fn: Callable[[T], R], items: Iterable[T], workers: int | None =
     return out
 
 
-def _fork_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"),
+def _pool(workers: int, start: str) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(start),
                                initializer=die_with_parent)
 
 

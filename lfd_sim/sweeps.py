@@ -48,16 +48,9 @@ def _record_set(args: tuple[int, int, dict, list | None]) -> Any:
 
 def _map(fn: Any, items: list, workers: int) -> list:
     """``fn`` over ``items`` in order, on ``workers`` spawned processes (in this one if 1)."""
-    if workers <= 1 or len(items) <= 1:
-        return [fn(x) for x in items]
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from lfd_sim.parallel import parallel_map
 
-    from lfd_sim.parallel import die_with_parent
-
-    with ProcessPoolExecutor(min(workers, len(items)), mp_context=multiprocessing.get_context("spawn"),
-                             initializer=die_with_parent) as pool:
-        return list(pool.map(fn, items))
+    return parallel_map(fn, items, workers, start="spawn")
 
 
 def record_sets(specs: list[tuple[int, int, Perturbation, list[Placement] | None]], workers: int) -> list[Any]:

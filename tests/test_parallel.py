@@ -133,3 +133,13 @@ def test_submitting_to_a_dead_server_says_so() -> None:
         for _ in range(100):  # the first sends may still fill the pipe's buffer
             server.submit(_square, 2)
     server.close()
+
+
+def _nested_pids(_: int) -> tuple[int, list[int]]:
+    return os.getpid(), parallel_map(_pid, range(4), workers=2)
+
+
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_parallel_map_inside_a_worker_runs_inline(start: str) -> None:
+    for worker, inner in parallel_map(_nested_pids, range(2), workers=2, start=start):
+        assert set(inner) == {worker}  # the worker itself: no grandchildren on two cores
