@@ -20,7 +20,7 @@ from lfd_sim.figures import FigureServer
 from lfd_sim.parallel import shared_pool
 from lfd_sim.pipeline import figure_eight_trial, grasp_trial
 from lfd_sim.policy import Policy, learn
-from lfd_sim.sim.model import load_model
+from lfd_sim.sim.model import arm_index, load_model
 from lfd_sim.tasks.figure_eight import FigureEight, distances_to_curve, score_path
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
 from lfd_sim.teach.demofile import DemonstrationSet, load_demonstrations
@@ -92,9 +92,10 @@ class VideoRecorder:
         self.count = 0
         self.markers = markers
         self.trail: list[np.ndarray] = []
+        self._tcp = arm_index(model).tcp  # looked up once, not at every sample
 
     def __call__(self, data: mujoco.MjData) -> None:
-        tcp = data.site_xpos[mujoco.mj_name2id(data.model, mujoco.mjtObj.mjOBJ_SITE, "tcp")]
+        tcp = data.site_xpos[self._tcp]
         if self.count % 2 == 0:
             self.trail.append(tcp.copy())
         if self.count % self.every == 0:

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.errors import InputError
-from lfd_sim.sim.model import body_id
+from lfd_sim.sim.model import arm_index, body_id
 
 BALL_COUNT = 12
 CUP_BOTTOM_HALF = 0.002  # [m] half thickness of the cup's bottom plate
@@ -142,7 +142,7 @@ class GraspMonitor:
         self.max_tilt_before_pour = 0.0  # [rad] of the cup's axis from vertical, while held, before joint 5 rolls
         self._lifted = False
         self._roll0: float | None = None
-        self._q5 = int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "joint5")])
+        self._q5 = int(arm_index(model).qpos[4])  # joint 5, the roll that pours
 
     def held(self, data: mujoco.MjData) -> bool:
         """Both finger pads touch the cup (any of its geoms) in this step's contacts."""
