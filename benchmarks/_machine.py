@@ -1,9 +1,11 @@
-"""The machine a benchmark ran on, in one line for its results file."""
+"""What the benchmarks share: the machine they ran on (for the results files) and a best-of-N timer."""
 
 from __future__ import annotations
 
 import platform
+import time
 from pathlib import Path
+from typing import Callable
 
 
 def cpu_model() -> str:
@@ -15,3 +17,15 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or "unknown"
+
+
+def best_time(fn: Callable[[], object], repeats: int, warmup: bool = False) -> tuple[float, object]:
+    """Best wall time [s] of ``repeats`` (at least one) calls of ``fn``, after one untimed call if
+    ``warmup``; and the last result."""
+    out = fn() if warmup else None
+    best = float("inf")
+    for _ in range(max(1, repeats)):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out

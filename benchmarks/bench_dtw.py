@@ -20,28 +20,15 @@ import argparse
 import os
 import platform
 import sys
-import time
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from scipy.spatial.distance import cdist
 
 import lfd_sim
-from _machine import cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
+from _machine import best_time, cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS_dtw.md"
-
-
-def best_time(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
-    """Best wall time [s] over ``repeats`` calls after one warm-up call, and the result."""
-    out = fn()
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def sqeuclidean(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -52,14 +39,14 @@ def sqeuclidean(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def bench_pair(n: int, dim: int, repeats: int, rng: np.random.Generator) -> list[str]:
     a, b = rng.standard_normal((n, dim)), rng.standard_normal((n, dim))
-    t_ours, ours = best_time(lambda: lfd_sim.dtw(a, b), repeats)
+    t_ours, ours = best_time(lambda: lfd_sim.dtw(a, b), repeats, warmup=True)
     rows = [f"| dtw {n}x{n}x{dim} | lfd_sim.dtw (distance + path) | {t_ours * 1e3:.2f} | 1.00 | d = {ours.distance:.6f} |"]
     try:
         from dtw import dtw as dtw_python
     except ImportError:
         rows.append(f"| dtw {n}x{n}x{dim} | dtw-python (not installed) | - | - | - |")
     else:
-        t, res = best_time(lambda: dtw_python(a, b, dist_method="euclidean", step_pattern="symmetric1"), repeats)
+        t, res = best_time(lambda: dtw_python(a, b, dist_method="euclidean", step_pattern="symmetric1"), repeats, warmup=True)
         agree = abs(res.distance - ours.distance) <= 1e-9 * ours.distance
         rows.append(
             f"| dtw {n}x{n}x{dim} | dtw-python 1.x symmetric1 (distance + path) | {t * 1e3:.2f} | {t / t_ours:.2f} "
@@ -70,7 +57,7 @@ def bench_pair(n: int, dim: int, repeats: int, rng: np.random.Generator) -> list
     except ImportError:
         rows.append(f"| dtw {n}x{n}x{dim} | dtaidistance (not installed) | - | - | - |")
     else:
-        t, dist = best_time(lambda: dtw_ndim.distance(a, b, use_c=True), repeats)
+        t, dist = best_time(lambda: dtw_ndim.distance(a, b, use_c=True), repeats, warmup=True)
         sq = float(np.sqrt(lfd_sim.dtw(a, b, distance=sqeuclidean).distance))
         agree = abs(dist - sq) <= 1e-9 * sq
         rows.append(
@@ -86,7 +73,7 @@ def bench_align(repeats: int, rng: np.random.Generator) -> list[str]:
     demos = []
     for d in rng.integers(0, 200, 4):
         demos.append(np.r_[np.repeat(base[:1], d, axis=0), base][:1000] + 0.01 * rng.standard_normal((1000, 9)))
-    t, res = best_time(lambda: lfd_sim.align(demos, T=100), repeats)
+    t, res = best_time(lambda: lfd_sim.align(demos, T=100), repeats, warmup=True)
     return [f"| align 4 x 1000x9 (medoid: 6 DTWs) | lfd_sim.align | {t * 1e3:.2f} | - | reference = {res.reference} |"]
 
 

@@ -24,28 +24,16 @@ import argparse
 import os
 import platform
 import sys
-import time
 from pathlib import Path
-from typing import Callable
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import lfd_sim  # noqa: E402, F401  (first: one BLAS thread, EGL)
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
-from _machine import cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
+from _machine import best_time, cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS_run.md"
-
-
-def best(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
-    """Best wall time [s] of ``repeats`` calls and the last result."""
-    out, t_best = None, np.inf
-    for _ in range(max(1, repeats)):
-        t0 = time.perf_counter()
-        out = fn()
-        t_best = min(t_best, time.perf_counter() - t0)
-    return t_best, out
 
 
 def bare_steps(model: mujoco.MjModel, placement, n_steps: int, q0: np.ndarray) -> None:
@@ -104,10 +92,10 @@ def main(argv: list[str] | None = None) -> int:
 
     log("demonstrations ...")
     # lfd_sim against each reference in one process, like for like; the experiments' own stages use two
-    t_demo, demos = best(lambda: demonstrations(4, seed=args.seed, workers=1), args.repeats)
-    t_demo2, _ = best(lambda: demonstrations(4, seed=args.seed, workers=2), args.repeats)
+    t_demo, demos = best_time(lambda: demonstrations(4, seed=args.seed, workers=1), args.repeats)
+    t_demo2, _ = best_time(lambda: demonstrations(4, seed=args.seed, workers=2), args.repeats)
     steps = sum(trial_steps(model, d.duration) for d in demos.demos)
-    t_bare, _ = best(lambda: [bare_steps(model, placement_of(d), trial_steps(model, d.duration), d.joints[0])
+    t_bare, _ = best_time(lambda: [bare_steps(model, placement_of(d), trial_steps(model, d.duration), d.joints[0])
                               for d in demos.demos], 1)
     rows.append(row("record 4 demonstrations (plan, IK, physics, score)", t_demo, f"bare mj_step x {steps}", t_bare))
     rows.append(row("record 4 demonstrations, 2 processes (as the experiments do)", t_demo2, f"bare mj_step x {steps}",
@@ -116,16 +104,16 @@ def main(argv: list[str] | None = None) -> int:
     log("DTW ...")
     frames = tuple(sorted(demos.demos[0].objects))
     mats, times = demo_matrix(demos, frames), [d.time for d in demos.demos]
-    t_align, _ = best(lambda: align(mats, T=100, by=list(range(5)), times=times), args.repeats)
+    t_align, _ = best_time(lambda: align(mats, T=100, by=list(range(5)), times=times), args.repeats)
     n_work = max(len(m) for m in mats)
     work = [np.ascontiguousarray(resample(m, n_work, t).values[:, :5]) for m, t in zip(mats, times)]
     pairs = [(p, q) for p in range(4) for q in range(p + 1, 4)]
-    t_one, _ = best(lambda: dtw(work[0], work[1]), args.repeats)
+    t_one, _ = best_time(lambda: dtw(work[0], work[1]), args.repeats)
     try:
         from dtaidistance import dtw_ndim
 
-        t_c1, _ = best(lambda: dtw_ndim.distance(work[0], work[1], use_c=True), args.repeats)
-        t_c6, _ = best(lambda: [dtw_ndim.distance(work[p], work[q], use_c=True) for p, q in pairs], args.repeats)
+        t_c1, _ = best_time(lambda: dtw_ndim.distance(work[0], work[1], use_c=True), args.repeats)
+        t_c6, _ = best_time(lambda: [dtw_ndim.distance(work[p], work[q], use_c=True) for p, q in pairs], args.repeats)
         name = "dtaidistance C (distance only)"
     except ImportError:
         t_c1 = t_c6 = None
@@ -138,8 +126,8 @@ def main(argv: list[str] | None = None) -> int:
     x = np.tile(np.arange(100, dtype=float), 4)
     Y = aligned.reshape(400, -1)
     Y = (Y - Y.mean(0)) / np.where(Y.std(0) > 1e-12, Y.std(0), 1.0)
-    t_hgp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=True, seed=args.seed), args.repeats)
-    t_gp, _ = best(lambda: fit_independent(x, Y, heteroscedastic=False, seed=args.seed), args.repeats)
+    t_hgp, _ = best_time(lambda: fit_independent(x, Y, heteroscedastic=True, seed=args.seed), args.repeats)
+    t_gp, _ = best_time(lambda: fit_independent(x, Y, heteroscedastic=False, seed=args.seed), args.repeats)
     try:
         from sklearn.gaussian_process import GaussianProcessRegressor
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
@@ -151,22 +139,22 @@ def main(argv: list[str] | None = None) -> int:
                 kernel = ConstantKernel() * RBF(length_scale=10.0) + WhiteKernel(1e-2)
                 GaussianProcessRegressor(kernel, n_restarts_optimizer=0, random_state=args.seed).fit(x[:, None], Y[:, j])
 
-        t_sk, _ = best(sk, args.repeats)
+        t_sk, _ = best_time(sk, args.repeats)
         t_sk *= Y.shape[1] / k
         sk_name = f"sklearn GPR ({k} of {Y.shape[1]} outputs fitted, scaled)"
     except ImportError:
         t_sk, sk_name = None, "scikit-learn (not installed)"
     rows.append(row(f"fit {Y.shape[1]} homoscedastic GPs on 4 x 100", t_gp, sk_name, t_sk))
     rows.append(row(f"fit {Y.shape[1]} heteroscedastic GPs (Algorithm 3.1)", t_hgp, sk_name, t_sk))
-    t_learn, policy = best(lambda: learn(demos, seed=args.seed, workers=1), args.repeats)
+    t_learn, policy = best_time(lambda: learn(demos, seed=args.seed, workers=1), args.repeats)
     rows.append(row("learn (resample, DTW, 12 HGPs): whole stage", t_learn, "-", None))
-    t_learn2, _ = best(lambda: learn(demos, seed=args.seed, workers=2), args.repeats)
+    t_learn2, _ = best_time(lambda: learn(demos, seed=args.seed, workers=2), args.repeats)
     rows.append(row("learn, 2 processes (as the experiments do)", t_learn2, "-", None))
 
     log("reproduction ...")
     placement = sample_placement(np.random.default_rng(args.seed + 1))
     objects = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
-    t_rep, rep = best(lambda: reproduce_with(policy, kin, objects, "joint+task"), args.repeats)
+    t_rep, rep = best_time(lambda: reproduce_with(policy, kin, objects, "joint+task"), args.repeats)
     data = mujoco.MjData(model)
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, TCP_SITE)
     jacp = np.zeros((3, model.nv))
@@ -177,17 +165,17 @@ def main(argv: list[str] | None = None) -> int:
             mujoco.mj_comPos(model, data)
             mujoco.mj_jacSite(model, data, jacp, None, site)
 
-    t_raw, _ = best(raw_kinematics, args.repeats)
+    t_raw, _ = best_time(raw_kinematics, args.repeats)
     rows.append(row(f"reproduce, Algorithm 3.2 joint+task ({policy.T} steps)", t_rep,
                     "raw mj_kinematics + mj_jacSite", t_raw))
 
     log("playback ...")
     traj = to_trajectory(rep)
     n_play = trial_steps(model, traj.duration)
-    t_play, _ = best(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), args.repeats)
-    t_bare, _ = best(lambda: bare_steps(model, placement, n_play, rep.joints[0]), args.repeats)
+    t_play, _ = best_time(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), args.repeats)
+    t_bare, _ = best_time(lambda: bare_steps(model, placement, n_play, rep.joints[0]), args.repeats)
     rows.append(row(f"playback + scoring ({traj.duration:.1f} s motion)", t_play, f"bare mj_step x {n_play}", t_bare))
-    t_trial, _ = best(lambda: grasp_trial(policy, model, placement), args.repeats)
+    t_trial, _ = best_time(lambda: grasp_trial(policy, model, placement), args.repeats)
     rows.append(row("whole grasp trial (reproduce, play, score)", t_trial, f"bare mj_step x {n_play}", t_bare))
 
     log("rendering ...")
@@ -197,18 +185,18 @@ def main(argv: list[str] | None = None) -> int:
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         cam = Camera(model, "front", 320, 240)
-        t_frame, _ = best(lambda: cam.render(data), max(5, args.repeats))
+        t_frame, _ = best_time(lambda: cam.render(data), max(5, args.repeats))
         plain = mujoco.Renderer(model, height=240, width=320)
 
         def plain_frame() -> np.ndarray:
             plain.update_scene(data, camera="front")
             return plain.render()
 
-        t_plain, _ = best(plain_frame, max(5, args.repeats))
+        t_plain, _ = best_time(plain_frame, max(5, args.repeats))
         rows.append(row("render one 320x240 frame", t_frame, "plain mujoco.Renderer", t_plain))
         tmp = Path("/tmp") / f"lfd_sim_bench_{os.getpid()}.mp4"
-        t_video, _ = best(lambda: write_video(tmp, [cam.render(data) for _ in range(50)], 25.0), args.repeats)
-        t_plain50, _ = best(lambda: [plain_frame() for _ in range(50)], args.repeats)
+        t_video, _ = best_time(lambda: write_video(tmp, [cam.render(data) for _ in range(50)], 25.0), args.repeats)
+        t_plain50, _ = best_time(lambda: [plain_frame() for _ in range(50)], args.repeats)
         tmp.unlink(missing_ok=True)
         rows.append(row("video: 50 frames rendered + MP4 encoded", t_video, "plain Renderer, 50 frames, no encoding",
                         t_plain50))
