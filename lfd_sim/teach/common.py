@@ -26,6 +26,11 @@ class CartesianPlan(NamedTuple):
     gripper: np.ndarray
 
 
+def demo_seeds(seed: int, n: int) -> list[int]:
+    """The seed of each of ``n`` demonstrations, spawned from ``seed``: demo i is reproducible alone."""
+    return [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
+
+
 def plan_to_joints(kin: Kinematics, plan: CartesianPlan, q_start: np.ndarray,
                    position_tol: float = 1e-3, rotation_tol: float = 2e-2) -> JointTrajectory:
     """Solve IK along the plan, warm-started from the previous sample (a continuous joint path).

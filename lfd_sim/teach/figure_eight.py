@@ -14,7 +14,7 @@ from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import at_rest, play
 from lfd_sim.tasks.figure_eight import FigureEight
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.parallel import parallel_map
 from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
@@ -77,7 +77,7 @@ def demonstrations(n: int, seed: int = 0, task: FigureEight = FigureEight(),
     """
     if n < 1:
         raise InputError(f"number of demonstrations: expected >= 1, got {n}")
-    seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
+    seeds = demo_seeds(seed, n)
     demos = parallel_map(partial(demonstrate, task=task, perturbation=perturbation), seeds, workers, progress)
     return DemonstrationSet(task="figure-eight", seed=seed, rate_hz=RATE_HZ, joint_names=ARM_JOINTS,
                             gripper_name=GRIPPER_JOINTS[0],

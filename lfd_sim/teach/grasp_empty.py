@@ -21,7 +21,7 @@ from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
 from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, GraspMonitor, GraspScore, Placement,
                                        check_placement, place_objects, sample_placement, score)
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.parallel import call, parallel_map
 from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
@@ -185,7 +185,7 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
         raise InputError(f"number of demonstrations: expected >= 1, got {n}")
     if placements is not None and len(placements) != n:
         raise InputError(f"placements: expected {n}, got {len(placements)}")
-    seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
+    seeds = demo_seeds(seed, n)
     jobs = [(demonstrate, (s, placements[i] if placements else None, perturbation), {}) for i, s in enumerate(seeds)]
     demos = parallel_map(call, jobs, workers, progress)
     params = {"perturbation": perturbation.to_dict(), "model": "cup_trash",
