@@ -1,8 +1,8 @@
 """Actuated playback: a joint trajectory drives the arm's position servos in MuJoCo.
 
 Nothing is teleported: the only inputs are actuator controls. Every step is checked for
-divergence (MuJoCo warnings, non-finite state), which ends the rollout with
-:class:`~lfd_sim.errors.SimulationDiverged` naming the reason.
+divergence (MuJoCo's warning counters, which flag a non-finite state; the state itself at every
+sample), which ends the rollout with :class:`~lfd_sim.errors.SimulationDiverged` naming the reason.
 """
 
 from __future__ import annotations
