@@ -1,11 +1,9 @@
 """The evaluation harness: determinism across worker counts, resume after a kill, the Dask path."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -108,21 +106,30 @@ def test_bad_method_names_the_choices(demos_file):
         config(demos_file, methods=("full", "best"))
 
 
+# Run the real command line, but SIGKILL its whole process group right after the first trial record
+# is on file: a real kill, at a point fixed by construction rather than by a race with a poll.
+_KILL_AFTER_FIRST_RECORD = """
+import os, runpy, signal, sys
+from lfd_sim.evaluate import TrialStore
+append = TrialStore.append
+def append_then_die(self, record):
+    append(self, record)
+    os.killpg(0, signal.SIGKILL)
+TrialStore.append = append_then_die
+sys.argv = sys.argv[1:]
+runpy.run_path(sys.argv[0], run_name="__main__")
+"""
+
+
 @pytest.mark.slow
 def test_sigkill_then_resume_gives_the_same_summary(demos_file, reference, tmp_path):
-    cmd = [sys.executable, str(ROOT / "experiments" / "evaluate.py"), "--methods", *METHODS, "--trials", "2",
-           "--seed", "1", "--demos", demos_file, "--workers", "1", "--out", str(tmp_path), "--no-plots"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    trials = tmp_path / "trials.jsonl"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and proc.poll() is None:
-        if trials.exists() and trials.read_bytes().count(b"\n") >= 1:
-            break
-        time.sleep(0.05)
-    assert proc.poll() is None, "the run finished before it could be killed"
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert 1 <= len(read_trials(tmp_path)) < 4
+    cmd = [sys.executable, "-c", _KILL_AFTER_FIRST_RECORD, str(ROOT / "experiments" / "evaluate.py"),
+           "--methods", *METHODS, "--trials", "2", "--seed", "1", "--demos", demos_file, "--workers", "1",
+           "--out", str(tmp_path), "--no-plots"]
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+                          timeout=300)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr.decode()
+    assert len(read_trials(tmp_path)) == 1  # killed with one trial of four on file
     evaluate(config(demos_file), tmp_path, resume=True, plots=False, log=lambda s: None)
     assert read_trials(tmp_path) == read_trials(reference)
     assert untimed_summary(tmp_path) == untimed_summary(reference)

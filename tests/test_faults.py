@@ -150,26 +150,58 @@ def test_same_command_same_metrics(tmp_path):
     assert _metrics_without_timing(tmp_path / "a/metrics.json") == _metrics_without_timing(tmp_path / "b/metrics.json")
 
 
+def _group_members(pgid: int) -> list[int]:
+    """Processes of process group ``pgid`` that can still run (zombies cannot write a byte)."""
+    members = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()  # after "pid (comm)": state, ppid, pgrp, ...
+        except (OSError, IndexError):
+            continue  # the process ended while we looked
+        if int(fields[2]) == pgid and fields[0] not in "ZX":
+            members.append(int(stat.parent.name))
+    return members
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    """SIGKILL the run and every process it forked (its figure server, the server's jobs, its pool),
+    then wait until the kernel has ended all of them: after this, nothing of the run writes any more.
+    SIGKILL cannot be caught, so the wait ends by construction; its bound only turns a kernel that
+    never delivers into a clear failure."""
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    for _ in range(3000):
+        if not _group_members(proc.pid):
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"processes {_group_members(proc.pid)} of the killed run are still alive")
+
+
 @pytest.mark.slow
 def test_sigkill_leaves_only_complete_files_and_the_rerun_cleans_up(tmp_path):
+    from lfd_sim.atomic import TEMP_MARK
+
     out = tmp_path / "run"
     rng = np.random.default_rng(11)
-    for delay in rng.uniform(0.8, 3.0, size=2):
+    for delay in rng.uniform(0.8, 3.0, size=2):  # any moment must do: the product has no unsafe window
         proc = subprocess.Popen([sys.executable, "experiments/figure_eight.py", "--out", str(out)], cwd=ROOT,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         time.sleep(delay)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-        for f in out.glob("*"):
+        _kill_group(proc)
+        files = list(out.glob("*")) if out.exists() else []
+        temporaries = [f for f in files if TEMP_MARK in f.name]
+        for f in temporaries:  # a writer killed mid-write leaves its hidden temporary, never the target
+            assert f.name.startswith(".") and f.is_file(), f
+        for f in set(files) - set(temporaries):  # the finished outputs: each one complete
             if f.suffix == ".json":
                 json.loads(f.read_text())  # complete, or it would not parse
             elif f.suffix == ".png":
-                assert f.read_bytes().endswith(b"IEND\xaeB`\x82")  # a PNG's last chunk: complete
+                assert f.read_bytes().endswith(b"IEND\xaeB`\x82"), f  # a PNG's last chunk: complete
             elif f.suffix == ".mp4":
                 import imageio.v2 as imageio
 
-                assert sum(1 for _ in imageio.get_reader(f)) > 0
+                assert sum(1 for _ in imageio.get_reader(f)) > 0, f
     done = _script("experiments/figure_eight.py", "--out", str(out), "--no-video")
     assert done.returncode == 0, done.stderr
-    assert not list(out.glob(".*lfdsim-tmp*"))  # leftovers of the killed runs are gone
+    assert not [f for f in out.iterdir() if TEMP_MARK in f.name]  # leftovers of the killed runs are gone
     assert _metrics_without_timing(out / "metrics.json")["rms_error_m"] > 0
