@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 from typing import NamedTuple
 
@@ -10,7 +11,7 @@ import numpy as np
 
 from lfd_sim.errors import ModelError
 
-ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
+ASSETS_DIR = Path(str(resources.files("lfd_sim") / "assets"))  # package data: in a wheel as in a checkout
 MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml", "figure_eight": "figure_eight.xml"}
 ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5")
 GRIPPER_JOINTS = ("finger_left", "finger_right")
@@ -21,7 +22,7 @@ GRIPPER_SPEED_LIMIT = 0.06  # [m/s] per finger: closed to open in one second
 
 
 def load_model(name: str = "cup_trash") -> mujoco.MjModel:
-    """Load ``assets/<name>.xml``; ``name`` is one of :data:`MODELS` or a path to an MJCF file."""
+    """Load ``lfd_sim/assets/<name>.xml`` (shipped inside the package); ``name`` is one of :data:`MODELS` or a path to an MJCF file."""
     if name in MODELS:
         path = ASSETS_DIR / MODELS[name]
     else:
