@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 from _machine import cpu_model  # noqa: E402  (benchmarks/ is on sys.path for its scripts)
 
-from lfd_sim.atomic import atomic_write_text
+from lfd_sim.core.atomic import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -27,7 +27,9 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import lfd_sim  # noqa: E402, F401  (first: one BLAS thread, EGL)
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
@@ -73,13 +75,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
 
-    from lfd_sim.baselines import placement_of
+    from lfd_sim.methods.baselines import placement_of
     from lfd_sim.learn.align import align
     from lfd_sim.learn.dtw import dtw
     from lfd_sim.learn.multi import fit_independent
     from lfd_sim.learn.resample import resample
-    from lfd_sim.pipeline import grasp_trial, reproduce_with, to_trajectory
-    from lfd_sim.policy import demo_matrix, learn
+    from lfd_sim.eval.pipeline import grasp_trial, reproduce_with, to_trajectory
+    from lfd_sim.methods.gp_policy import demo_matrix, learn
     from lfd_sim.sim.kinematics import Kinematics
     from lfd_sim.sim.model import TCP_SITE, load_model
     from lfd_sim.tasks.grasp_empty import sample_placement
@@ -180,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
 
     log("rendering ...")
     try:
-        from lfd_sim.render import Camera, write_video
+        from lfd_sim.sim.render import Camera, write_video
 
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
@@ -216,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
     text = ("# Pipeline stages: time per stage against a reference doing the same work\n\n" + table +
             "\n\nratio = lfd_sim / reference (above 1: lfd_sim is slower). Every stage and reference: the best of "
             f"{args.repeats} calls (this shared machine's speed varies from minute to minute).\n\nMachine:\n{machine}\n")
-    from lfd_sim.cli import atomic_write_text
+    from lfd_sim.core.cli import atomic_write_text
 
     atomic_write_text(args.out, text)
     print(text)

@@ -15,15 +15,17 @@ import argparse
 import sys
 from pathlib import Path
 
-import lfd_sim  # noqa: F401  (first: one BLAS thread, EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
-    from lfd_sim.evaluate import DEFAULT_METHODS, FIGURE_EIGHT_DEFAULT_METHODS, EvalConfig, evaluate
-    from lfd_sim.trials import methods_for
+    from lfd_sim.eval.harness import DEFAULT_METHODS, FIGURE_EIGHT_DEFAULT_METHODS, EvalConfig, evaluate
+    from lfd_sim.eval.trials import methods_for
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", choices=("grasp-empty", "figure-eight"), default="grasp-empty")

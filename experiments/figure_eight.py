@@ -9,9 +9,12 @@ import argparse
 import contextlib
 from pathlib import Path
 
-import lfd_sim  # first: chooses EGL when there is no display
-from lfd_sim.cli import CliError, add_debug_flag, demos_arg, exit_now, prepare_out_dir, run
-from lfd_sim.figures import FigureServer
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.gl import physics_only  # noqa: E402
+from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, exit_now, prepare_out_dir, run  # noqa: E402
+from lfd_sim.viz.figures import FigureServer  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -32,10 +35,10 @@ def main(argv: list[str] | None = None) -> int:
         raise CliError(f"--demos: expected a positive number or a .npz file, got {args.demos}")
     out = prepare_out_dir(args.out)
     if args.no_video:
-        lfd_sim.physics_only()  # before MuJoCo loads: no OpenGL back end
+        physics_only()  # before MuJoCo loads: no OpenGL back end
     # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
     with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
-        from lfd_sim.experiment import run_figure_eight
+        from lfd_sim.eval.experiment import run_figure_eight
 
         m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots,
                              gif=args.gif, figures=figures)

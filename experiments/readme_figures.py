@@ -7,8 +7,10 @@ import shutil
 import sys
 from pathlib import Path
 
-import lfd_sim  # noqa: F401  (first: the OpenGL choice)
-from lfd_sim.cli import add_debug_flag, run
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.cli import add_debug_flag, run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -16,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def frame(video: Path, fraction: float, out: Path) -> None:
     import imageio.v2 as imageio
 
-    from lfd_sim.render import save_png
+    from lfd_sim.sim.render import save_png
 
     frames = [f for f in imageio.get_reader(video)]  # list() would ask len(), which ffmpeg readers answer with inf
     save_png(out, frames[int(fraction * (len(frames) - 1))])
@@ -27,7 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
-    from lfd_sim.experiment import run_figure_eight, run_grasp_empty
+    from lfd_sim.eval.experiment import run_figure_eight, run_grasp_empty
 
     work = ROOT / "results" / "readme"
     run_figure_eight(work / "figure_eight", seed=0)

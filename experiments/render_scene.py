@@ -6,8 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-import lfd_sim  # noqa: F401  (first: chooses EGL when there is no display)
-from lfd_sim.errors import LfdSimError
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.errors import LfdSimError  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -22,7 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         import mujoco
 
-        from lfd_sim.render import Camera, save_png
+        from lfd_sim.sim.render import Camera, save_png
         from lfd_sim.sim.model import load_model
 
         model = load_model("cup_trash")

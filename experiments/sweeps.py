@@ -18,8 +18,10 @@ import tempfile
 import time
 from pathlib import Path
 
-import lfd_sim  # noqa: F401  (first: one BLAS thread, EGL when there is no display)
-from lfd_sim.cli import CliError, add_debug_flag, atomic_write_json, run
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = ("demos", "noise", "warp", "map", "recovery", "fusion", "failures")
@@ -41,8 +43,8 @@ def main(argv: list[str] | None = None) -> int:
         raise CliError(f"--sweeps: unknown {bad}; valid: {list(SWEEPS)}")
     if args.workers < 1 or args.seed < 0:
         raise CliError(f"--workers >= 1 and --seed >= 0 expected, got {args.workers}, {args.seed}")
-    from lfd_sim import sweep_plots as P
-    from lfd_sim import sweeps as S
+    from lfd_sim.viz import sweep_plots as P
+    from lfd_sim.eval import sweeps as S
 
     q = args.quick
     fig = args.figures

@@ -1,28 +1,18 @@
 """lfd_sim: learning from demonstration with Gaussian processes on a simulated Katana arm.
 
 The numerics (:mod:`lfd_sim.learn`) never import MuJoCo; the names below are loaded
-lazily so that ``import lfd_sim`` stays cheap and physics-free until asked.
+lazily so that ``import lfd_sim`` stays cheap and physics-free until asked. Importing lfd_sim
+changes nothing of the host process (no environment variable, no BLAS setting, no OpenGL choice):
+the command lines make those choices (:func:`lfd_sim.core.runtime.configure_command_line`).
 """
 
 from __future__ import annotations
 
 import importlib
-import os
 from typing import Any
 
-# The matrices here are small (T = 100); OpenBLAS's threads make their factorisations 10-100x
-# slower on a two-core machine. One thread unless the user says otherwise (read when numpy loads).
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-# MuJoCo picks its OpenGL back end when it is first imported: without a display, use EGL
-# (headless, Mesa's llvmpipe on a CPU); a back end that cannot load disables rendering only.
-# A user's own MUJOCO_GL always wins when it works.
-from lfd_sim import _gl  # noqa: E402
-from lfd_sim._gl import physics_only  # noqa: E402,F401  (public: a run without pictures loads no GL)
-
-_gl.configure()
-
-from lfd_sim.errors import (
+from lfd_sim.core.gl import physics_only  # noqa: F401  (public: a run without pictures loads no GL)
+from lfd_sim.core.errors import (
     DemonstrationFileError,
     InputError,
     KinematicsError,
@@ -50,10 +40,10 @@ _LAZY = {
     "DTWResult": "lfd_sim.learn.dtw",
     "align": "lfd_sim.learn.align",
     "resample": "lfd_sim.learn.resample",
-    "Demonstration": "lfd_sim.teach.demofile",
-    "DemonstrationSet": "lfd_sim.teach.demofile",
-    "save_demonstrations": "lfd_sim.teach.demofile",
-    "load_demonstrations": "lfd_sim.teach.demofile",
+    "Demonstration": "lfd_sim.data.demofile",
+    "DemonstrationSet": "lfd_sim.data.demofile",
+    "save_demonstrations": "lfd_sim.data.demofile",
+    "load_demonstrations": "lfd_sim.data.demofile",
 }
 
 __all__ = [

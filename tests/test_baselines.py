@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfd_sim.baselines import nearest_demo, placement_distance, placement_of, replay_is_deterministic
+from lfd_sim.methods.baselines import nearest_demo, placement_distance, placement_of, replay_is_deterministic
 from lfd_sim.tasks.grasp_empty import Placement
 
 
@@ -36,7 +36,7 @@ def test_replay_ceiling_is_bit_for_bit_deterministic(demos):
 
 def test_gmr_policy_has_the_policy_shapes(demos):
     pytest.importorskip("gmr")
-    from lfd_sim.baselines import learn_gmr
+    from lfd_sim.methods.baselines import learn_gmr
 
     policy = learn_gmr(demos, T=50, n_components=4, seed=0)
     assert policy.joint_mean.shape == (50, 6) and policy.rel_mean.shape == (2, 50, 3)

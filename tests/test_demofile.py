@@ -1,4 +1,4 @@
-"""Tests of lfd_sim.teach.demofile: the demonstrations file format."""
+"""Tests of lfd_sim.data.demofile: the demonstrations file format."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from lfd_sim.errors import DemonstrationFileError, InputError
-from lfd_sim.teach import demofile
-from lfd_sim.teach.demofile import (
+from lfd_sim.core.errors import DemonstrationFileError, InputError
+from lfd_sim.data import demofile
+from lfd_sim.data.demofile import (
     FORMAT_VERSION,
     Demonstration,
     DemonstrationSet,

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from lfd_sim.errors import InputError
-from lfd_sim.evaluate import EvalConfig, TrialStore, evaluate, plan
-from lfd_sim.teach.demofile import load_demonstrations, save_demonstrations
-from lfd_sim.trials import run_trial_spec
+from lfd_sim.core.errors import InputError
+from lfd_sim.eval.harness import EvalConfig, TrialStore, evaluate, plan
+from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
+from lfd_sim.eval.trials import run_trial_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 METHODS = ("full", "nearest-demo")
@@ -110,7 +110,7 @@ def test_bad_method_names_the_choices(demos_file):
 # is on file: a real kill, at a point fixed by construction rather than by a race with a poll.
 _KILL_AFTER_FIRST_RECORD = """
 import os, runpy, signal, sys
-from lfd_sim.evaluate import TrialStore
+from lfd_sim.eval.harness import TrialStore
 append = TrialStore.append
 def append_then_die(self, record):
     append(self, record)
@@ -149,7 +149,7 @@ def test_cli_names_bad_arguments(capsys, tmp_path):
         import evaluate as script
     finally:
         sys.path.pop(0)
-    from lfd_sim.cli import run
+    from lfd_sim.core.cli import run
 
     assert run(script.main, ["--methods", "full", "best", "--out", str(tmp_path)]) == 1
     err = capsys.readouterr().err

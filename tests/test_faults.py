@@ -13,9 +13,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError, SimulationDiverged
-from lfd_sim.experiment import FIXED_PLACEMENT
-from lfd_sim.policy import learn
+from lfd_sim.core.errors import InputError, SimulationDiverged
+from lfd_sim.eval.experiment import FIXED_PLACEMENT
+from lfd_sim.methods.gp_policy import learn
 from lfd_sim.sim.model import arm_index, load_model
 from lfd_sim.sim.playback import JointTrajectory, check_state, play
 from lfd_sim.teach import figure_eight, grasp_empty
@@ -73,7 +73,7 @@ def test_a_diverging_trial_is_scored_as_diverged_and_the_next_one_runs():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         policy = learn(demos)
-    from lfd_sim.pipeline import grasp_trial
+    from lfd_sim.eval.pipeline import grasp_trial
 
     model = load_model("cup_trash")
 
@@ -179,7 +179,7 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 @pytest.mark.slow
 def test_sigkill_leaves_only_complete_files_and_the_rerun_cleans_up(tmp_path):
-    from lfd_sim.atomic import TEMP_MARK
+    from lfd_sim.core.atomic import TEMP_MARK
 
     out = tmp_path / "run"
     rng = np.random.default_rng(11)

@@ -14,8 +14,8 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 
-from lfd_sim.figures import plain
-from lfd_sim.policy import Policy
+from lfd_sim.viz.figures import plain
+from lfd_sim.methods.gp_policy import Policy
 from lfd_sim.sim.model import load_model
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,14 +63,14 @@ def test_the_figure_server_draws_without_importing_the_heavy_modules(tmp_path: P
     and the figure's process never loads SciPy, MuJoCo or the learning code."""
     script = textwrap.dedent(f"""
         import sys
-        from lfd_sim.figures import FigureServer
+        from lfd_sim.viz.figures import FigureServer
 
         def heavy_modules():
-            return sorted(m for m in ("scipy", "mujoco", "lfd_sim.policy", "lfd_sim.learn") if m in sys.modules)
+            return sorted(m for m in ("scipy", "mujoco", "lfd_sim.methods.gp_policy", "lfd_sim.learn") if m in sys.modules)
 
         server = FigureServer()
         import numpy as np
-        from lfd_sim.policy import Policy  # the heavy stack, in this process only
+        from lfd_sim.methods.gp_policy import Policy  # the heavy stack, in this process only
 
         T, n = 20, 30
         policy = Policy("figure-eight", 1.0, np.zeros((T, 6)), np.full((T, 6), 1e-4), info={{"heteroscedastic": True}})

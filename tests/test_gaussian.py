@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError, NumericalError
+from lfd_sim.core.errors import InputError, NumericalError
 from lfd_sim.learn.gaussian import cholesky_jitter, gaussian_product, sample_gp_posterior, sample_mvn
 from lfd_sim.learn.gp import GaussianProcess
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess
 from lfd_sim.learn.kernels import Matern52, SquaredExponential
 from lfd_sim.learn.repeats import collapse_repeats, group_inputs

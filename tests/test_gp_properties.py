@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from lfd_sim.errors import InputError, NumericalError
+from lfd_sim.core.errors import InputError, NumericalError
 from lfd_sim.learn.gp import GaussianProcess
 from lfd_sim.learn.multi import fit_independent
 

@@ -7,7 +7,7 @@ import pytest
 import scipy.integrate
 import scipy.stats
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess
 from lfd_sim.learn.hgp import LOG_RESIDUAL_BIAS, HeteroscedasticGP, estimate_log_noise
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.kernels import Kernel, Matern32, Matern52, SquaredExponential, squared_distances
 
 KERNELS = [SquaredExponential, Matern32, Matern52]

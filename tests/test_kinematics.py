@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.sim.ik import damped_pinv, side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics, thesis_fk
 

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from lfd_sim.errors import ModelError
+from lfd_sim.core.errors import ModelError
 from lfd_sim.sim.model import ARM_JOINTS, arm_index, body_id, home_qpos, load_model
 
 

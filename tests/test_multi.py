@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess
 from lfd_sim.learn.multi import fit_independent
 

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from lfd_sim.parallel import ForkServer, parallel_map
+from lfd_sim.core.parallel import ForkServer, parallel_map
 
 _STATE: dict[str, int] = {}
 
@@ -102,7 +102,7 @@ def _pid(_: int) -> int:
 
 
 def test_a_shared_pool_serves_every_call_in_its_block_with_the_same_workers() -> None:
-    from lfd_sim.parallel import shared_pool
+    from lfd_sim.core.parallel import shared_pool
 
     with shared_pool(workers=2):
         first = set(parallel_map(_pid, range(6), workers=2))

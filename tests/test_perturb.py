@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
 
 

@@ -5,8 +5,8 @@ import warnings
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError, PolicyFileError
-from lfd_sim.policy import Policy, learn
+from lfd_sim.core.errors import InputError, PolicyFileError
+from lfd_sim.methods.gp_policy import Policy, learn
 from lfd_sim.teach import figure_eight
 
 

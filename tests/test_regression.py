@@ -12,9 +12,9 @@ Thresholds come from measurements reported in the README:
 import numpy as np
 import pytest
 
-from lfd_sim.experiment import trial_placements
-from lfd_sim.pipeline import figure_eight_trial, grasp_trial
-from lfd_sim.policy import learn
+from lfd_sim.eval.experiment import trial_placements
+from lfd_sim.eval.pipeline import figure_eight_trial, grasp_trial
+from lfd_sim.methods.gp_policy import learn
 from lfd_sim.sim.model import load_model
 from lfd_sim.tasks.figure_eight import FigureEight, score_path
 from lfd_sim.teach import figure_eight, grasp_empty

@@ -8,9 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-import lfd_sim  # noqa: F401  (sets MUJOCO_GL=egl without a display)
-from lfd_sim.errors import InputError
-from lfd_sim.render import Camera, write_video
+import lfd_sim  # noqa: F401
+from lfd_sim.core.errors import InputError
+from lfd_sim.sim.render import Camera, write_video
 from lfd_sim.sim.model import load_model
 
 
@@ -44,7 +44,7 @@ def test_bad_video_suffix():
 def test_unavailable_backend_gives_render_error_with_advice():
     code = (
         "import lfd_sim\n"
-        "from lfd_sim.render import Camera\n"
+        "from lfd_sim.sim.render import Camera\n"
         "from lfd_sim.sim.model import load_model\n"
         "try:\n"
         "    Camera(load_model('katana'), 'x' if False else 'front')\n"
@@ -70,7 +70,7 @@ def test_physics_only_loads_no_gl_and_says_so_when_a_picture_is_asked_for():
     code = (
         "import sys, lfd_sim\n"
         "lfd_sim.physics_only()\n"
-        "from lfd_sim.render import ensure_available\n"
+        "from lfd_sim.sim.render import ensure_available\n"
         "print('gl loaded', any(m.split('.')[0] == 'OpenGL' for m in sys.modules))\n"
         "try:\n"
         "    ensure_available()\n"

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from lfd_sim.errors import InputError
-from lfd_sim.policy import Policy
-from lfd_sim.reproduce import reproduce
+from lfd_sim.core.errors import InputError
+from lfd_sim.methods.gp_policy import Policy
+from lfd_sim.methods.reproduce import reproduce
 
 RNG = np.random.default_rng(7)
 A = RNG.standard_normal((3, 5))

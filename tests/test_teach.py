@@ -5,7 +5,7 @@ import pytest
 
 from lfd_sim.tasks.figure_eight import FigureEight, score_path
 from lfd_sim.teach import figure_eight, grasp_empty
-from lfd_sim.teach.demofile import load_demonstrations, save_demonstrations
+from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 from lfd_sim.teach.perturb import Perturbation
 
 

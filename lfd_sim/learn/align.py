@@ -25,10 +25,10 @@ from typing import NamedTuple, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.dtw import DTWResult, dtw
 from lfd_sim.learn.resample import as_time, as_trajectory, resample
-from lfd_sim.parallel import parallel_map
+from lfd_sim.core.parallel import parallel_map
 
 __all__ = ["AlignResult", "align"]
 

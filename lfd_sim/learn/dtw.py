@@ -19,7 +19,7 @@ from numpy.lib.stride_tricks import as_strided
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.distance import cdist
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.resample import as_trajectory
 
 __all__ = ["DTWResult", "dtw", "STEP_PATTERNS"]

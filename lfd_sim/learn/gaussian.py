@@ -16,7 +16,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError, NumericalError
+from lfd_sim.core.errors import InputError, NumericalError
 
 Array = NDArray[np.float64]
 

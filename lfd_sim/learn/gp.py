@@ -17,7 +17,7 @@ import scipy.linalg
 import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError, NumericalError
+from lfd_sim.core.errors import InputError, NumericalError
 from lfd_sim.learn.gaussian import cholesky_jitter
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
 from lfd_sim.learn.repeats import (

@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
 from lfd_sim.learn.repeats import Grouping, as_inputs, as_targets, group_inputs

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 
 Array = NDArray[np.float64]
 

@@ -15,11 +15,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.hgp import HeteroscedasticGP
 from lfd_sim.learn.repeats import as_inputs, group_inputs
-from lfd_sim.parallel import parallel_map
+from lfd_sim.core.parallel import parallel_map
 
 Array = NDArray[np.float64]
 

@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 
 __all__ = ["Resampled", "resample", "as_trajectory", "as_time"]
 

@@ -3,7 +3,7 @@
 MuJoCo loads its OpenGL back end (``MUJOCO_GL``) when it is imported, and a back end that is
 unavailable or misspelt makes ``import mujoco`` itself fail. Physics needs no OpenGL, so this
 package imports MuJoCo once with the requested back end and, if that fails, again with
-rendering disabled; :mod:`lfd_sim.render` then reports :data:`GL_IMPORT_ERROR` with advice.
+rendering disabled; :mod:`lfd_sim.sim.render` then reports :data:`GL_IMPORT_ERROR` with advice.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 import sys
 
-from lfd_sim import _gl
+from lfd_sim.core import gl as _gl
 
 GL_IMPORT_ERROR: str | None = _gl.GL_PROBLEM
 REQUESTED_GL: str = _gl.REQUESTED or os.environ.get("MUJOCO_GL", "")

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.sim.kinematics import Kinematics
 
 

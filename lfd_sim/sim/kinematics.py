@@ -11,7 +11,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import arm_index, load_model
 
 # Link lengths of the Katana 6M180 [m] (thesis appendix B.1) and the shoulder height above the base plate.

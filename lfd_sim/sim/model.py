@@ -9,7 +9,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.errors import ModelError
+from lfd_sim.core.errors import ModelError
 
 ASSETS_DIR = Path(str(resources.files("lfd_sim") / "assets"))  # package data: in a wheel as in a checkout
 MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml", "figure_eight": "figure_eight.xml"}

@@ -2,7 +2,7 @@
 
 Nothing is teleported: the only inputs are actuator controls. Every step is checked for
 divergence (MuJoCo's warning counters, which flag a non-finite state; the state itself at every
-sample), which ends the rollout with :class:`~lfd_sim.errors.SimulationDiverged` naming the reason.
+sample), which ends the rollout with :class:`~lfd_sim.core.errors.SimulationDiverged` naming the reason.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from lfd_sim.errors import InputError, SimulationDiverged
+from lfd_sim.core.errors import InputError, SimulationDiverged
 from lfd_sim.sim.model import ArmIndex, arm_index
 
 # Warnings that mean the physics can no longer be trusted.

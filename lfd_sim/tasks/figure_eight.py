@@ -11,7 +11,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 
 
 @dataclass(frozen=True)

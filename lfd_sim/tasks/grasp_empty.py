@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import arm_index, body_id
 
 BALL_COUNT = 12

@@ -10,9 +10,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import lfd_sim  # noqa: F401  (first: the OpenGL choice)
-from lfd_sim.cli import CliError, Progress, add_debug_flag, run
-from lfd_sim.teach.demofile import TASKS, describe, save_demonstrations
+from lfd_sim.core.runtime import configure_command_line
+
+configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.cli import CliError, Progress, add_debug_flag, run  # noqa: E402
+from lfd_sim.data.demofile import TASKS, describe, save_demonstrations  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -37,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     demos = demonstrations(args.demos, seed=args.seed, progress=progress)
     path = save_demonstrations(args.out, demos)
     if args.plot:
-        from lfd_sim.plots import plot_demonstrations
+        from lfd_sim.viz.plots import plot_demonstrations
 
         plot_demonstrations(demos, path.with_suffix(".png"))
     extra = ""

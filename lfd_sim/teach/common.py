@@ -7,12 +7,12 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.errors import KinematicsError
+from lfd_sim.core.errors import KinematicsError
 from lfd_sim.sim.ik import solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import SPEED_LIMIT
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog
-from lfd_sim.teach.demofile import Demonstration
+from lfd_sim.data.demofile import Demonstration
 
 RATE_HZ = 100.0  # the Katana's encoder sampling rate in the thesis (section 4.1)
 

@@ -14,7 +14,7 @@ from typing import Callable, NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.errors import InputError, KinematicsError
+from lfd_sim.core.errors import InputError, KinematicsError
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
@@ -22,8 +22,8 @@ from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
 from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, GraspMonitor, GraspScore, Placement,
                                        check_placement, place_objects, sample_placement, score)
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.parallel import call, parallel_map
-from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
+from lfd_sim.core.parallel import call, parallel_map
+from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
 
 GRASP_HEIGHT = 0.05  # [m] tcp above the table when closing on the cup (cup is 9 cm tall)

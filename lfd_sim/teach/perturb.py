@@ -10,7 +10,7 @@ from typing import Callable
 
 import numpy as np
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 
 
 @dataclass(frozen=True)

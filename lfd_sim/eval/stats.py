@@ -19,7 +19,7 @@ from typing import NamedTuple, Sequence
 import numpy as np
 from scipy.stats import binom, norm
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 
 
 class Interval(NamedTuple):

@@ -3,7 +3,7 @@
 ``import mujoco`` itself fails when ``MUJOCO_GL`` names a back end whose library is missing (or is
 misspelt). Physics needs no OpenGL, so the back end is checked here first, cheaply, with ctypes;
 an unusable one is recorded in :data:`GL_PROBLEM` and rendering is disabled for this process,
-so that physics works and :class:`lfd_sim.render.Camera` raises a RenderError that says what to do.
+so that physics works and :class:`lfd_sim.sim.render.Camera` raises a RenderError that says what to do.
 """
 
 from __future__ import annotations

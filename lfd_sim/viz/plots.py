@@ -14,10 +14,10 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402  (no pyplot: a tenth of a second less to import, no global state)
 
-from lfd_sim.atomic import atomic_path  # noqa: E402
+from lfd_sim.core.atomic import atomic_path  # noqa: E402
 
 if TYPE_CHECKING:
-    from lfd_sim.teach.demofile import DemonstrationSet
+    from lfd_sim.data.demofile import DemonstrationSet
 
 JOINT_LABELS = [r"$\theta_1$", r"$\theta_2$", r"$\theta_3$", r"$\theta_4$", r"$\theta_5$", "gripper"]
 DPI = 110

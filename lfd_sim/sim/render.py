@@ -13,8 +13,8 @@ from lfd_sim import sim  # first: imports MuJoCo safely whatever MUJOCO_GL says
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from lfd_sim.atomic import atomic_path  # noqa: E402
-from lfd_sim.errors import InputError, RenderError
+from lfd_sim.core.atomic import atomic_path  # noqa: E402
+from lfd_sim.core.errors import InputError, RenderError
 from lfd_sim.sim.model import camera_id
 
 INSTALL_HINT = (

@@ -14,11 +14,11 @@ from typing import Callable
 
 import numpy as np
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from scipy.linalg import cho_solve
 
 from lfd_sim.learn.gaussian import cholesky_jitter, gaussian_product
-from lfd_sim.policy import Policy
+from lfd_sim.methods.gp_policy import Policy
 
 MODES = ("joint", "task", "joint+task")
 

@@ -1,4 +1,4 @@
-"""The questions the harness answers, as sweeps: one function each, data out, plots in :mod:`lfd_sim.sweep_plots`.
+"""The questions the harness answers, as sweeps: one function each, data out, plots in :mod:`lfd_sim.viz.sweep_plots`.
 
 - :func:`sweep_demos`: success against the number of demonstrations (2, 3, 4, 6, 8).
 - :func:`sweep_perturbation`: success against the teacher's hand noise or the size of the time warps.
@@ -8,7 +8,7 @@
   95% bands hold held-out demonstrations 95% of the time.
 - :func:`fusion_weights`: the share of each frame in the fused precision over time (Fig. 4.11).
 
-Every sweep takes one ``seed``; its trials run through :func:`lfd_sim.trials.run_trial_spec` on
+Every sweep takes one ``seed``; its trials run through :func:`lfd_sim.eval.trials.run_trial_spec` on
 ``workers`` processes, so results do not depend on the worker count.
 """
 
@@ -20,10 +20,10 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
-from lfd_sim.stats import wilson_interval
+from lfd_sim.eval.stats import wilson_interval
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement
 from lfd_sim.teach.perturb import Perturbation
-from lfd_sim.trials import TrialSpec, run_trial_spec
+from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 
 
 class RatePoint(NamedTuple):
@@ -48,7 +48,7 @@ def _record_set(args: tuple[int, int, dict, list | None]) -> Any:
 
 def _map(fn: Any, items: list, workers: int) -> list:
     """``fn`` over ``items`` in order, on ``workers`` spawned processes (in this one if 1)."""
-    from lfd_sim.parallel import parallel_map
+    from lfd_sim.core.parallel import parallel_map
 
     return parallel_map(fn, items, workers, start="spawn")
 
@@ -61,14 +61,14 @@ def record_sets(specs: list[tuple[int, int, Perturbation, list[Placement] | None
 
 
 def _save(demos: Any, folder: Path, name: str) -> str:
-    from lfd_sim.teach.demofile import save_demonstrations
+    from lfd_sim.data.demofile import save_demonstrations
 
     folder.mkdir(parents=True, exist_ok=True)
     return str(save_demonstrations(folder / f"{name}.npz", demos).resolve())
 
 
 def placements(n: int, seed: int, demos: Any) -> list[Placement]:
-    from lfd_sim.experiment import trial_placements
+    from lfd_sim.eval.experiment import trial_placements
 
     return trial_placements(n, seed, True, demos)
 
@@ -137,7 +137,7 @@ class MapResult(NamedTuple):
 def sweep_distance(work: Path, grid: tuple[int, int] = (10, 8), n_demos: int = 4, seed: int = 0,
                    workers: int = 2, margin: float = 0.04) -> MapResult:
     """Success over a polar grid of cup positions around the cup region, ``margin`` [m / rad-equivalent] wider."""
-    from lfd_sim.baselines import placement_distance, placement_of
+    from lfd_sim.methods.baselines import placement_distance, placement_of
 
     (demos,) = record_sets([(n_demos, seed, Perturbation(), None)], workers)
     path = _save(demos, work, "map_demos")
@@ -182,7 +182,7 @@ def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed
     imperfection set to zero. Train on the first n of ``pool``, hold out the rest."""
     from scipy.spatial import cKDTree
 
-    from lfd_sim.policy import learn
+    from lfd_sim.methods.gp_policy import learn
 
     place = Placement(CUP_REGION.sample(np.random.default_rng(seed)), TRASH_REGION.sample(np.random.default_rng(seed)))
     ideal = Perturbation(max_delay=0.0, duration_jitter=0.0, warp_amplitude=0.0, hand_rms=0.0, encoder_noise=0.0)
@@ -202,8 +202,8 @@ def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed
 
 def fusion_weights(n_demos: int = 4, seed: int = 0) -> tuple[Any, Any, Placement]:
     """One reproduction at a new placement: (Reproduction with ``weights`` (T, 1 + M), Policy, placement)."""
-    from lfd_sim.pipeline import reproduce_with
-    from lfd_sim.policy import learn
+    from lfd_sim.eval.pipeline import reproduce_with
+    from lfd_sim.methods.gp_policy import learn
     from lfd_sim.sim.kinematics import Kinematics
     from lfd_sim.sim.model import load_model
 

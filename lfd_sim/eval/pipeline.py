@@ -11,9 +11,9 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from lfd_sim.errors import KinematicsError
-from lfd_sim.policy import Policy
-from lfd_sim.reproduce import Reproduction, reproduce
+from lfd_sim.core.errors import KinematicsError
+from lfd_sim.methods.gp_policy import Policy
+from lfd_sim.methods.reproduce import Reproduction, reproduce
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
 from lfd_sim.tasks.figure_eight import FigureEight, PathScore, score_path

@@ -30,7 +30,7 @@ from typing import IO, Any
 
 import numpy as np
 
-from lfd_sim.errors import DemonstrationFileError, InputError
+from lfd_sim.core.errors import DemonstrationFileError, InputError
 
 TASKS: tuple[str, ...] = ("figure-eight", "grasp-empty")
 FORMAT_VERSION = 1

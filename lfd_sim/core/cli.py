@@ -12,8 +12,8 @@ import traceback
 from pathlib import Path
 from typing import Any, Callable, NoReturn
 
-from lfd_sim.atomic import atomic_write_text, remove_stale_temporaries
-from lfd_sim.errors import LfdSimError
+from lfd_sim.core.atomic import atomic_write_text, remove_stale_temporaries
+from lfd_sim.core.errors import LfdSimError
 
 
 class CliError(LfdSimError):

@@ -1,4 +1,4 @@
-"""Figures of the sweeps (:mod:`lfd_sim.sweeps`), small PNGs written atomically."""
+"""Figures of the sweeps (:mod:`lfd_sim.eval.sweeps`), small PNGs written atomically."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from lfd_sim.plots import save, subplots
+from lfd_sim.viz.plots import save, subplots
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION
 
 

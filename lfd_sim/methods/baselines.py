@@ -14,14 +14,14 @@ import numpy as np
 
 import mujoco
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 from lfd_sim.learn.align import align
 from lfd_sim.learn.resample import resample
-from lfd_sim.pipeline import gripper_command
-from lfd_sim.policy import JOINT_DIMS, Policy, demo_matrix
+from lfd_sim.eval.pipeline import gripper_command
+from lfd_sim.methods.gp_policy import JOINT_DIMS, Policy, demo_matrix
 from lfd_sim.tasks.grasp_empty import GraspScore, Placement
 from lfd_sim.teach.common import retime_to_speed_limit
-from lfd_sim.teach.demofile import Demonstration, DemonstrationSet
+from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.grasp_empty import Trial, run_trial
 from lfd_sim.sim.playback import JointTrajectory
 
@@ -118,9 +118,9 @@ def learn_gmr(demos: DemonstrationSet, T: int = 100, n_components: int = GMR_COM
     """Task-parameterised GMR as a :class:`Policy`: one GMM over (t, x) per frame, fused by Algorithm 3.2.
 
     Frames: joint space (theta1..5 and the gripper), the TCP relative to the cup and relative to the
-    bin, as in :func:`lfd_sim.policy.learn` (same resampling and DTW). Each frame's GMM is fitted on
+    bin, as in :func:`lfd_sim.methods.gp_policy.learn` (same resampling and DTW). Each frame's GMM is fitted on
     (time step, coordinates) and conditioned on every step; the policy keeps the diagonal of the
-    conditional covariance, so the fusion of :func:`lfd_sim.reproduce.reproduce` weights the frames by
+    conditional covariance, so the fusion of :func:`lfd_sim.methods.reproduce.reproduce` weights the frames by
     GMR's variances where the thesis uses the GP's. Differs from Calinon's TP-GMM in that the
     off-diagonal covariance terms are dropped (``Policy`` stores per-axis variances).
     """

@@ -1,11 +1,11 @@
 """The evaluation harness: many trials of many methods, parallel, resumable, with statistics.
 
 Every method sees the same demonstrations and the same placements. Trial ``i``'s placement comes
-from child ``i`` of ``numpy.random.SeedSequence([seed, 1])`` (as :func:`lfd_sim.experiment.trial_placements`
+from child ``i`` of ``numpy.random.SeedSequence([seed, 1])`` (as :func:`lfd_sim.eval.experiment.trial_placements`
 draws them), so a trial is reproducible alone and a run gives the same records whatever the number
 of workers. Each finished trial is appended to ``DIR/trials.jsonl`` by one ``os.write`` of the whole
 line on an ``O_APPEND`` descriptor, then ``fsync``: a kill loses only the trials in flight, and
-``resume=True`` skips the (method, trial) pairs already there. At the end :mod:`lfd_sim.report`
+``resume=True`` skips the (method, trial) pairs already there. At the end :mod:`lfd_sim.eval.report`
 writes ``summary.json``, ``summary.md`` and the plots.
 """
 
@@ -21,9 +21,9 @@ from typing import Any, Callable, Iterable, Iterator
 
 import numpy as np
 
-from lfd_sim.cli import Progress, atomic_write_json, atomic_write_text
-from lfd_sim.errors import InputError
-from lfd_sim.trials import TASKS, TrialSpec, get_method, method_available, run_trial_spec
+from lfd_sim.core.cli import Progress, atomic_write_json, atomic_write_text
+from lfd_sim.core.errors import InputError
+from lfd_sim.eval.trials import TASKS, TrialSpec, get_method, method_available, run_trial_spec
 
 DEFAULT_METHODS = ("full", "joint-only", "task-only", "homoscedastic", "no-dtw", "nearest-demo")
 FIGURE_EIGHT_DEFAULT_METHODS = ("full", "homoscedastic", "no-dtw")
@@ -133,7 +133,7 @@ def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> 
     """Record (or load) the demonstrations every grasp method shares; return their file and the set."""
     if config.task == "figure-eight":
         return None, None
-    from lfd_sim.teach.demofile import load_demonstrations, save_demonstrations
+    from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 
     if isinstance(config.demos, str):
         path = Path(config.demos).resolve()
@@ -158,7 +158,7 @@ def plan(config: EvalConfig, demos_path: str | None, demos: Any) -> tuple[list[T
     specs: list[TrialSpec] = []
     skipped: dict[str, str] = {}
     if config.task == "grasp-empty":
-        from lfd_sim.experiment import trial_placements
+        from lfd_sim.eval.experiment import trial_placements
 
         placements = trial_placements(config.trials, config.seed, True, demos)
     else:
@@ -192,7 +192,7 @@ def execute(specs: list[TrialSpec], workers: int = 1, scheduler: str | None = No
     if not specs:
         return
     if scheduler is not None:
-        from lfd_sim.dask_backend import execute_dask
+        from lfd_sim.eval.dask_backend import execute_dask
 
         yield from execute_dask(specs, workers, scheduler)
         return
@@ -203,7 +203,7 @@ def execute(specs: list[TrialSpec], workers: int = 1, scheduler: str | None = No
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    from lfd_sim.parallel import die_with_parent
+    from lfd_sim.core.parallel import die_with_parent
 
     pool = ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=multiprocessing.get_context("spawn"),
                                initializer=die_with_parent)
@@ -264,7 +264,7 @@ def evaluate(config: EvalConfig, out: Path, resume: bool = False, plots: bool = 
         done[key_of(record)] = record
         progress(n_done, extra=_progress_line(done, config.methods))
     records = sorted((r for k, r in done.items() if k in planned), key=key_of)
-    from lfd_sim.report import write_report
+    from lfd_sim.eval.report import write_report
 
     summary = write_report(out, config, records, skipped, plots=plots)
     return EvalResult(out, records, summary, skipped)

@@ -1,7 +1,7 @@
 """The experiments' figures, drawn by a server process that loads matplotlib while the experiment runs.
 
 A command pays about 0.4 s of CPU to import matplotlib. :class:`FigureServer` forks at once, before the
-command imports MuJoCo, SciPy and the learning code, and loads matplotlib and :mod:`lfd_sim.plots` in
+command imports MuJoCo, SciPy and the learning code, and loads matplotlib and :mod:`lfd_sim.viz.plots` in
 the other core's idle time; each figure is then drawn in a fork of the server as soon as its data
 exist (:meth:`FigureServer.draw`), side by side with the rest of the run. So that the server never
 needs those heavy modules, a figure's inputs travel as plain values (:func:`plain`).
@@ -17,7 +17,7 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
-from lfd_sim.parallel import ForkServer
+from lfd_sim.core.parallel import ForkServer
 
 _SCALARS = (str, bytes, int, float, bool, complex, type(None), Path)
 
@@ -59,17 +59,17 @@ def plain(obj: Any) -> Any:
 
 def _load() -> None:
     """The server's preparation: matplotlib and the figures."""
-    import lfd_sim.plots  # noqa: F401
+    import lfd_sim.viz.plots  # noqa: F401
 
 
 def _draw(name: str, *args: Any) -> Path:
-    from lfd_sim import plots
+    from lfd_sim.viz import plots
 
     return getattr(plots, name)(*args)
 
 
 class FigureServer:
-    """Draws :mod:`lfd_sim.plots` figures in forks of a process that has matplotlib loaded.
+    """Draws :mod:`lfd_sim.viz.plots` figures in forks of a process that has matplotlib loaded.
 
     Start it first thing in a command (it forks at once); :meth:`draw` starts a figure, :meth:`results`
     waits for all of them and returns their paths in order. Without ``fork`` (not Linux) the figures
@@ -80,7 +80,7 @@ class FigureServer:
         self._server = ForkServer(initializer=_load)
 
     def draw(self, name: str, *args: Any) -> None:
-        """Start ``lfd_sim.plots.<name>(*args)``; the arguments are sent as :func:`plain` copies."""
+        """Start ``lfd_sim.viz.plots.<name>(*args)``; the arguments are sent as :func:`plain` copies."""
         self._server.submit(_draw, name, *(plain(a) for a in args))
 
     def results(self) -> list[Path]:

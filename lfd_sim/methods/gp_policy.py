@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.atomic import atomic_path
-from lfd_sim.errors import InputError, PolicyFileError
+from lfd_sim.core.atomic import atomic_path
+from lfd_sim.core.errors import InputError, PolicyFileError
 from lfd_sim.learn.align import align
 from lfd_sim.learn.multi import fit_independent
 from lfd_sim.learn.resample import resample
-from lfd_sim.teach.demofile import DemonstrationSet
+from lfd_sim.data.demofile import DemonstrationSet
 
 POLICY_FORMAT_VERSION = 1
 JOINT_DIMS = 6  # theta1..theta5 and the gripper

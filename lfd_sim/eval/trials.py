@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.errors import InputError
+from lfd_sim.core.errors import InputError
 
 TASKS = ("grasp-empty", "figure-eight")
 FIGURE_EIGHT_HAUSDORFF = 0.02  # [m] success: the drawn eight within 2 cm of the ideal curve ...
@@ -26,7 +26,7 @@ FIGURE_EIGHT_HAUSDORFF = 0.02  # [m] success: the drawn eight within 2 cm of the
 class Method:
     """A way to solve a task. kind: "policy" (learn + Algorithm 3.2), "gmr", "nearest-demo" or "replay".
 
-    learn: keyword arguments of :func:`lfd_sim.policy.learn` as (name, value) pairs; mode: the
+    learn: keyword arguments of :func:`lfd_sim.methods.gp_policy.learn` as (name, value) pairs; mode: the
     Algorithm 3.2 variant; optional: the extra package the method needs (None: always available).
     """
 
@@ -136,7 +136,7 @@ def _demos(spec: TrialSpec) -> Any:
             _remember(_DEMOS, key, demonstrations(int(spec.n_demos or 4), seed=int(spec.demo_seed or 0)))
         return _DEMOS[key]
     if spec.demos_path not in _DEMOS:
-        from lfd_sim.teach.demofile import load_demonstrations
+        from lfd_sim.data.demofile import load_demonstrations
 
         _remember(_DEMOS, spec.demos_path, load_demonstrations(spec.demos_path))
     return _DEMOS[spec.demos_path]
@@ -149,11 +149,11 @@ def policy_for(method: Method, demos: Any, demos_key: str, seed: int) -> Any:
         with warnings.catch_warnings():  # "only 2 demonstrations": the harness says it once, not per worker
             warnings.simplefilter("ignore", UserWarning)
             if method.kind == "gmr":
-                from lfd_sim.baselines import learn_gmr
+                from lfd_sim.methods.baselines import learn_gmr
 
                 policy = learn_gmr(demos, seed=seed)
             else:
-                from lfd_sim.policy import learn
+                from lfd_sim.methods.gp_policy import learn
 
                 policy = learn(demos, seed=seed, workers=1, **dict(method.learn))  # trials run in parallel already
         _remember(_POLICIES, key, policy)
@@ -165,7 +165,7 @@ def run_trial_spec(spec: TrialSpec) -> dict[str, Any]:
 
     Deterministic: the same spec gives the same record (timing aside) in any process and in any order.
     """
-    import lfd_sim  # noqa: F401  (before numpy/mujoco in a fresh worker)
+
 
     start = time.perf_counter()
     method = get_method(spec.task, spec.method)
@@ -184,18 +184,18 @@ def _grasp(spec: TrialSpec, method: Method) -> dict[str, Any]:
     demos = _demos(spec)
     extra: dict[str, Any] = {}
     if method.kind == "replay":
-        from lfd_sim.baselines import replay_trial
+        from lfd_sim.methods.baselines import replay_trial
 
         score = replay_trial(model, demos, spec.trial)
     else:
         placement = Placement(np.array(spec.cup_xy, dtype=float), np.array(spec.trash_xy, dtype=float))
         if method.kind == "nearest-demo":
-            from lfd_sim.baselines import nearest_demo_trial
+            from lfd_sim.methods.baselines import nearest_demo_trial
 
             score, index = nearest_demo_trial(model, demos, placement)
             extra["replayed_demo"] = index
         else:
-            from lfd_sim.pipeline import grasp_trial
+            from lfd_sim.eval.pipeline import grasp_trial
 
             policy = policy_for(method, demos, str(spec.demos_path), spec.seed)
             score = grasp_trial(policy, model, placement, mode=method.mode).score
@@ -207,7 +207,7 @@ def _grasp(spec: TrialSpec, method: Method) -> dict[str, Any]:
 
 
 def _figure_eight(spec: TrialSpec, method: Method) -> dict[str, Any]:
-    from lfd_sim.pipeline import figure_eight_trial
+    from lfd_sim.eval.pipeline import figure_eight_trial
     from lfd_sim.tasks.figure_eight import FigureEight, score_path
 
     task = FigureEight()

@@ -1,6 +1,6 @@
 """Running the harness's trials on a Dask distributed cluster (optional extra: ``pip install 'lfd_sim[dask]'``).
 
-The same :func:`lfd_sim.trials.run_trial_spec` runs on every Dask worker, which caches the model
+The same :func:`lfd_sim.eval.trials.run_trial_spec` runs on every Dask worker, which caches the model
 and policies in its own process. Workers read the demonstrations file by its path, so on a cluster
 of several machines the output folder (or the ``--demos`` file) must be on a shared file system.
 """
@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from typing import Any, Iterator
 
-from lfd_sim.errors import InputError
-from lfd_sim.trials import TrialSpec, run_trial_spec
+from lfd_sim.core.errors import InputError
+from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 
 
 def _client(workers: int, scheduler: str) -> tuple[Any, Any]:

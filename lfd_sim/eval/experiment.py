@@ -14,16 +14,16 @@ from typing import Any, Callable, Iterator
 import mujoco
 import numpy as np
 
-from lfd_sim.cli import atomic_write_json
-from lfd_sim.errors import InputError
-from lfd_sim.figures import FigureServer
-from lfd_sim.parallel import shared_pool
-from lfd_sim.pipeline import figure_eight_trial, grasp_trial
-from lfd_sim.policy import Policy, learn
+from lfd_sim.core.cli import atomic_write_json
+from lfd_sim.core.errors import InputError
+from lfd_sim.viz.figures import FigureServer
+from lfd_sim.core.parallel import shared_pool
+from lfd_sim.eval.pipeline import figure_eight_trial, grasp_trial
+from lfd_sim.methods.gp_policy import Policy, learn
 from lfd_sim.sim.model import arm_index, load_model
 from lfd_sim.tasks.figure_eight import FigureEight, distances_to_curve, score_path
 from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
-from lfd_sim.teach.demofile import DemonstrationSet, load_demonstrations
+from lfd_sim.data.demofile import DemonstrationSet, load_demonstrations
 
 @contextlib.contextmanager
 def _figure_server(plots: bool, given: FigureServer | None) -> Iterator[FigureServer | None]:
@@ -84,7 +84,7 @@ class VideoRecorder:
     """Collects frames at VIDEO_FPS from a rollout sampled at 100 Hz (an ``on_sample`` callback)."""
 
     def __init__(self, model: mujoco.MjModel, camera: str, markers: Callable[[], list] | None = None) -> None:
-        from lfd_sim.render import Camera  # rendering only when asked for
+        from lfd_sim.sim.render import Camera  # rendering only when asked for
 
         self.camera = Camera(model, camera, *VIDEO_SIZE)
         self.frames: list[np.ndarray] = []
@@ -106,7 +106,7 @@ class VideoRecorder:
 
     def write(self, path: Path, gif: bool = False) -> list[Path]:
         """Write the MP4 (and a GIF beside it, at half the frame rate, when asked)."""
-        from lfd_sim.render import write_video
+        from lfd_sim.sim.render import write_video
 
         self.camera.close()
         out = [write_video(path, self.frames, VIDEO_FPS)]
@@ -120,12 +120,12 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
                      figures: FigureServer | None = None) -> dict[str, Any]:
     """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video.
 
-    ``figures``: a :class:`~lfd_sim.figures.FigureServer` the caller started early (a command does, so
+    ``figures``: a :class:`~lfd_sim.viz.figures.FigureServer` the caller started early (a command does, so
     that matplotlib loads while it imports the rest); None: one is started here when ``plots``.
     """
     start = time.perf_counter()
     if video:
-        from lfd_sim.render import ensure_available
+        from lfd_sim.sim.render import ensure_available
 
         ensure_available()  # say so now, not after the work
     task = FigureEight()
@@ -203,7 +203,7 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
     if trials < 1:
         raise InputError(f"trials: expected >= 1, got {trials}")
     if video and n_videos > 0:
-        from lfd_sim.render import ensure_available
+        from lfd_sim.sim.render import ensure_available
 
         ensure_available()
     timings: dict[str, float] = {}

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.cli import atomic_write_json, atomic_write_text
-from lfd_sim.stats import compare_paired, wilson_interval
+from lfd_sim.core.cli import atomic_write_json, atomic_write_text
+from lfd_sim.eval.stats import compare_paired, wilson_interval
 
 REFERENCE = "full"
 INTERVAL_METHOD = "Newcombe (1998) hybrid score interval for paired proportions (method 10)"
@@ -54,7 +54,7 @@ def pairwise(by_method: dict[str, list[dict[str, Any]]], paired: set[str]) -> di
 
 
 def summarize(config: Any, records: list[dict[str, Any]], skipped: dict[str, str]) -> dict[str, Any]:
-    from lfd_sim.trials import get_method
+    from lfd_sim.eval.trials import get_method
 
     by_method = {m: [r for r in records if r["method"] == m] for m in config.methods if m not in skipped}
     paired = {m for m in by_method if get_method(config.task, m).kind != "replay"}
@@ -98,7 +98,7 @@ def markdown(summary: dict[str, Any]) -> str:
 
 def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     """success.png (rate per method with its Wilson interval) and failures.png (counts by reason)."""
-    from lfd_sim.plots import save, subplots
+    from lfd_sim.viz.plots import save, subplots
 
     names = list(summary["methods"])
     if not names:
@@ -112,7 +112,7 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     ax.set(ylabel="success rate", ylim=(0, 1.05), title=f"{summary['task']}: success with 95% Wilson intervals")
     ax.tick_params(axis="x", rotation=30)
     paths = [save(fig, out / "success.png")]
-    from lfd_sim.sweep_plots import plot_failures
+    from lfd_sim.viz.sweep_plots import plot_failures
 
     paths.append(plot_failures(summary, out / "failures.png"))
     return paths
