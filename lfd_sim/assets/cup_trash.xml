@@ -6,6 +6,7 @@
 -->
 <mujoco model="katana_cup_trash">
   <include file="katana.xml"/>
+  <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <size memory="20M"/>
@@ -18,12 +19,9 @@
   </visual>
 
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.8 0.76" rgb2="0.74 0.72 0.68" width="256" height="256"/>
-    <material name="table" texture="grid" texrepeat="8 8" reflectance="0"/>
     <material name="cup" rgba="0.9 0.9 0.95 1" reflectance="0"/>
     <material name="trash" rgba="0.25 0.45 0.8 1" reflectance="0"/>
     <material name="ball" rgba="0.9 0.15 0.1 1" reflectance="0"/>
-    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.15 0.15 0.2" width="64" height="64"/>
   </asset>
 
   <default>
@@ -47,9 +45,6 @@
     <camera name="front" pos="1.3 -0.55 0.7" xyaxes="0.5131 0.8583 -0.0000 -0.4298 0.2569 0.8656"/>
     <camera name="side" pos="0.45 -1.2 0.55" xyaxes="0.9997 0.0250 -0.0000 -0.0088 0.3509 0.9364"/>
     <camera name="top" pos="0.45 0 1.3" xyaxes="0 -1 0 1 0 0"/>
-    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.75" rgba="0.5 0.5 0.5 1" contype="1" conaffinity="1"/>
-    <!-- Table: 1.2 m x 1.4 m, top at z = 0. -->
-    <geom name="table" class="scene" type="box" size="0.6 0.7 0.375" pos="0.35 0 -0.375" material="table"/>
 
     <!-- Cup: bottom plate and staves; a free body held only by contact. -->
     <body name="cup" pos="0.46222 0.21554 0" childclass="scene">
