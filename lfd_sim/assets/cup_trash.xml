@@ -8,14 +8,11 @@
   <include file="katana.xml"/>
   <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <size memory="20M"/>
 
   <visual>
-    <!-- Render settings for software (llvmpipe) rendering: no shadows (6x faster: 6 ms against 36 ms a frame at 320x240), no MSAA. -->
-    <quality shadowsize="1024" offsamples="0"/>
-    <global offwidth="640" offheight="480" azimuth="200" elevation="-25"/>
-    <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
+    <!-- The free camera's view of this scene; the render settings themselves are katana.xml's. -->
+    <global azimuth="200" elevation="-25"/>
   </visual>
 
   <asset>

@@ -6,7 +6,6 @@
   <include file="katana.xml"/>
   <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
 
   <worldbody>
     <camera name="front" pos="0.95 -0.45 0.62" xyaxes="0.6472 0.7623 -0.0000 -0.4269 0.3625 0.8285"/>
