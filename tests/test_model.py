@@ -1,5 +1,8 @@
 """Both MJCF assets load, step with seeded random controls without warnings, and the scene rests."""
 
+import importlib.util
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -60,3 +63,26 @@ def test_scene_rests():
     # every ball inside the cup's inner radius (29 mm less the ball's 8 mm) and below its rim
     assert np.all(np.hypot(rel[:, 0], rel[:, 1]) < 0.029 - 0.008 + 1e-3)
     assert np.all((rel[:, 2] > 0) & (rel[:, 2] < 0.09))
+
+
+def _make_cup():
+    """lfd_sim/assets/make_cup.py of this checkout (a development script: not shipped in the wheel)."""
+    path = Path(__file__).resolve().parents[1] / "lfd_sim" / "assets" / "make_cup.py"
+    spec = importlib.util.spec_from_file_location("make_cup", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_cup_and_balls_are_the_generators_output():
+    """The cup's staves and its balls in cup_trash.xml are exactly what make_cup.py writes."""
+    make_cup = _make_cup()
+    text = make_cup.SCENE.read_text()
+    assert make_cup.render(text) == text, "cup_trash.xml edited by hand: run python lfd_sim/assets/make_cup.py"
+    assert len(make_cup.cup_block()) == 4 + make_cup.STAVES + 1
+    assert len(make_cup.balls_block()) == 12
+
+
+def test_cup_generator_refuses_a_file_without_its_markers():
+    with pytest.raises(ValueError, match="no '<!-- generated"):
+        _make_cup().render("<mujoco/>\n")

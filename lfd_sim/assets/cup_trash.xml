@@ -44,6 +44,7 @@
     <camera name="top" pos="0.45 0 1.3" xyaxes="0 -1 0 1 0 0"/>
 
     <!-- Cup: bottom plate and staves; a free body held only by contact. -->
+    <!-- generated: cup (by make_cup.py; edit the script, not these lines) -->
     <body name="cup" pos="0.46222 0.21554 0" childclass="scene">
       <freejoint name="cup"/>
       <inertial pos="0 0 0.04" mass="0.06" diaginertia="6.9e-5 6.9e-5 5.8e-5"/>
@@ -65,6 +66,7 @@
       <geom class="cup_wall" pos="0.02192 -0.02192 0.045" euler="0 0 5.49779"/>
       <geom class="cup_wall" pos="0.02864 -0.01186 0.045" euler="0 0 5.89049"/>
     </body>
+    <!-- end generated: cup -->
 
     <!-- Trash bin: open box, 180 mm x 180 mm inside, 70 mm tall walls; fixed to the table. -->
     <body name="trash" pos="0.48034 -0.22399 0" childclass="scene">
@@ -77,6 +79,7 @@
     </body>
 
     <!-- 12 balls, 16 mm, 3 g, stacked in the cup in three layers. -->
+    <!-- generated: balls (by make_cup.py; edit the script, not these lines) -->
     <body name="ball00" pos="0.47102 0.22434 0.01250"><freejoint name="ball00"/><geom class="ball"/></body>
     <body name="ball01" pos="0.45342 0.22434 0.01250"><freejoint name="ball01"/><geom class="ball"/></body>
     <body name="ball02" pos="0.45342 0.20674 0.01250"><freejoint name="ball02"/><geom class="ball"/></body>
@@ -89,5 +92,6 @@
     <body name="ball09" pos="0.45342 0.20674 0.04690"><freejoint name="ball09"/><geom class="ball"/></body>
     <body name="ball10" pos="0.47102 0.20674 0.04690"><freejoint name="ball10"/><geom class="ball"/></body>
     <body name="ball11" pos="0.47102 0.22434 0.04690"><freejoint name="ball11"/><geom class="ball"/></body>
+    <!-- end generated: balls -->
   </worldbody>
 </mujoco>

@@ -1,0 +1,122 @@
+"""Write the cup's staves and its 12 balls into cup_trash.xml (between the ``generated`` markers).
+
+MuJoCo's ``<replicate>`` would place the same geoms, but it rotates one stave in floating point,
+where this file has always had positions and angles rounded to 0.01 mm and 1e-5 rad (replicate's
+staves differ by up to 3.2 um in position and 2.1e-6 in their quaternions). The simulation results
+were computed with the rounded numbers, and contact order and rounding change them, so the numbers
+are kept, and this script writes them: the same lines, byte for byte, as the hand-written file had.
+Names are kept too (``cup``, ``cup_bottom``, ``ball00``..``ball11``; the staves have none), which
+``lfd_sim.tasks.grasp_empty`` looks up.
+
+    python lfd_sim/assets/make_cup.py          # rewrite the two blocks in place
+    python lfd_sim/assets/make_cup.py --check  # exit 1 when the file differs from what it would write
+
+Standard library only. tests/test_model.py checks that the committed file is this script's output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+SCENE = Path(__file__).with_name("cup_trash.xml")
+
+# The cup's default placement: 0.51 m from the base axis at azimuth 25 deg (inside the task's cup
+# region; lfd_sim.tasks.grasp_empty moves it before every trial).
+CUP_RADIUS_FROM_BASE = 0.51  # [m]
+CUP_AZIMUTH = math.radians(25.0)  # [rad]
+STAVES = 16
+STAVE_RADIUS = 0.031  # [m] stave centre from the cup axis: 33 mm outer radius less half the 4 mm stave
+STAVE_CENTRE_Z = 0.045  # [m] half the cup's 90 mm height
+BALL_LAYERS = (0.0125, 0.0297, 0.0469)  # [m] ball centres: 4 mm bottom + 8 mm radius + 0.5 mm, then 16 + 1.2 mm apart
+BALLS_PER_LAYER = 4
+BALL_RADIUS_FROM_AXIS = 0.0088 * math.sqrt(2.0)  # [m] the corners of a 17.6 mm square (16 mm balls, 1.6 mm apart)
+
+
+def _f(x: float) -> str:
+    return f"{x:.5f}"
+
+
+def cup_block(indent: str = "    ") -> list[str]:
+    """The cup body: bottom plate and ``STAVES`` staves at equal angles, the first on the cup's +x axis."""
+    cx = CUP_RADIUS_FROM_BASE * math.cos(CUP_AZIMUTH)
+    cy = CUP_RADIUS_FROM_BASE * math.sin(CUP_AZIMUTH)
+    lines = [f'<body name="cup" pos="{_f(cx)} {_f(cy)} 0" childclass="scene">',
+             '  <freejoint name="cup"/>',
+             '  <inertial pos="0 0 0.04" mass="0.06" diaginertia="6.9e-5 6.9e-5 5.8e-5"/>',
+             '  <geom name="cup_bottom" type="cylinder" size="0.033 0.002" pos="0 0 0.002" material="cup"/>']
+    for i in range(STAVES):
+        a = 2.0 * math.pi * i / STAVES
+        lines.append(f'  <geom class="cup_wall" pos="{_f(STAVE_RADIUS * math.cos(a))} {_f(STAVE_RADIUS * math.sin(a))} '
+                     f'{STAVE_CENTRE_Z}" euler="0 0 {_f(a)}"/>')
+    lines.append("</body>")
+    return [indent + line for line in lines]
+
+
+def balls_block(indent: str = "    ") -> list[str]:
+    """12 free balls in three layers of four around the cup's axis, each layer turned 45 deg from the last."""
+    cx = CUP_RADIUS_FROM_BASE * math.cos(CUP_AZIMUTH)
+    cy = CUP_RADIUS_FROM_BASE * math.sin(CUP_AZIMUTH)
+    lines = []
+    for layer, z in enumerate(BALL_LAYERS):
+        for j in range(BALLS_PER_LAYER):
+            n = layer * BALLS_PER_LAYER + j
+            a = math.pi / 4 * (1 + layer) + math.pi / 2 * j
+            x = cx + BALL_RADIUS_FROM_AXIS * math.cos(a)
+            y = cy + BALL_RADIUS_FROM_AXIS * math.sin(a)
+            lines.append(f'<body name="ball{n:02d}" pos="{_f(x)} {_f(y)} {_f(z)}">'
+                         f'<freejoint name="ball{n:02d}"/><geom class="ball"/></body>')
+    return [indent + line for line in lines]
+
+
+BLOCKS = {"cup": cup_block, "balls": balls_block}
+
+
+def render(text: str) -> str:
+    """``text`` with each ``<!-- generated: NAME ... -->`` ... ``<!-- end generated: NAME -->`` block rewritten."""
+    lines = text.splitlines(keepends=False)
+    out: list[str] = []
+    i = 0
+    seen = set()
+    while i < len(lines):
+        line = lines[i]
+        out.append(line)
+        name = next((k for k in BLOCKS if line.strip().startswith(f"<!-- generated: {k} ")), None)
+        i += 1
+        if name is None:
+            continue
+        end = f"<!-- end generated: {name} -->"
+        while i < len(lines) and lines[i].strip() != end:
+            i += 1
+        if i == len(lines):
+            raise ValueError(f"{SCENE.name}: block {name!r} has no closing {end!r}")
+        out.extend(BLOCKS[name]())
+        out.append(lines[i])
+        seen.add(name)
+        i += 1
+    missing = sorted(set(BLOCKS) - seen)
+    if missing:
+        raise ValueError(f"{SCENE.name}: no '<!-- generated: NAME (...) -->' marker for {missing}; expected {sorted(BLOCKS)}")
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="only compare; exit 1 when the file is out of date")
+    args = parser.parse_args(argv)
+    old = SCENE.read_text()
+    new = render(old)
+    if args.check:
+        if new != old:
+            print(f"{SCENE}: out of date; run python {Path(__file__).name}", file=sys.stderr)
+            return 1
+        return 0
+    if new != old:
+        SCENE.write_text(new)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
