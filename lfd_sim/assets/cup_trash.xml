@@ -6,24 +6,19 @@
 -->
 <mujoco model="katana_cup_trash">
   <include file="katana.xml"/>
+  <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <size memory="20M"/>
 
   <visual>
-    <!-- Render settings for software (llvmpipe) rendering: no shadows (6x faster: 6 ms against 36 ms a frame at 320x240), no MSAA. -->
-    <quality shadowsize="1024" offsamples="0"/>
-    <global offwidth="640" offheight="480" azimuth="200" elevation="-25"/>
-    <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
+    <!-- The free camera's view of this scene; the render settings themselves are katana.xml's. -->
+    <global azimuth="200" elevation="-25"/>
   </visual>
 
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.8 0.76" rgb2="0.74 0.72 0.68" width="256" height="256"/>
-    <material name="table" texture="grid" texrepeat="8 8" reflectance="0"/>
     <material name="cup" rgba="0.9 0.9 0.95 1" reflectance="0"/>
     <material name="trash" rgba="0.25 0.45 0.8 1" reflectance="0"/>
     <material name="ball" rgba="0.9 0.15 0.1 1" reflectance="0"/>
-    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.15 0.15 0.2" width="64" height="64"/>
   </asset>
 
   <default>
@@ -47,11 +42,9 @@
     <camera name="front" pos="1.3 -0.55 0.7" xyaxes="0.5131 0.8583 -0.0000 -0.4298 0.2569 0.8656"/>
     <camera name="side" pos="0.45 -1.2 0.55" xyaxes="0.9997 0.0250 -0.0000 -0.0088 0.3509 0.9364"/>
     <camera name="top" pos="0.45 0 1.3" xyaxes="0 -1 0 1 0 0"/>
-    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.75" rgba="0.5 0.5 0.5 1" contype="1" conaffinity="1"/>
-    <!-- Table: 1.2 m x 1.4 m, top at z = 0. -->
-    <geom name="table" class="scene" type="box" size="0.6 0.7 0.375" pos="0.35 0 -0.375" material="table"/>
 
     <!-- Cup: bottom plate and staves; a free body held only by contact. -->
+    <!-- generated: cup (by make_cup.py; edit the script, not these lines) -->
     <body name="cup" pos="0.46222 0.21554 0" childclass="scene">
       <freejoint name="cup"/>
       <inertial pos="0 0 0.04" mass="0.06" diaginertia="6.9e-5 6.9e-5 5.8e-5"/>
@@ -73,6 +66,7 @@
       <geom class="cup_wall" pos="0.02192 -0.02192 0.045" euler="0 0 5.49779"/>
       <geom class="cup_wall" pos="0.02864 -0.01186 0.045" euler="0 0 5.89049"/>
     </body>
+    <!-- end generated: cup -->
 
     <!-- Trash bin: open box, 180 mm x 180 mm inside, 70 mm tall walls; fixed to the table. -->
     <body name="trash" pos="0.48034 -0.22399 0" childclass="scene">
@@ -85,6 +79,7 @@
     </body>
 
     <!-- 12 balls, 16 mm, 3 g, stacked in the cup in three layers. -->
+    <!-- generated: balls (by make_cup.py; edit the script, not these lines) -->
     <body name="ball00" pos="0.47102 0.22434 0.01250"><freejoint name="ball00"/><geom class="ball"/></body>
     <body name="ball01" pos="0.45342 0.22434 0.01250"><freejoint name="ball01"/><geom class="ball"/></body>
     <body name="ball02" pos="0.45342 0.20674 0.01250"><freejoint name="ball02"/><geom class="ball"/></body>
@@ -97,5 +92,6 @@
     <body name="ball09" pos="0.45342 0.20674 0.04690"><freejoint name="ball09"/><geom class="ball"/></body>
     <body name="ball10" pos="0.47102 0.20674 0.04690"><freejoint name="ball10"/><geom class="ball"/></body>
     <body name="ball11" pos="0.47102 0.22434 0.04690"><freejoint name="ball11"/><geom class="ball"/></body>
+    <!-- end generated: balls -->
   </worldbody>
 </mujoco>
