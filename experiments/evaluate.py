@@ -5,8 +5,9 @@
                                    [--scheduler local|tcp://host:port] [--demos N|FILE]
 
 Writes DIR/trials.jsonl (one line per finished trial), DIR/summary.json, DIR/summary.md and
-DIR/success.png, DIR/failures.png. Grasp-empty methods: full joint-only task-only homoscedastic
-no-dtw nearest-demo gmr replay-ceiling; figure-eight: full homoscedastic no-dtw.
+DIR/success.png, DIR/failures.png. Built-in methods: full joint-only task-only homoscedastic
+no-dtw nearest-demo gmr replay-ceiling; any other as package.module:function (README, "Bring your
+own method") or through an installed package's entry point group lfd_sim.methods.
 """
 
 from __future__ import annotations
@@ -18,20 +19,23 @@ from pathlib import Path
 from lfd_sim.core.runtime import configure_command_line
 
 configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+from lfd_sim.core.errors import InputError  # noqa: E402
 from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
-    from lfd_sim.eval.harness import DEFAULT_METHODS, FIGURE_EIGHT_DEFAULT_METHODS, EvalConfig, evaluate
-    from lfd_sim.eval.trials import methods_for
+    from lfd_sim import methods as method_registry
+    from lfd_sim import tasks
+    from lfd_sim.eval.harness import EvalConfig, evaluate
 
+    defaults = "; ".join(f"{t}: {' '.join(tasks.get(t).default_methods)}" for t in tasks.names())
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--task", choices=("grasp-empty", "figure-eight"), default="grasp-empty")
+    parser.add_argument("--task", choices=tasks.names(), default="grasp-empty")
     parser.add_argument("--methods", nargs="+", default=None,
-                        help=f"methods to compare (default grasp-empty: {' '.join(DEFAULT_METHODS)}; "
-                             f"figure-eight: {' '.join(FIGURE_EIGHT_DEFAULT_METHODS)})")
+                        help=f"methods to compare: built-in or installed ({' '.join(method_registry.names())}) or "
+                             f"an import path package.module:function (default {defaults})")
     parser.add_argument("--trials", type=int, default=20, help="trials per method (default 20)")
     parser.add_argument("--seed", type=int, default=0, help="master seed of demonstrations and placements (default 0)")
     parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
@@ -44,11 +48,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
-    methods = args.methods or list(DEFAULT_METHODS if args.task == "grasp-empty" else FIGURE_EIGHT_DEFAULT_METHODS)
-    valid = list(methods_for(args.task))
-    bad = [m for m in methods if m not in valid]
-    if bad:
-        raise CliError(f"--methods: unknown for {args.task}: {bad}; valid: {valid}")
+    methods = args.methods or list(tasks.get(args.task).default_methods)
+    for m in methods:
+        try:
+            method_registry.get(m)
+        except InputError as exc:
+            raise CliError(f"--methods: {exc}") from None
     for name, value, low in (("--trials", args.trials, 1), ("--seed", args.seed, 0), ("--workers", args.workers, 1)):
         if value < low:
             raise CliError(f"{name}: expected an integer >= {low}, got {value}")

@@ -38,9 +38,10 @@ def main(argv: list[str] | None = None) -> int:
         physics_only()  # before MuJoCo loads: no OpenGL back end
     # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
     with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
+        from lfd_sim import tasks
         from lfd_sim.eval.experiment import run_figure_eight
 
-        m = run_figure_eight(out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots,
+        m = run_figure_eight(tasks.get("figure-eight"), out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots,
                              gif=args.gif, figures=figures)
     best = min(m["demo_rms_error_m"])
     print(f"figure eight: rms {m['rms_error_m'] * 1e3:.2f} mm (best demonstration {best * 1e3:.2f} mm), "

@@ -62,9 +62,10 @@ def main(argv: list[str] | None = None) -> int:
         physics_only()  # before MuJoCo loads: no OpenGL back end
     # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
     with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
+        from lfd_sim import tasks
         from lfd_sim.eval.experiment import run_grasp_empty
 
-        m = run_grasp_empty(out, args.demos, args.seed, trials, args.randomize_objects, video=not args.no_video,
+        m = run_grasp_empty(tasks.get("grasp-empty"), out, args.demos, args.seed, trials, args.randomize_objects, video=not args.no_video,
                             n_videos=args.videos, mode=args.mode, plots=not args.no_plots, placements=placements,
                             allow_outside=args.allow_outside, gif=args.gif, figures=figures,
                             log=lambda s: print(s, file=sys.stderr, flush=True))

@@ -29,11 +29,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
+    from lfd_sim import tasks
     from lfd_sim.eval.experiment import run_figure_eight, run_grasp_empty
 
     work = ROOT / "results" / "readme"
-    run_figure_eight(work / "figure_eight", seed=0)
-    run_grasp_empty(work / "grasp_empty", seed=0, trials=1, randomize=False)
+    run_figure_eight(tasks.get("figure-eight"), work / "figure_eight", seed=0)
+    run_grasp_empty(tasks.get("grasp-empty"), work / "grasp_empty", seed=0, trials=1, randomize=False)
     args.out.mkdir(parents=True, exist_ok=True)
     for src, dst in [("figure_eight/figure_eight.png", "figure_eight.png"),
                      ("figure_eight/joint_policy.png", "figure_eight_joints.png"),

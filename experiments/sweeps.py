@@ -43,8 +43,11 @@ def main(argv: list[str] | None = None) -> int:
         raise CliError(f"--sweeps: unknown {bad}; valid: {list(SWEEPS)}")
     if args.workers < 1 or args.seed < 0:
         raise CliError(f"--workers >= 1 and --seed >= 0 expected, got {args.workers}, {args.seed}")
-    from lfd_sim.viz import sweep_plots as P
+    from lfd_sim import tasks
     from lfd_sim.eval import sweeps as S
+    from lfd_sim.viz import sweep_plots as P
+
+    task = tasks.get("grasp-empty")  # the sweeps of Experiment II
 
     q = args.quick
     fig = args.figures
@@ -57,30 +60,30 @@ def main(argv: list[str] | None = None) -> int:
         for name in args.sweeps:
             t0 = time.perf_counter()
             if name == "demos":
-                pts = S.sweep_demos(work, trials=4 if q else 20, **kw)
+                pts = S.sweep_demos(task, work, trials=4 if q else 20, **kw)
                 P.plot_rates(pts, "demonstrations", "success vs number of demonstrations", fig / "sweep_demos.png")
                 results[name] = [p._asdict() for p in pts]
             elif name == "noise":
                 vals = (0.0, 0.006, 0.015, 0.03) if q else (0.0, 0.003, 0.006, 0.01, 0.015, 0.02, 0.03)
-                pts = S.sweep_perturbation(work, "hand_rms", vals, trials=4 if q else 20, **kw)
+                pts = S.sweep_perturbation(task, work, "hand_rms", vals, trials=4 if q else 20, **kw)
                 P.plot_rates(pts, "hand noise RMS [mm]", "success vs hand noise", fig / "sweep_noise.png", 1000.0)
                 results[name] = [p._asdict() for p in pts]
             elif name == "warp":
                 vals = (0.0, 0.35, 0.7, 0.9) if q else (0.0, 0.15, 0.35, 0.5, 0.7, 0.9)
-                pts = S.sweep_perturbation(work, "warp_amplitude", vals, trials=4 if q else 20, **kw)
+                pts = S.sweep_perturbation(task, work, "warp_amplitude", vals, trials=4 if q else 20, **kw)
                 P.plot_rates(pts, "warp amplitude a", "success vs time-warp size", fig / "sweep_warp.png")
                 results[name] = [p._asdict() for p in pts]
             elif name == "map":
-                res = S.sweep_distance(work, grid=(5, 4) if q else (10, 8), **kw)
+                res = S.sweep_distance(task, work, grid=(5, 4) if q else (10, 8), **kw)
                 P.plot_map(res, fig / "sweep_map.png")
                 results[name] = {"cup_xy": res.cup_xy.tolist(), "success": res.success.tolist(),
                                  "distance_m": res.distance.tolist(), "trash_xy": res.trash_xy.tolist()}
             elif name == "recovery":
-                pts = S.sweep_recovery(counts=(2, 3, 4, 6) if q else (2, 3, 4, 6, 8), pool=8 if q else 12, **kw)
+                pts = S.sweep_recovery(task, counts=(2, 3, 4, 6) if q else (2, 3, 4, 6, 8), pool=8 if q else 12, **kw)
                 P.plot_recovery(pts, fig / "sweep_recovery.png")
                 results[name] = [p._asdict() for p in pts]
             elif name == "fusion":
-                rep, policy, _ = S.fusion_weights(seed=args.seed)
+                rep, policy, _ = S.fusion_weights(task, seed=args.seed)
                 P.plot_weights(rep, policy, fig / "fusion_weights.png")
                 results[name] = {"frames": ["joint policy", *policy.frames], "weights": rep.weights.round(4).tolist()}
             elif name == "failures":

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 
 from lfd_sim import InputError, align, dtw, resample
+from lfd_sim.core.parallel import parallel_map
 
 
 def motion(s: np.ndarray) -> np.ndarray:
@@ -112,8 +115,8 @@ def test_bad_input(demos: list[np.ndarray], kwargs: dict, match: str) -> None:
 @pytest.mark.parametrize("reference", [None, 2])
 def test_worker_processes_give_the_same_alignment(reference: int | None) -> None:
     demos, _ = delayed_demos(np.random.default_rng(4))
-    one = align(demos, T=50, by=[0, 1, 2], reference=reference, workers=1)
-    two = align(demos, T=50, by=[0, 1, 2], reference=reference, workers=2)
+    one = align(demos, T=50, by=[0, 1, 2], reference=reference)
+    two = align(demos, T=50, by=[0, 1, 2], reference=reference, map_fn=partial(parallel_map, workers=2))
     assert one.reference == two.reference
     np.testing.assert_array_equal(one.aligned, two.aligned)
     np.testing.assert_array_equal(one.distances, two.distances)

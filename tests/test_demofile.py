@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from lfd_sim.core.errors import DemonstrationFileError, InputError
+from lfd_sim import tasks
 from lfd_sim.data import demofile
 from lfd_sim.data.demofile import (
     FORMAT_VERSION,
@@ -469,7 +470,7 @@ def test_set_rejects_demos_with_different_objects() -> None:
 # ---------------------------------------------------------------- property-based tests
 @HYPO
 @given(seed=st.integers(0, 2**32), n_demos=st.integers(1, 3), n_joints=st.integers(1, 6),
-       n_objects=st.integers(0, 4), task=st.sampled_from(demofile.TASKS))
+       n_objects=st.integers(0, 4), task=st.sampled_from(tasks.names()))
 def test_random_valid_sets_round_trip(seed: int, n_demos: int, n_joints: int, n_objects: int,
                                       task: str) -> None:
     ds = make_set(seed, n_demos, n_joints, n_objects, task)

@@ -67,7 +67,7 @@ def test_same_placements_for_all_methods_and_any_trial_count(demos_file):
     demos = load_demonstrations(demos_file)
     two, _ = plan(config(demos_file), demos_file, demos)
     three, _ = plan(config(demos_file, trials=3), demos_file, demos)
-    by = lambda specs, m: [(s.cup_xy, s.trash_xy) for s in specs if s.method == m]  # noqa: E731
+    by = lambda specs, m: [s.condition for s in specs if s.method == m]  # noqa: E731
     assert by(two, "full") == by(two, "nearest-demo") == by(three, "full")[:2]
     assert by(two, "full")[0] != by(two, "full")[1]
 

@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 
 from lfd_sim.core.errors import InputError, SimulationDiverged
-from lfd_sim.eval.experiment import FIXED_PLACEMENT
+from lfd_sim import tasks
 from lfd_sim.methods.gp_policy import learn
+from lfd_sim.methods.thesis import GPPlanner
+from lfd_sim.tasks.grasp_empty import FIXED_PLACEMENT, placement_condition
 from lfd_sim.sim.model import arm_index, load_model
 from lfd_sim.sim.playback import JointTrajectory, check_state, play
 from lfd_sim.teach import figure_eight, grasp_empty
@@ -73,18 +75,18 @@ def test_a_diverging_trial_is_scored_as_diverged_and_the_next_one_runs():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         policy = learn(demos)
-    from lfd_sim.eval.pipeline import grasp_trial
-
-    model = load_model("cup_trash")
+    task = tasks.get("grasp-empty")
+    condition = placement_condition(FIXED_PLACEMENT)
+    plan = GPPlanner(policy)(task.objects_for(condition))
 
     def nan(d):
         if d.time > 1.0:
             d.qvel[0] = np.nan
 
-    bad = grasp_trial(policy, model, FIXED_PLACEMENT, on_step=nan).score
-    assert not bad.success and bad.failure == "diverged" and "diverged" in bad.detail
-    good = grasp_trial(policy, model, FIXED_PLACEMENT).score
-    assert good.failure != "diverged"
+    bad = task.play(plan, condition, demos, on_step=nan).record
+    assert not bad["success"] and bad["failure"] == "diverged" and "diverged" in bad["detail"]
+    good = task.play(plan, condition, demos).record
+    assert good["failure"] != "diverged"
 
 
 # --- demonstrations ------------------------------------------------------------------------------

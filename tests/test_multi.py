@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 
+from functools import partial
+
 import numpy as np
 import pytest
+
+from lfd_sim.core.parallel import parallel_map
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess
@@ -90,7 +94,7 @@ def test_worker_processes_give_the_same_fit(heteroscedastic: bool) -> None:
     """Each column is fitted alone with its own child generator: two processes give the same bits as one."""
     x, y = _demos(d=3)
     xs = np.linspace(0, 1, 9)
-    one = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=3, workers=1).predict(xs)
-    two = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=3, workers=2).predict(xs)
+    one = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=3).predict(xs)
+    two = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=3, map_fn=partial(parallel_map, workers=2)).predict(xs)
     np.testing.assert_array_equal(one.mean, two.mean)
     np.testing.assert_array_equal(one.variance, two.variance)

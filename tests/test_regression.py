@@ -12,12 +12,10 @@ Thresholds come from measurements reported in the README:
 import numpy as np
 import pytest
 
-from lfd_sim.eval.experiment import trial_placements
-from lfd_sim.eval.pipeline import figure_eight_trial, grasp_trial
+from lfd_sim import tasks
+from lfd_sim.eval.trials import play_trial
 from lfd_sim.methods.gp_policy import learn
-from lfd_sim.sim.model import load_model
-from lfd_sim.tasks.figure_eight import FigureEight, score_path
-from lfd_sim.teach import figure_eight, grasp_empty
+from lfd_sim.methods.thesis import GPPlanner
 
 pytestmark = pytest.mark.slow
 
@@ -27,33 +25,35 @@ HAUSDORFF_CEILING = 0.010  # [m]
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_figure_eight_beats_every_demonstration(seed):
-    demos = figure_eight.demonstrations(4, seed=seed)
-    task = FigureEight()
-    result = figure_eight_trial(learn(demos, seed=seed), load_model("figure_eight"), task)
-    best = min(score_path(d.tcp_pos, task).rms_error_m for d in demos.demos)
-    assert result.log.diverged is None
-    assert result.score.rms_error_m < best, (result.score.rms_error_m, best)
-    assert result.score.hausdorff_m < HAUSDORFF_CEILING
+    task = tasks.get("figure-eight")
+    demos = task.demonstrations(4, seed=seed)
+    record = play_trial(task, GPPlanner(learn(demos, seed=seed)), {}, demos)
+    assert record["failure"] != "diverged", record["detail"]
+    assert record["rms_error_m"] < record["best_demo_rms_m"], record
+    assert record["hausdorff_m"] < HAUSDORFF_CEILING
 
 
-def test_grasp_and_empty_success_rate_on_new_placements():
-    demos = grasp_empty.demonstrations(4, seed=0)
+@pytest.fixture(scope="module")
+def grasp():
+    task = tasks.get("grasp-empty")
+    demos = task.demonstrations(4, seed=0)
+    return task, demos, learn(demos, seed=0)
+
+
+def test_grasp_and_empty_success_rate_on_new_placements(grasp):
+    task, demos, policy = grasp
     assert all(d.outcome["success"] for d in demos.demos)
-    policy = learn(demos, seed=0)
-    model = load_model("cup_trash")
-    scores = [grasp_trial(policy, model, p).score for p in trial_placements(10, 0, True, demos)]
-    rate = np.mean([s.success for s in scores])
-    assert rate >= GRASP_FLOOR, [(s.failure, s.detail) for s in scores if not s.success]
+    records = [play_trial(task, GPPlanner(policy), c, demos) for c in task.conditions(10, 0, demos)]
+    rate = np.mean([r["success"] for r in records])
+    assert rate >= GRASP_FLOOR, [(r["failure"], r["detail"]) for r in records if not r["success"]]
     # held by friction: every success lifted the cup at least 5 cm while both pads touched it
-    assert all(s.lifted and s.max_lift_m >= 0.05 for s in scores if s.success)
+    assert all(r["lifted"] and r["max_lift_m"] >= 0.05 for r in records if r["success"])
 
 
-def test_joint_only_fails_when_objects_move():
+def test_joint_only_fails_when_objects_move(grasp):
     """The thesis's point: the joint-space policy alone cannot follow moved objects (a result, not a bug)."""
-    demos = grasp_empty.demonstrations(4, seed=0)
-    policy = learn(demos, seed=0)
-    model = load_model("cup_trash")
-    placements = trial_placements(6, 0, True, demos)
-    rates = {mode: np.mean([grasp_trial(policy, model, p, mode=mode).score.success for p in placements])
+    task, demos, policy = grasp
+    conditions = task.conditions(6, 0, demos)
+    rates = {mode: np.mean([play_trial(task, GPPlanner(policy, mode), c, demos)["success"] for c in conditions])
              for mode in ("joint", "joint+task")}
     assert rates["joint+task"] > rates["joint"]

@@ -43,3 +43,7 @@ class RenderError(LfdSimError):
 
 class PolicyFileError(LfdSimError):
     """A saved policy file is missing, unreadable or violates the format."""
+
+
+class PlanError(LfdSimError):
+    """A policy's plan is malformed (wrong shape, NaN, joints outside their limits, not a Plan)."""

@@ -32,7 +32,6 @@ import numpy as np
 
 from lfd_sim.core.errors import DemonstrationFileError, InputError
 
-TASKS: tuple[str, ...] = ("figure-eight", "grasp-empty")
 FORMAT_VERSION = 1
 READABLE_VERSIONS: tuple[int, ...] = (1,)
 QUAT_NORM_TOL = 1e-6  # allowed | |q| - 1 | of a stored tcp quaternion
@@ -198,7 +197,7 @@ class Demonstration:
 class DemonstrationSet:
     """A set of demonstrations of one task, all with the same joints and object names.
 
-    task: one of :data:`TASKS`; seed: seed of the whole set (>= 0); rate_hz: sampling rate
+    task: a registered task's name (:func:`lfd_sim.tasks.names`); seed: seed of the whole set (>= 0); rate_hz: sampling rate
     [Hz] > 0; joint_names: one per column of every ``joints``; gripper_name: the gripper
     joint; task_params: JSON-serialisable task definition, stored in its JSON form (tuples
     become lists); demos: at least one :class:`Demonstration`.
@@ -214,8 +213,10 @@ class DemonstrationSet:
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 (frozen)
-        if not isinstance(self.task, str) or self.task not in TASKS:
-            raise InputError(f"field 'task' is {self.task!r}; expected one of {TASKS}")
+        from lfd_sim.tasks import names as task_names  # the registry's list: no task module is imported
+
+        if not isinstance(self.task, str) or self.task not in task_names():
+            raise InputError(f"field 'task' is {self.task!r}; expected one of {list(task_names())}")
         put("seed", _seed(self.seed, "seed"))
         if not _finite(self.rate_hz) or self.rate_hz <= 0:
             raise InputError(f"field 'rate_hz' is {self.rate_hz!r}; expected a finite number > 0 [Hz]")

@@ -1,7 +1,9 @@
 """The two experiments of the thesis end to end: demonstrations -> policy -> reproduction -> physics -> score.
 
-The scripts in ``experiments/`` parse arguments and call :func:`run_figure_eight` and
-:func:`run_grasp_empty`; everything they write goes through temporary files and renames.
+The scripts in ``experiments/`` parse arguments, take the task from the registry and call
+:func:`run_figure_eight` and :func:`run_grasp_empty` with it; the trials are played and scored by
+the task object exactly as the harness plays every method's. Everything they write goes through
+temporary files and renames.
 """
 
 from __future__ import annotations
@@ -9,21 +11,23 @@ from __future__ import annotations
 import contextlib
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Callable, Iterator, NamedTuple
 
 import mujoco
 import numpy as np
 
 from lfd_sim.core.cli import atomic_write_json
 from lfd_sim.core.errors import InputError
-from lfd_sim.viz.figures import FigureServer
 from lfd_sim.core.parallel import shared_pool
-from lfd_sim.eval.pipeline import figure_eight_trial, grasp_trial
-from lfd_sim.methods.gp_policy import Policy, learn
-from lfd_sim.sim.model import arm_index, load_model
-from lfd_sim.tasks.figure_eight import FigureEight, distances_to_curve, score_path
-from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement, check_placement, sample_placement
 from lfd_sim.data.demofile import DemonstrationSet, load_demonstrations
+from lfd_sim.methods.gp_policy import Policy, learn
+from lfd_sim.methods.thesis import GPPlanner
+from lfd_sim.sim.model import arm_index
+from lfd_sim.tasks.base import Task
+from lfd_sim.tasks.figure_eight import distances_to_curve, score_path
+from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, Placement, check_placement, placement_condition,
+                                       trial_placements)
+from lfd_sim.viz.figures import FigureServer
 
 @contextlib.contextmanager
 def _figure_server(plots: bool, given: FigureServer | None) -> Iterator[FigureServer | None]:
@@ -47,7 +51,7 @@ def _timed(timings: dict[str, float], key: str) -> Iterator[None]:
         timings[key] = time.perf_counter() - t0
 
 
-def demos_and_policy(spec: int | str | Path, task: str, seed: int, timings: dict[str, float]
+def demos_and_policy(spec: int | str | Path, task: Task, seed: int, timings: dict[str, float]
                      ) -> tuple[DemonstrationSet, Policy]:
     """The demonstrations (recorded or read, see :func:`get_demos`) and the policy learned from them, timed.
 
@@ -65,18 +69,14 @@ VIDEO_FPS = 25.0
 VIDEO_SIZE = (320, 240)
 
 
-def get_demos(spec: int | str | Path, task: str, seed: int, progress: Callable[[int, int], None] | None = None
+def get_demos(spec: int | str | Path, task: Task, seed: int, progress: Callable[[int, int], None] | None = None
               ) -> DemonstrationSet:
     """``spec`` is a number of demonstrations to record now (seeded by ``seed``) or a .npz file."""
     if isinstance(spec, int):
-        if task == "figure-eight":
-            from lfd_sim.teach.figure_eight import demonstrations
-        else:
-            from lfd_sim.teach.grasp_empty import demonstrations
-        return demonstrations(spec, seed=seed, progress=progress)
+        return task.demonstrations(spec, seed=seed, progress=progress)
     demos = load_demonstrations(spec)
-    if demos.task != task:
-        raise InputError(f"{spec}: holds {demos.task!r} demonstrations; this experiment needs {task!r}")
+    if demos.task != task.name:
+        raise InputError(f"{spec}: holds {demos.task!r} demonstrations; this experiment needs {task.name!r}")
     return demos
 
 
@@ -115,10 +115,12 @@ class VideoRecorder:
         return out
 
 
-def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, video: bool = True,
+def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, seed: int = 0, video: bool = True,
                      plots: bool = True, gif: bool = False, log: Callable[[str], None] = print,
                      figures: FigureServer | None = None) -> dict[str, Any]:
     """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video.
+
+    ``task``: the figure-eight task object (``lfd_sim.tasks.get("figure-eight")``).
 
     ``figures``: a :class:`~lfd_sim.viz.figures.FigureServer` the caller started early (a command does, so
     that matplotlib loads while it imports the rest); None: one is started here when ``plots``.
@@ -128,25 +130,27 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
         from lfd_sim.sim.render import ensure_available
 
         ensure_available()  # say so now, not after the work
-    task = FigureEight()
+    shape = task.curve
     timings: dict[str, float] = {}
     with _figure_server(plots, figures) as figures:
-        demos, policy = demos_and_policy(demos_spec, "figure-eight", seed, timings)
+        demos, policy = demos_and_policy(demos_spec, task, seed, timings)
         if figures is not None:  # Fig. 4.5, drawn while the reproduction plays
             figures.draw("plot_joint_policy", policy, demos, out / "joint_policy.png")
-        model = load_model("figure_eight")
         recorder = None
         if video:
-            marks = task.curve(150)
-            recorder = VideoRecorder(model, "front", lambda: [(marks, (0.1, 0.1, 0.1, 1.0), 2.0)])
+            marks = shape.curve(150)
+            recorder = VideoRecorder(task.model(), "front", lambda: [(marks, (0.1, 0.1, 0.1, 1.0), 2.0)])
         with _timed(timings, "reproduce_and_play_s"):
-            result = figure_eight_trial(policy, model, task, on_sample=recorder)
+            planner = GPPlanner(policy, "joint")
+            reproduction = planner.reproduce({})
+            trial = task.play(planner.plan(reproduction), {}, demos, on_sample=recorder)
+        result = FigureEightResult(reproduction, trial.log, trial.record)
         if figures is not None:  # Fig. 4.4, with the demonstrations of Fig. 4.3 in grey
-            curve = task.curve()
+            curve = shape.curve()
             distances = ([distances_to_curve(d.tcp_pos, curve) for d in demos.demos],
                          distances_to_curve(result.log.tcp_pos, curve))
             figures.draw("plot_figure_eight", result, demos, curve, distances, out / "figure_eight.png")
-        demo_scores = [score_path(d.tcp_pos, task) for d in demos.demos]
+        demo_scores = [score_path(d.tcp_pos, shape) for d in demos.demos]
         files = []
         if recorder is not None:
             with _timed(timings, "video_s"):
@@ -155,49 +159,34 @@ def run_figure_eight(out: Path, demos_spec: int | str | Path = 4, seed: int = 0,
             with _timed(timings, "plots_s"):  # the wait for the figures once all else is done
                 files += [p.name for p in figures.results()]
     metrics = {
-        "task": "figure-eight", "seed": seed, "n_demos": len(demos.demos),
-        "rms_error_m": result.score.rms_error_m, "hausdorff_m": result.score.hausdorff_m,
-        "max_error_m": result.score.max_error_m,
+        "task": task.name, "seed": seed, "n_demos": len(demos.demos),
+        "rms_error_m": trial.record["rms_error_m"], "hausdorff_m": trial.record["hausdorff_m"],
+        "max_error_m": trial.record["max_error_m"],
         "demo_rms_error_m": [s.rms_error_m for s in demo_scores],
         "demo_hausdorff_m": [s.hausdorff_m for s in demo_scores],
-        "diverged": result.log.diverged, "curve": task.to_dict(), "files": files,
+        "diverged": result.log.diverged, "curve": shape.to_dict(), "files": files,
         "timings": timings, "wall_time_s": time.perf_counter() - start,
     }
     atomic_write_json(out / "metrics.json", metrics)
     return metrics
 
 
-FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
-                            np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
+class FigureEightResult(NamedTuple):
+    """What the figure eight's figures draw: the reproduction, the executed log and the trial's record."""
+
+    reproduction: Any
+    log: Any
+    record: dict[str, Any]
 
 
-def trial_placements(n: int, seed: int, randomize: bool, demos: DemonstrationSet) -> list[Placement]:
-    """New placements: drawn from the regions (each trial from its own child of ``seed``) or one fixed.
-
-    Never one used by a demonstration: a draw within 1 cm of a demonstrated cup and bin is redrawn.
-    """
-    used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in demos.demos]
-    if not randomize:
-        return [FIXED_PLACEMENT] * n
-    out = []
-    for child in np.random.SeedSequence([seed, 1]).spawn(n):
-        rng = np.random.default_rng(child)
-        while True:
-            p = sample_placement(rng)
-            if all(np.linalg.norm(p.cup_xy - c) > 0.01 or np.linalg.norm(p.trash_xy - t) > 0.01 for c, t in used):
-                break
-        out.append(p)
-    return out
-
-
-def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, trials: int = 10,
+def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed: int = 0, trials: int = 10,
                     randomize: bool = True, video: bool = True, n_videos: int = 1, mode: str = "joint+task",
                     plots: bool = True, placements: list[Placement] | None = None, allow_outside: bool = False,
                     gif: bool = False, log: Callable[[str], None] = print,
                     figures: FigureServer | None = None) -> dict[str, Any]:
     """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial.
 
-    ``figures``: as for :func:`run_figure_eight`.
+    ``task``: the grasp-empty task object; ``figures``: as for :func:`run_figure_eight`.
     """
     start = time.perf_counter()
     if trials < 1:
@@ -208,7 +197,7 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
         ensure_available()
     timings: dict[str, float] = {}
     with _figure_server(plots, figures) as figures:
-        demos, policy = demos_and_policy(demos_spec, "grasp-empty", seed, timings)
+        demos, policy = demos_and_policy(demos_spec, task, seed, timings)
         placements = placements or trial_placements(trials, seed, randomize, demos)
         for p in placements:
             check_placement(p, allow_outside)
@@ -216,29 +205,30 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
             figures.draw("plot_demonstrations", demos, out / "demonstrations.png")
             figures.draw("plot_object_policies", policy, out / "object_policies.png")
             figures.draw("plot_joint_policy", policy, demos, out / "joint_policy.png")
-        model = load_model("cup_trash")
+        planner = GPPlanner(policy, mode)
         records, files = [], []
         t0 = time.perf_counter()
         for i, p in enumerate(placements):
-            recorder = VideoRecorder(model, "front") if video and i < n_videos else None
+            recorder = VideoRecorder(task.model(), "front") if video and i < n_videos else None
             tt = time.perf_counter()
-            res = grasp_trial(policy, model, p, mode=mode, on_sample=recorder)
-            rec = {"trial": i, **res.score.to_dict(), "wall_time_s": time.perf_counter() - tt}
+            condition = placement_condition(p)
+            reproduction, rec = reproduce_and_play(task, planner, condition, demos, on_sample=recorder)
+            rec = {"trial": i, **rec, "wall_time_s": time.perf_counter() - tt}
             records.append(rec)
-            if i == 0 and figures is not None and res.reproduction is not None:  # Fig. 4.11
-                figures.draw("plot_fusion", res.reproduction, policy, p, out / "fusion.png")
+            if i == 0 and figures is not None and reproduction is not None:  # Fig. 4.11
+                figures.draw("plot_fusion", reproduction, policy, p, out / "fusion.png")
             if recorder is not None and recorder.frames:
                 files += [p.name for p in recorder.write(out / f"grasp_empty_trial{i:02d}.mp4", gif)]
             ok = sum(r["success"] for r in records)
-            log(f"[grasp-empty] trial {i + 1}/{len(placements)}: {'success' if res.score.success else res.score.failure}"
-                f" ({res.score.balls_in_trash}/{res.score.balls_total} balls), success so far {ok}/{i + 1}")
+            log(f"[{task.name}] trial {i + 1}/{len(placements)}: {'success' if rec['success'] else rec['failure']}"
+                f" ({rec['balls_in_trash']}/{rec['balls_total']} balls), success so far {ok}/{i + 1}")
         timings["trials_s"] = time.perf_counter() - t0
         if figures is not None:
             with _timed(timings, "plots_s"):  # the wait for the figures once the trials are done
                 files += [p.name for p in figures.results()]
     demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
     metrics = {
-        "task": "grasp-empty", "seed": seed, "mode": mode, "randomize_objects": randomize,
+        "task": task.name, "seed": seed, "mode": mode, "randomize_objects": randomize,
         "n_demos": len(demos.demos), "success_rate": float(np.mean([r["success"] for r in records])),
         "trials": records, "demo_success": demo_ok, "demo_success_rate": float(np.mean(demo_ok)),
         "demo_placements": [{"cup_xy": d.objects["cup"][:2].tolist(), "trash_xy": d.objects["trash"][:2].tolist()}
@@ -248,3 +238,17 @@ def run_grasp_empty(out: Path, demos_spec: int | str | Path = 4, seed: int = 0, 
     }
     atomic_write_json(out / "metrics.json", metrics)
     return metrics
+
+
+def reproduce_and_play(task: Task, planner: GPPlanner, condition: dict[str, Any], demos: DemonstrationSet,
+                       on_sample: Callable[[mujoco.MjData], None] | None = None
+                       ) -> tuple[Any, dict[str, Any]]:
+    """The thesis's reproduction under ``condition`` (kept for the figures) and the trial's record, played
+    and scored by the task as the harness does it (an unreachable target is that trial's failure)."""
+    from lfd_sim.core.errors import KinematicsError
+
+    try:
+        reproduction = planner.reproduce(task.objects_for(condition))
+    except KinematicsError as exc:
+        return None, task.failed(condition, "unreachable", str(exc))
+    return reproduction, task.play(planner.plan(reproduction), condition, demos, on_sample=on_sample).record

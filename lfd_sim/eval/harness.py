@@ -1,9 +1,10 @@
 """The evaluation harness: many trials of many methods, parallel, resumable, with statistics.
 
-Every method sees the same demonstrations and the same placements. Trial ``i``'s placement comes
-from child ``i`` of ``numpy.random.SeedSequence([seed, 1])`` (as :func:`lfd_sim.eval.experiment.trial_placements`
-draws them), so a trial is reproducible alone and a run gives the same records whatever the number
-of workers. Each finished trial is appended to ``DIR/trials.jsonl`` by one ``os.write`` of the whole
+Every method sees the same demonstrations and the same conditions: the task draws trial ``i``'s
+condition (a placement, or the seed of the trial's own demonstrations) from its own child of the
+seed (:meth:`lfd_sim.tasks.base.Task.conditions`), so a trial is reproducible alone and a run gives
+the same records whatever the number of workers. Tasks and methods come from their registries
+(:mod:`lfd_sim.tasks`, :mod:`lfd_sim.methods`); a method may be an outside one, ``module:function``. Each finished trial is appended to ``DIR/trials.jsonl`` by one ``os.write`` of the whole
 line on an ``O_APPEND`` descriptor, then ``fsync``: a kill loses only the trials in flight, and
 ``resume=True`` skips the (method, trial) pairs already there. At the end :mod:`lfd_sim.eval.report`
 writes ``summary.json``, ``summary.md`` and the plots.
@@ -23,21 +24,22 @@ import numpy as np
 
 from lfd_sim.core.cli import Progress, atomic_write_json, atomic_write_text
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.trials import TASKS, TrialSpec, get_method, method_available, run_trial_spec
+from lfd_sim import methods as method_registry
+from lfd_sim import tasks as task_registry
+from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 
-DEFAULT_METHODS = ("full", "joint-only", "task-only", "homoscedastic", "no-dtw", "nearest-demo")
-FIGURE_EIGHT_DEFAULT_METHODS = ("full", "homoscedastic", "no-dtw")
 TRIALS_FILE, RUN_FILE, DEMOS_FILE = "trials.jsonl", "run.json", "demos.npz"
 
 
 @dataclass(frozen=True)
 class EvalConfig:
-    """One evaluation. demos: a number of demonstrations to record (with ``seed``) or a .npz file
-    (grasp-empty); for figure-eight, the number recorded for each trial. scheduler: None (local
-    processes), "local" (a Dask LocalCluster of ``workers``) or a Dask scheduler address."""
+    """One evaluation. task: a registered task's name; methods: registered names or import paths
+    ``module:function`` (None: the task's defaults); demos: a number of demonstrations to record (with
+    ``seed``) or a .npz file, or for a task whose trials record their own, the number each records.
+    scheduler: None (local processes), "local" (a Dask LocalCluster of ``workers``) or a Dask address."""
 
     task: str = "grasp-empty"
-    methods: tuple[str, ...] = DEFAULT_METHODS
+    methods: tuple[str, ...] | None = None
     trials: int = 20
     seed: int = 0
     demos: int | str = 4
@@ -45,10 +47,12 @@ class EvalConfig:
     scheduler: str | None = None
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise InputError(f"task {self.task!r}: expected one of {TASKS}")
+        task = task_registry.get(self.task)
+        if self.methods is None:
+            object.__setattr__(self, "methods", tuple(task.default_methods))
+        object.__setattr__(self, "methods", tuple(self.methods))
         for m in self.methods:
-            get_method(self.task, m)
+            method_registry.get(m)
         if len(set(self.methods)) != len(self.methods) or not self.methods:
             raise InputError(f"methods {list(self.methods)}: expected a non-empty list without repeats")
         if self.trials < 1 or self.seed < 0 or self.workers < 1:
@@ -56,8 +60,8 @@ class EvalConfig:
                              f"seed={self.seed}, workers={self.workers}")
         if isinstance(self.demos, int) and self.demos < 2:
             raise InputError(f"demos: expected at least 2 demonstrations, got {self.demos}")
-        if self.task == "figure-eight" and not isinstance(self.demos, int):
-            raise InputError("demos: figure-eight records new demonstrations for every trial; give a number, not a file")
+        if task.trial_demonstrations and not isinstance(self.demos, int):
+            raise InputError(f"demos: {self.task} records new demonstrations for every trial; give a number, not a file")
 
     def identity(self) -> dict[str, Any]:
         """What a resumed run must share with the one it continues."""
@@ -130,8 +134,10 @@ class TrialStore:
 
 
 def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> tuple[str | None, Any]:
-    """Record (or load) the demonstrations every grasp method shares; return their file and the set."""
-    if config.task == "figure-eight":
+    """Record (or load) the demonstrations every trial shares; return their file and the set
+    (None, None for a task whose trials record their own)."""
+    task = task_registry.get(config.task)
+    if task.trial_demonstrations:
         return None, None
     from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 
@@ -146,39 +152,25 @@ def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> 
         demos = load_demonstrations(path)
         if demos.seed == config.seed and len(demos.demos) == config.demos:
             return str(path.resolve()), demos
-    from lfd_sim.teach.grasp_empty import demonstrations
-
     log(f"[evaluate] recording {config.demos} demonstrations (seed {config.seed})")
-    demos = demonstrations(config.demos, seed=config.seed)
+    demos = task.demonstrations(config.demos, seed=config.seed)
     return str(save_demonstrations(path, demos).resolve()), demos
 
 
 def plan(config: EvalConfig, demos_path: str | None, demos: Any) -> tuple[list[TrialSpec], dict[str, str]]:
     """The trials of every runnable method, and the methods skipped with the reason."""
+    task = task_registry.get(config.task)
     specs: list[TrialSpec] = []
     skipped: dict[str, str] = {}
-    if config.task == "grasp-empty":
-        from lfd_sim.eval.experiment import trial_placements
-
-        placements = trial_placements(config.trials, config.seed, True, demos)
-    else:
-        children = np.random.SeedSequence([config.seed, 2]).spawn(config.trials)
-        demo_seeds = [int(c.generate_state(1)[0]) for c in children]
+    new = task.conditions(config.trials, config.seed, config.demos if task.trial_demonstrations else demos)
     for name in config.methods:
-        method = get_method(config.task, name)
-        why = method_available(method)
+        method = method_registry.get(name)
+        why = method.available()
         if why is not None:
             skipped[name] = why
             continue
-        if config.task == "figure-eight":
-            specs += [TrialSpec(config.task, name, i, config.seed, demo_seed=demo_seeds[i], n_demos=int(config.demos))
-                      for i in range(config.trials)]
-        elif method.kind == "replay":
-            specs += [TrialSpec(config.task, name, i, config.seed, demos_path) for i in range(len(demos.demos))]
-        else:
-            specs += [TrialSpec(config.task, name, i, config.seed, demos_path,
-                                tuple(map(float, p.cup_xy)), tuple(map(float, p.trash_xy)))
-                      for i, p in enumerate(placements)]
+        conditions = new if method.conditions == "new" else task.demonstrated_conditions(demos)
+        specs += [TrialSpec(config.task, name, i, config.seed, demos_path, c) for i, c in enumerate(conditions)]
     return specs, skipped
 
 

@@ -54,20 +54,21 @@ def pairwise(by_method: dict[str, list[dict[str, Any]]], paired: set[str]) -> di
 
 
 def summarize(config: Any, records: list[dict[str, Any]], skipped: dict[str, str]) -> dict[str, Any]:
-    from lfd_sim.eval.trials import get_method
+    from lfd_sim import methods
 
     by_method = {m: [r for r in records if r["method"] == m] for m in config.methods if m not in skipped}
-    paired = {m for m in by_method if get_method(config.task, m).kind != "replay"}
+    paired = {m for m in by_method if methods.get(m).conditions == "new"}
     return {
         "task": config.task, "seed": config.seed, "demos": config.demos, "trials_per_method": config.trials,
-        "methods": {m: {"description": get_method(config.task, m).description, **method_summary(rs)}
+        "methods": {m: {"description": methods.get(m).description, **method_summary(rs)}
                     for m, rs in by_method.items()},
         "vs_full": pairwise(by_method, paired),
         "skipped": dict(skipped),
         "notes": {"wilson95": "95% Wilson score interval of the success rate",
                   "vs_full": "paired on the same placements; McNemar's exact test (two-sided binomial on the "
                              "discordant pairs); " + INTERVAL_METHOD,
-                  "replay-ceiling": "one trial per demonstration at its own placement: not paired with the others"},
+                  "demonstrated": "methods run under the demonstrations' own conditions (the replay ceiling): "
+                                  "one trial per demonstration, not paired with the others"},
     }
 
 

@@ -8,8 +8,9 @@
   95% bands hold held-out demonstrations 95% of the time.
 - :func:`fusion_weights`: the share of each frame in the fused precision over time (Fig. 4.11).
 
-Every sweep takes one ``seed``; its trials run through :func:`lfd_sim.eval.trials.run_trial_spec` on
-``workers`` processes, so results do not depend on the worker count.
+Every sweep takes a task with objects on the table (its ``regions``, :meth:`~lfd_sim.tasks.base.Task.condition_at`)
+and one ``seed``; its trials run through :func:`lfd_sim.eval.trials.run_trial_spec` on ``workers``
+processes, so results do not depend on the worker count.
 """
 
 from __future__ import annotations
@@ -20,10 +21,12 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from lfd_sim import tasks
 from lfd_sim.eval.stats import wilson_interval
-from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION, Placement
-from lfd_sim.teach.perturb import Perturbation
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
+from lfd_sim.teach.perturb import Perturbation
+
+Condition = dict[str, Any]
 
 
 class RatePoint(NamedTuple):
@@ -37,13 +40,9 @@ class RatePoint(NamedTuple):
     failures: dict[str, int]
 
 
-def _record_set(args: tuple[int, int, dict, list | None]) -> Any:
-    import lfd_sim  # noqa: F401
-    from lfd_sim.teach.grasp_empty import demonstrations
-
-    n, seed, perturbation, placements = args
-    pl = [Placement(np.array(c), np.array(t)) for c, t in placements] if placements else None
-    return demonstrations(n, seed=seed, perturbation=Perturbation(**perturbation), placements=pl)
+def _record_set(args: tuple[str, int, int, dict, list | None]) -> Any:
+    name, n, seed, perturbation, conditions = args
+    return tasks.get(name).demonstrations(n, seed=seed, perturbation=Perturbation(**perturbation), conditions=conditions)
 
 
 def _map(fn: Any, items: list, workers: int) -> list:
@@ -53,11 +52,9 @@ def _map(fn: Any, items: list, workers: int) -> list:
     return parallel_map(fn, items, workers, start="spawn")
 
 
-def record_sets(specs: list[tuple[int, int, Perturbation, list[Placement] | None]], workers: int) -> list[Any]:
-    """Demonstration sets (n, seed, perturbation, placements) recorded in parallel."""
-    items = [(n, s, p.to_dict(), [(pl.cup_xy.tolist(), pl.trash_xy.tolist()) for pl in pls] if pls else None)
-             for n, s, p, pls in specs]
-    return _map(_record_set, items, workers)
+def record_sets(task: Any, specs: list[tuple[int, int, Perturbation, list[Condition] | None]], workers: int) -> list[Any]:
+    """Demonstration sets (n, seed, perturbation, conditions of each demonstration or None) recorded in parallel."""
+    return _map(_record_set, [(task.name, n, s, p.to_dict(), c) for n, s, p, c in specs], workers)
 
 
 def _save(demos: Any, folder: Path, name: str) -> str:
@@ -67,22 +64,15 @@ def _save(demos: Any, folder: Path, name: str) -> str:
     return str(save_demonstrations(folder / f"{name}.npz", demos).resolve())
 
 
-def placements(n: int, seed: int, demos: Any) -> list[Placement]:
-    from lfd_sim.eval.experiment import trial_placements
-
-    return trial_placements(n, seed, True, demos)
-
-
-def run_conditions(conditions: list[tuple[str, list[Placement]]], seed: int, workers: int,
+def run_conditions(task: Any, conditions: list[tuple[str, list[Condition]]], seed: int, workers: int,
                    method: str = "full") -> list[list[dict]]:
-    """Grasp trials of ``method`` for each (demonstrations file, placements); records per condition, in order."""
-    specs = [TrialSpec("grasp-empty", method, i, seed, path, tuple(map(float, p.cup_xy)), tuple(map(float, p.trash_xy)))
-             for path, pls in conditions for i, p in enumerate(pls)]
+    """Trials of ``method`` for each (demonstrations file, trial conditions); records per group, in order."""
+    specs = [TrialSpec(task.name, method, i, seed, path, c) for path, cs in conditions for i, c in enumerate(cs)]
     records = _map(run_trial_spec, specs, workers)
     out, k = [], 0
-    for _, pls in conditions:
-        out.append(records[k:k + len(pls)])
-        k += len(pls)
+    for _, cs in conditions:
+        out.append(records[k:k + len(cs)])
+        k += len(cs)
     return out
 
 
@@ -101,30 +91,31 @@ def subset(demos: Any, k: int) -> Any:
     return replace(demos, demos=tuple(demos.demos[:k]))
 
 
-def sweep_demos(work: Path, counts: Sequence[int] = (2, 3, 4, 6, 8), trials: int = 20, seed: int = 0,
+def sweep_demos(task: Any, work: Path, counts: Sequence[int] = (2, 3, 4, 6, 8), trials: int = 20, seed: int = 0,
                 workers: int = 2) -> list[RatePoint]:
     """Success of ``full`` against the number of demonstrations (the first k of one recorded set)."""
-    (full,) = record_sets([(max(counts), seed, Perturbation(), None)], workers)
-    pls = placements(trials, seed, full)
+    (full,) = record_sets(task, [(max(counts), seed, Perturbation(), None)], workers)
+    pls = task.conditions(trials, seed, full)
     conds = [(_save(subset(full, k), work, f"demos_{k}"), pls) for k in counts]
-    return [rate_point(k, rs) for k, rs in zip(counts, run_conditions(conds, seed, workers))]
+    return [rate_point(k, rs) for k, rs in zip(counts, run_conditions(task, conds, seed, workers))]
 
 
-def sweep_perturbation(work: Path, field: str, values: Sequence[float], n_demos: int = 4, trials: int = 20,
+def sweep_perturbation(task: Any, work: Path, field: str, values: Sequence[float], n_demos: int = 4, trials: int = 20,
                        seed: int = 0, workers: int = 2) -> list[RatePoint]:
     """Success of ``full`` when the teacher's ``field`` (hand_rms [m] or warp_amplitude) takes ``values``.
 
     The same seed at every level: the placements and the random draws differ only by the scale.
     """
-    sets = record_sets([(n_demos, seed, replace(Perturbation(), **{field: v}), None) for v in values], workers)
-    pls = placements(trials, seed, sets[0])
+    sets = record_sets(task, [(n_demos, seed, replace(Perturbation(), **{field: v}), None) for v in values], workers)
+    pls = task.conditions(trials, seed, sets[0])
     conds = [(_save(d, work, f"{field}_{i}"), pls) for i, d in enumerate(sets)]
-    return [rate_point(v, rs) for v, rs in zip(values, run_conditions(conds, seed, workers))]
+    return [rate_point(v, rs) for v, rs in zip(values, run_conditions(task, conds, seed, workers))]
 
 
 class MapResult(NamedTuple):
-    """cup_xy: (n, 2) grid of cup positions [m]; success: (n,); distance: (n,) [m] of each placement from the
-    nearest demonstrated one; demo_cups: (k, 2); trash_xy: (2,) the bin, fixed at the demonstrated mean."""
+    """cup_xy: (n, 2) grid of positions [m] of the task's first object (the cup); success: (n,); distance: (n,)
+    [m] of each placement from the nearest demonstrated one; demo_cups: (k, 2); trash_xy: (2,) the second
+    object (the bin), fixed at the demonstrated mean."""
 
     cup_xy: np.ndarray
     success: np.ndarray
@@ -134,23 +125,26 @@ class MapResult(NamedTuple):
     failures: list[str | None]
 
 
-def sweep_distance(work: Path, grid: tuple[int, int] = (10, 8), n_demos: int = 4, seed: int = 0,
+def sweep_distance(task: Any, work: Path, grid: tuple[int, int] = (10, 8), n_demos: int = 4, seed: int = 0,
                    workers: int = 2, margin: float = 0.04) -> MapResult:
-    """Success over a polar grid of cup positions around the cup region, ``margin`` [m / rad-equivalent] wider."""
-    from lfd_sim.methods.baselines import placement_distance, placement_of
+    """Success over a polar grid of positions of the task's first object around its region, ``margin``
+    [m / rad-equivalent] wider; the other object stays at its demonstrated mean."""
+    from lfd_sim.methods.baselines import object_distance
 
-    (demos,) = record_sets([(n_demos, seed, Perturbation(), None)], workers)
+    moving, fixed = task.objects[0], task.objects[1]
+    region = task.regions[moving]
+    (demos,) = record_sets(task, [(n_demos, seed, Perturbation(), None)], workers)
     path = _save(demos, work, "map_demos")
-    trash = np.mean([d.objects["trash"][:2] for d in demos.demos], axis=0)
-    r = np.linspace(CUP_REGION.radius[0] - margin, CUP_REGION.radius[1] + margin, grid[0])
-    a = np.linspace(CUP_REGION.azimuth[0] - margin / 0.5, CUP_REGION.azimuth[1] + margin / 0.5, grid[1])
+    still = np.mean([d.objects[fixed][:2] for d in demos.demos], axis=0)
+    r = np.linspace(region.radius[0] - margin, region.radius[1] + margin, grid[0])
+    a = np.linspace(region.azimuth[0] - margin / 0.5, region.azimuth[1] + margin / 0.5, grid[1])
     rr, aa = np.meshgrid(r, a, indexing="ij")
-    cups = np.column_stack([(rr * np.cos(aa)).ravel(), (rr * np.sin(aa)).ravel()])  # (n, 2)
-    pls = [Placement(c, trash) for c in cups]
-    (records,) = run_conditions([(path, pls)], seed, workers)
-    dist = np.array([min(placement_distance(p, placement_of(d)) for d in demos.demos) for p in pls])
-    return MapResult(cups, np.array([r["success"] for r in records]), dist,
-                     np.array([d.objects["cup"][:2] for d in demos.demos]), trash, [r["failure"] for r in records])
+    xy = np.column_stack([(rr * np.cos(aa)).ravel(), (rr * np.sin(aa)).ravel()])  # (n, 2)
+    conds = [task.condition_at({moving: c, fixed: still}) for c in xy]
+    (records,) = run_conditions(task, [(path, conds)], seed, workers)
+    dist = np.array([min(object_distance(task.objects_for(c), d.objects) for d in demos.demos) for c in conds])
+    return MapResult(xy, np.array([r["success"] for r in records]), dist,
+                     np.array([d.objects[moving][:2] for d in demos.demos]), still, [r["failure"] for r in records])
 
 
 class RecoveryPoint(NamedTuple):
@@ -176,7 +170,7 @@ def _band_coverage(policy: Any, demo: Any, frame: int) -> float:
     return float(np.mean(np.abs(cols[path[:, 1], 5:] - mean) <= 1.96 * sd))
 
 
-def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed: int = 0,
+def sweep_recovery(task: Any, counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed: int = 0,
                    workers: int = 2) -> list[RecoveryPoint]:
     """All demonstrations at one placement; the teacher's unperturbed path is recorded with every
     imperfection set to zero. Train on the first n of ``pool``, hold out the rest."""
@@ -184,12 +178,13 @@ def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed
 
     from lfd_sim.methods.gp_policy import learn
 
-    place = Placement(CUP_REGION.sample(np.random.default_rng(seed)), TRASH_REGION.sample(np.random.default_rng(seed)))
+    place = task.condition_at({k: task.regions[k].sample(np.random.default_rng(seed)) for k in task.objects})
     ideal = Perturbation(max_delay=0.0, duration_jitter=0.0, warp_amplitude=0.0, hand_rms=0.0, encoder_noise=0.0)
-    noisy, clean = record_sets([(pool, seed, Perturbation(), [place] * pool), (1, seed, ideal, [place])], workers)
+    noisy, clean = record_sets(task, [(pool, seed, Perturbation(), [place] * pool), (1, seed, ideal, [place])], workers)
     d0 = clean.demos[0]
-    frame = sorted(d0.objects).index("cup")
-    truth = cKDTree(np.asarray(d0.tcp_pos) - np.asarray(d0.objects["cup"]))
+    first = task.objects[0]
+    frame = sorted(d0.objects).index(first)
+    truth = cKDTree(np.asarray(d0.tcp_pos) - np.asarray(d0.objects[first]))
     out = []
     for n in counts:
         policy = learn(subset(noisy, n), seed=seed)
@@ -200,15 +195,12 @@ def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed
     return out
 
 
-def fusion_weights(n_demos: int = 4, seed: int = 0) -> tuple[Any, Any, Placement]:
-    """One reproduction at a new placement: (Reproduction with ``weights`` (T, 1 + M), Policy, placement)."""
-    from lfd_sim.eval.pipeline import reproduce_with
+def fusion_weights(task: Any, n_demos: int = 4, seed: int = 0) -> tuple[Any, Any, Condition]:
+    """One reproduction at a new placement: (Reproduction with ``weights`` (T, 1 + M), Policy, condition)."""
     from lfd_sim.methods.gp_policy import learn
-    from lfd_sim.sim.kinematics import Kinematics
-    from lfd_sim.sim.model import load_model
+    from lfd_sim.methods.thesis import GPPlanner
 
-    (demos,) = record_sets([(n_demos, seed, Perturbation(), None)], 1)
+    (demos,) = record_sets(task, [(n_demos, seed, Perturbation(), None)], 1)
     policy = learn(demos, seed=seed)
-    place = placements(1, seed, demos)[0]
-    objects = {"cup": np.append(place.cup_xy, 0.0), "trash": np.append(place.trash_xy, 0.0)}
-    return reproduce_with(policy, Kinematics(load_model("cup_trash")), objects, "joint+task"), policy, place
+    place = task.conditions(1, seed, demos)[0]
+    return GPPlanner(policy, "joint+task").reproduce(task.objects_for(place)), policy, place

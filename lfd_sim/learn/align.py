@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.core.errors import InputError
 from lfd_sim.learn.dtw import DTWResult, dtw
 from lfd_sim.learn.resample import as_time, as_trajectory, resample
-from lfd_sim.core.parallel import parallel_map
+from lfd_sim.learn.mapping import MapFn, map_in_order
 
 __all__ = ["AlignResult", "align"]
 
@@ -67,7 +67,7 @@ def align(
     working_length: int | None = None,
     slope_weight: float = 1.0,
     step_pattern: str = "symmetric",
-    workers: int | None = 1,
+    map_fn: MapFn | None = None,
 ) -> AlignResult:
     """Align demonstrations in time with DTW and put them on a common time base.
 
@@ -89,7 +89,8 @@ def align(
         working_length: N, the common length for DTW; None: the longest demonstration.
         slope_weight: eta of Eq. 3.16, passed to :func:`dtw`.
         step_pattern: ``"symmetric"`` or ``"slope"``, passed to :func:`dtw`.
-        workers: processes to run the DTWs in (None: up to 2); the result does not depend on it.
+        map_fn: runs the DTWs: ``map_fn(fn, jobs) -> results in order`` (say, a process
+            pool's map); None: the built-in ``map``, in this process. The result does not depend on it.
 
     Returns:
         :class:`AlignResult`.
@@ -111,11 +112,11 @@ def align(
     work = np.stack([resample(d, n_work, t).values for d, t in zip(demos, stamps)])  # (k, N, D)
     keys = work[:, :, cols]  # (k, N, len(by))
 
-    # every DTW needed, computed at once (in ``workers`` processes): all pairs for the medoid, else reference-demo
+    # every DTW needed, computed at once (through ``map_fn``): all pairs for the medoid, else reference-demo
     pairs = [(p, q) for p in range(k) for q in range(p + 1, k)] if reference is None else \
         [(reference, q) for q in range(k) if q != reference]
     jobs = [_Pair(keys[p], keys[q], window, slope_weight, step_pattern) for p, q in pairs]
-    results: dict[tuple[int, int], DTWResult] = dict(zip(pairs, parallel_map(_dtw_pair, jobs, workers)))
+    results: dict[tuple[int, int], DTWResult] = dict(zip(pairs, map_in_order(map_fn, _dtw_pair, jobs)))
     if reference is None:
         totals = np.zeros(k)
         for (p, q), res in results.items():  # in the order of the pairs: the same sums as a double loop

@@ -19,7 +19,7 @@ from lfd_sim.core.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.hgp import HeteroscedasticGP
 from lfd_sim.learn.repeats import as_inputs, group_inputs
-from lfd_sim.core.parallel import parallel_map
+from lfd_sim.learn.mapping import MapFn, map_in_order
 
 Array = NDArray[np.float64]
 
@@ -112,7 +112,7 @@ def fit_independent(
     Y: ArrayLike,
     heteroscedastic: bool = True,
     seed: int | np.random.Generator = 0,
-    workers: int | None = 1,
+    map_fn: MapFn | None = None,
     **kw: Any,
 ) -> IndependentGPs:
     """Fit one GP per output column of Y on the shared inputs x.
@@ -124,7 +124,8 @@ def fit_independent(
             :class:`GaussianProcess` with ML-II.
         seed: int or Generator; column d uses the d-th child generator (``Generator.spawn``),
             so results do not depend on how many columns there are before it.
-        workers: processes to fit the columns in (None: up to 2); the result does not depend on it.
+        map_fn: runs the column fits: ``map_fn(fn, jobs) -> results in order`` (say, a process
+            pool's map); None: the built-in ``map``, in this process. The result does not depend on it.
         **kw: passed to every model's constructor (e.g. ``n_restarts``, ``kernel``, ``tol``).
 
     Returns:
@@ -150,7 +151,7 @@ def fit_independent(
     else:
         children = [None] * ya.shape[1]
     jobs = [_Column(xa, ya[:, d], groups, children[d], kw) for d in range(ya.shape[1])]
-    models = parallel_map(_fit_column, jobs, workers)  # each column alone: the same fit in any worker
+    models = map_in_order(map_fn, _fit_column, jobs)  # each column alone: the same fit in any worker
     return IndependentGPs(tuple(models), heteroscedastic)
 
 

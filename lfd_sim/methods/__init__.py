@@ -1,1 +1,137 @@
-"""methods"""
+"""Methods as plug-ins: one contract for the built-in methods and for anyone else's.
+
+The contract (README, "Bring your own method")::
+
+    def learn(demos: lfd_sim.DemonstrationSet) -> policy          # may also take seed: int
+    policy(objects: dict[str, np.ndarray]) -> lfd_sim.Plan       # objects: name -> (3,) [m]
+
+A method is found by name (:func:`get`): a built-in (:data:`BUILTIN`), an entry point of the group
+``lfd_sim.methods`` in an installed package (its value a learn function or a :class:`Method`), or an
+import path ``"package.module:function"``. The built-in methods are registered here through the same
+contract, by import path, so that listing them imports nothing heavy; there is no private path.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import os
+import sys
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from lfd_sim.core.errors import InputError
+
+ENTRY_POINT_GROUP = "lfd_sim.methods"
+CONDITIONS = ("new", "demonstrated")
+
+
+@dataclass(frozen=True)
+class Method:
+    """A way to solve tasks from demonstrations.
+
+    name: what the harness and the records call it; learn: the learn function or its import path
+    ``"module:function"``; description: one line for the tables; optional: the extra package it needs
+    (None: always available); conditions: "new" (trials at new placements or conditions) or
+    "demonstrated" (one trial per demonstration, under the demonstration's own condition: a ceiling).
+    """
+
+    name: str
+    learn: str | Callable[..., Any]
+    description: str = ""
+    optional: str | None = None
+    conditions: str = "new"
+
+    def __post_init__(self) -> None:
+        if self.conditions not in CONDITIONS:
+            raise InputError(f"method {self.name!r}: conditions {self.conditions!r}; expected one of {CONDITIONS}")
+
+    def available(self) -> str | None:
+        """None if the method can run here, else why not (the missing optional package and how to install it)."""
+        if self.optional is None:
+            return None
+        try:
+            importlib.import_module(self.optional)
+        except ImportError:
+            return f"the optional package {self.optional!r} is not installed (pip install 'lfd_sim[{self.optional}]')"
+        return None
+
+    def learn_function(self) -> Callable[..., Any]:
+        return _resolve(self.learn, self.name) if isinstance(self.learn, str) else self.learn
+
+    def fit(self, demos: Any, seed: int = 0) -> Callable[[dict], Any]:
+        """Learn from ``demos``: the policy. ``seed`` is passed when the learn function takes one."""
+        fn = self.learn_function()
+        try:
+            params = inspect.signature(fn).parameters
+        except (TypeError, ValueError):
+            params = {}
+        takes_seed = "seed" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+        policy = fn(demos, seed=seed) if takes_seed else fn(demos)
+        if not callable(policy):
+            raise InputError(f"method {self.name!r}: learn returned a {type(policy).__name__}; expected a policy, "
+                             "a callable objects -> lfd_sim.Plan")
+        return policy
+
+
+_THESIS = "lfd_sim.methods.thesis"
+_BASELINES = "lfd_sim.methods.baselines"
+BUILTIN: dict[str, Method] = {m.name: m for m in (
+    Method("full", f"{_THESIS}:learn_full", "heteroscedastic GPs, DTW, joint + task fusion (the thesis)"),
+    Method("joint-only", f"{_THESIS}:learn_joint_only", "the joint-space GP means alone"),
+    Method("task-only", f"{_THESIS}:learn_task_only", "the object-relative constraints alone"),
+    Method("homoscedastic", f"{_THESIS}:learn_homoscedastic", "standard GPs with one noise level"),
+    Method("no-dtw", f"{_THESIS}:learn_no_dtw", "no time alignment"),
+    Method("nearest-demo", f"{_BASELINES}:learn_nearest_demo", "replay of the demonstration with the closest placement"),
+    Method("gmr", f"{_BASELINES}:learn_gmr_policy", "time-based GMR per frame, fused like Algorithm 3.2 (Calinon)",
+           optional="gmr"),
+    Method("replay-ceiling", f"{_BASELINES}:learn_nearest_demo", "each demonstration replayed at its own placement",
+           conditions="demonstrated"),
+)}
+
+
+def _resolve(path: str, name: str) -> Callable[..., Any]:
+    module_name, _, attr = path.partition(":")
+    if not module_name or not attr:
+        raise InputError(f"method {name!r}: {path!r} is not an import path; expected 'package.module:function'")
+    if os.getcwd() not in sys.path:  # a user's own module beside where they run the command
+        sys.path.append(os.getcwd())
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise InputError(f"method {name!r}: cannot import module {module_name!r} ({exc})") from exc
+    obj = module
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise InputError(f"method {name!r}: module {module_name!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if not callable(obj):
+        raise InputError(f"method {name!r}: {path!r} is a {type(obj).__name__}; expected a learn function")
+    return obj
+
+
+def _entry_points() -> dict[str, Any]:
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def names() -> tuple[str, ...]:
+    """The built-in methods, then those installed packages register under ``lfd_sim.methods``."""
+    return tuple(BUILTIN) + tuple(sorted(set(_entry_points()) - set(BUILTIN)))
+
+
+def get(name: str) -> Method:
+    """The method called ``name``: built-in, an entry point, or an import path ``module:function``."""
+    if isinstance(name, Method):
+        return name
+    if name in BUILTIN:
+        return BUILTIN[name]
+    eps = _entry_points()
+    if name in eps:
+        obj = eps[name].load()
+        return obj if isinstance(obj, Method) else Method(name, obj, f"entry point {eps[name].value}")
+    if ":" in name:
+        _resolve(name, name)  # fail now, with the reason, not in a worker
+        return Method(name, name, f"external method {name}")
+    raise InputError(f"method {name!r}: expected one of {list(names())} or an import path 'package.module:function'")

@@ -1,29 +1,60 @@
-"""Methods beyond the thesis's, in the same playback and scoring: replay and Gaussian mixture regression.
+"""Methods beyond the thesis's, under the same contract, playback and scoring: replay and GMR.
 
-- :func:`nearest_demo_trial`: replay the recorded joint trajectory of the demonstration whose cup and
-  bin lie closest to the new placement (the replay baseline).
-- :func:`replay_trial` and :func:`replay_is_deterministic`: each raw demonstration replayed at its own
-  placement, the ceiling of open-loop playback, and a check that it is bit-for-bit repeatable.
-- :func:`learn_gmr`: Calinon's time-based GMR per frame, fused like Algorithm 3.2 (task-parameterised),
-  built on the optional ``gmr`` package (``pip install lfd_sim[gmr]``).
+- :func:`learn_nearest_demo`: replay the recorded joint trajectory of the demonstration whose objects
+  lie closest to the new ones (the replay baseline; at the demonstrations' own placements, the
+  ceiling of open-loop playback).
+- :func:`learn_gmr` / :func:`learn_gmr_policy`: Calinon's time-based GMR per frame, fused like
+  Algorithm 3.2 (task-parameterised), built on the optional ``gmr`` package (``pip install lfd_sim[gmr]``).
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-import mujoco
-
 from lfd_sim.core.errors import InputError
+from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.learn.align import align
 from lfd_sim.learn.resample import resample
-from lfd_sim.eval.pipeline import gripper_command
 from lfd_sim.methods.gp_policy import JOINT_DIMS, Policy, demo_matrix
-from lfd_sim.tasks.grasp_empty import GraspScore, Placement
-from lfd_sim.teach.common import retime_to_speed_limit
-from lfd_sim.data.demofile import Demonstration, DemonstrationSet
-from lfd_sim.teach.grasp_empty import Trial, run_trial
-from lfd_sim.sim.playback import JointTrajectory
+from lfd_sim.sim.plan import Plan
+
+
+def object_distance(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
+    """Distance [m] between two placements of the same objects: the norm of the stacked horizontal
+    offsets of every object (in name order); 0 for no objects."""
+    names = sorted(a)
+    if sorted(b) != names:
+        raise InputError(f"objects {names} and {sorted(b)}: expected the same object names")
+    if not names:
+        return 0.0
+    return float(np.linalg.norm(np.concatenate([np.asarray(a[k])[:2] - np.asarray(b[k])[:2] for k in names])))
+
+
+def nearest_demo(demos: DemonstrationSet, objects: dict[str, np.ndarray]) -> int:
+    """Index of the demonstration whose objects lie closest (:func:`object_distance`); ties to the first."""
+    return int(np.argmin([object_distance(objects, d.objects) for d in demos.demos]))
+
+
+class NearestDemo:
+    """The replay baseline's policy: the closest demonstration's recorded encoder readings, as they were."""
+
+    def __init__(self, demos: DemonstrationSet) -> None:
+        self.demos = demos
+
+    def __call__(self, objects: dict[str, np.ndarray]) -> Plan:
+        i = nearest_demo(self.demos, objects)
+        d: Demonstration = self.demos.demos[i]
+        return Plan(np.asarray(d.time), np.asarray(d.joints), np.asarray(d.gripper), info={"replayed_demo": i})
+
+
+def learn_nearest_demo(demos: DemonstrationSet) -> NearestDemo:
+    """Nothing to learn: remember the demonstrations."""
+    if not demos.demos:
+        raise InputError("no demonstrations to replay")
+    return NearestDemo(demos)
+
 
 # Gaussians per frame over (t, x). The task has 9 segments with sharp turns (descend, close, lift, roll);
 # measured on 8 placements with time scaled like the outputs: 8 components 1/8, 16: 3/6, 24: 0/8 (the
@@ -31,67 +62,6 @@ from lfd_sim.sim.playback import JointTrajectory
 GMR_COMPONENTS = 32
 GMR_REG = 1e-6  # R_diff of gmr's EM: stop when the responsibilities change less than this
 GMR_VARIANCE_FLOOR = 1e-8  # [m^2, rad^2] added to the conditional variances: a GMM can be arbitrarily sure
-
-
-def placement_of(demo: Demonstration) -> Placement:
-    """Where the cup and bin stood (xy [m]) in a grasp-empty demonstration."""
-    return Placement(np.asarray(demo.objects["cup"][:2]), np.asarray(demo.objects["trash"][:2]))
-
-
-def placement_distance(a: Placement, b: Placement) -> float:
-    """Distance [m] between two placements: the norm of the stacked cup and bin offsets (4,)."""
-    return float(np.linalg.norm(np.concatenate([a.cup_xy - b.cup_xy, a.trash_xy - b.trash_xy])))
-
-
-def nearest_demo(demos: DemonstrationSet, placement: Placement) -> int:
-    """Index of the demonstration whose placement is closest (:func:`placement_distance`); ties to the first."""
-    return int(np.argmin([placement_distance(placement_of(d), placement) for d in demos.demos]))
-
-
-def demo_trajectory(demo: Demonstration) -> JointTrajectory:
-    """The recorded encoder readings as a servo trajectory (gripper through :func:`gripper_command`)."""
-    cmd = gripper_command(demo.gripper, float(np.max(demo.gripper)))
-    return retime_to_speed_limit(JointTrajectory(np.asarray(demo.time), np.asarray(demo.joints), cmd))
-
-
-def replay_demo(model: mujoco.MjModel, demo: Demonstration, placement: Placement) -> Trial:
-    """Play ``demo``'s recorded trajectory, open loop, with the objects at ``placement``; score it."""
-    traj = demo_trajectory(demo)
-    return run_trial(model, placement, traj, traj.joints[0], gripper_start=float(traj.gripper[0]))
-
-
-def nearest_demo_trial(model: mujoco.MjModel, demos: DemonstrationSet, placement: Placement) -> tuple[GraspScore, int]:
-    """The replay baseline at a new placement: its score and the index of the demonstration replayed."""
-    i = nearest_demo(demos, placement)
-    return replay_demo(model, demos.demos[i], placement).score, i
-
-
-def replay_trial(model: mujoco.MjModel, demos: DemonstrationSet, index: int) -> GraspScore:
-    """The replay ceiling: demonstration ``index`` replayed at its own placement."""
-    if not 0 <= index < len(demos.demos):
-        raise InputError(f"demonstration index {index}: expected 0 <= index < {len(demos.demos)}")
-    demo = demos.demos[index]
-    return replay_demo(model, demo, placement_of(demo)).score
-
-
-def replay_is_deterministic(model: mujoco.MjModel, demo: Demonstration, repeats: int = 2) -> bool:
-    """True if replaying ``demo`` at its own placement ``repeats`` times gives bit-identical logs and scores.
-
-    Compares every recorded array (joints, gripper, TCP pose, the cup's path) exactly, not within a
-    tolerance: MuJoCo on one machine and thread is deterministic, and a difference means state leaks
-    between trials (e.g. through the shared model).
-    """
-    runs = [replay_demo(model, demo, placement_of(demo)) for _ in range(repeats)]
-    first = runs[0]
-    fields = ("time", "joints", "gripper", "tcp_pos", "tcp_quat")
-    for other in runs[1:]:
-        if other.score != first.score or other.log.diverged != first.log.diverged:
-            return False
-        if not all(np.array_equal(getattr(first.log, f), getattr(other.log, f)) for f in fields):
-            return False
-        if not all(np.array_equal(first.log.bodies[k], other.log.bodies[k]) for k in first.log.bodies):
-            return False
-    return True
 
 
 def _gmr_frame(t: np.ndarray, x: np.ndarray, T: int, n_components: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -152,3 +122,10 @@ def learn_gmr(demos: DemonstrationSet, T: int = 100, n_components: int = GMR_COM
             "demo_seed": demos.seed}
     return Policy(demos.task, float(np.mean([d.duration for d in demos.demos])), means[0], variances[0],
                   frames, rel_mean, rel_var, info)
+
+
+def learn_gmr_policy(demos: DemonstrationSet, seed: int = 0) -> Any:
+    """GMR under the contract: :func:`learn_gmr`'s policy, reproduced by Algorithm 3.2 like the thesis's GPs."""
+    from lfd_sim.methods.thesis import GPPlanner
+
+    return GPPlanner(learn_gmr(demos, seed=seed), "joint+task")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import warnings
+from functools import partial
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.core.atomic import atomic_path
+from lfd_sim.core.parallel import parallel_map
 from lfd_sim.core.errors import InputError, PolicyFileError
 from lfd_sim.learn.align import align
 from lfd_sim.learn.multi import fit_independent
@@ -136,11 +138,12 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     if missing:
         raise InputError(f"frames {missing} not among the demonstrations' objects {sorted(demos.demos[0].objects)}")
     check_reaches_objects(demos, frames)
+    map_fn = None if workers == 1 else partial(parallel_map, workers=workers)
     mats = demo_matrix(demos, frames)
     times = [d.time for d in demos.demos]
     if use_dtw:
         aligned = align(mats, T=T, by=list(range(5)), times=times, window=dtw_window,
-                        workers=workers).aligned  # (n, T, D)
+                        map_fn=map_fn).aligned  # (n, T, D)
     else:
         aligned = np.stack([resample(m, T, time=t).values for m, t in zip(mats, times)])  # (n, T, D)
     D = aligned.shape[2]
@@ -148,7 +151,7 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     Y = aligned.reshape(n * T, D)
     mu, sd = Y.mean(axis=0), Y.std(axis=0)
     sd = np.where(sd > 1e-12, sd, 1.0)
-    model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed, workers=workers)
+    model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed, map_fn=map_fn)
     mean, var = model.predict(np.arange(T, dtype=float))  # (T, D)
     mean, var = mean * sd + mu, var * sd**2
     M = len(frames)

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.sim.model import arm_index, load_model
+from lfd_sim.sim.model import arm_index, joint_id, load_model
 
 # Link lengths of the Katana 6M180 [m] (thesis appendix B.1) and the shoulder height above the base plate.
 L1, L2, L3, L4 = 0.190, 0.139, 0.1473, 0.166
@@ -129,4 +129,4 @@ class Kinematics:
     def shoulder(self) -> np.ndarray:
         """Position (3,) [m] of the shoulder point (joint 2's anchor) in the world frame."""
         mujoco.mj_kinematics(self.model, self._data)
-        return self._data.xanchor[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, "joint2")].copy()
+        return self._data.xanchor[joint_id(self.model, "joint2")].copy()

@@ -18,6 +18,7 @@ GRIPPER_JOINTS = ("finger_left", "finger_right")
 GRIPPER_ACTUATOR = "gripper"
 TCP_SITE = "tcp"
 SPEED_LIMIT = float(np.deg2rad(90.0))  # [rad/s] per joint, Katana 6M180 data sheet
+GRIPPER_OPEN_MAX = 0.06  # [m] per finger: the fingers' travel (katana.xml)
 GRIPPER_SPEED_LIMIT = 0.06  # [m/s] per finger: closed to open in one second
 
 
@@ -42,7 +43,7 @@ def _named_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     if idx < 0:
         label = kind.name.removeprefix("mjOBJ_").lower()
         count = {"joint": model.njnt, "body": model.nbody, "site": model.nsite, "actuator": model.nu,
-                 "camera": model.ncam, "geom": model.ngeom}.get(label, 0)
+                 "camera": model.ncam, "geom": model.ngeom, "key": model.nkey}.get(label, 0)
         names = [mujoco.mj_id2name(model, kind, i) for i in range(count)]
         raise ModelError(f"model has no {label} named {name!r}; available: {names}")
     return idx
@@ -50,6 +51,14 @@ def _named_id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
 
 def body_id(model: mujoco.MjModel, name: str) -> int:
     return _named_id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+
+def joint_id(model: mujoco.MjModel, name: str) -> int:
+    return _named_id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+
+
+def geom_id(model: mujoco.MjModel, name: str) -> int:
+    return _named_id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
 
 
 def camera_id(model: mujoco.MjModel, name: str) -> int:
@@ -87,7 +96,5 @@ def arm_index(model: mujoco.MjModel) -> ArmIndex:
 
 def home_qpos(model: mujoco.MjModel) -> np.ndarray:
     """The arm's ``home`` keyframe: (5,) joint angles [rad]."""
-    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
-    if key < 0:
-        raise ModelError("model has no keyframe named 'home'")
+    key = _named_id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
     return model.key_qpos[key, arm_index(model).qpos].copy()

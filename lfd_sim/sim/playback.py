@@ -15,7 +15,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from lfd_sim.core.errors import InputError, SimulationDiverged
-from lfd_sim.sim.model import ArmIndex, arm_index
+from lfd_sim.sim.model import ArmIndex, arm_index, body_id
 
 # Warnings that mean the physics can no longer be trusted.
 _FATAL_WARNINGS = {
@@ -154,7 +154,7 @@ def play(
     dt = model.opt.timestep
     n_steps = int(round((trajectory.duration + settle) / dt))
     every = max(1, int(round(1.0 / (rate_hz * dt))))
-    body_ids = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) for name in track_bodies}
+    body_ids = {name: body_id(model, name) for name in track_bodies}
     rows: list[tuple] = []
     start = data.time
     act = np.append(index.actuators, index.gripper_actuator)

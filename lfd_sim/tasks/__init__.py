@@ -1,0 +1,37 @@
+"""The task registry, as dm_control's suite: ``names()``, ``get(name)``.
+
+Each entry is ``"module:attribute"`` of a :class:`~lfd_sim.tasks.base.Task` instance, imported on
+first use (so listing the tasks loads no physics). Adding a task is one module and one line here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+from lfd_sim.core.errors import InputError
+
+if TYPE_CHECKING:
+    from lfd_sim.tasks.base import Task
+
+REGISTRY: dict[str, str] = {
+    "figure-eight": "lfd_sim.tasks.figure_eight:TASK",
+    "grasp-empty": "lfd_sim.tasks.grasp_empty:TASK",
+}
+
+
+def names() -> tuple[str, ...]:
+    """The registered task names, sorted."""
+    return tuple(sorted(REGISTRY))
+
+
+def get(name: "str | Task") -> "Task":
+    """The task registered as ``name`` (a task object is returned as it is)."""
+    from lfd_sim.tasks.base import Task
+
+    if isinstance(name, Task):
+        return name
+    if name not in REGISTRY:
+        raise InputError(f"task {name!r}: expected one of {list(names())}")
+    module, attr = REGISTRY[name].split(":")
+    return getattr(importlib.import_module(module), attr)

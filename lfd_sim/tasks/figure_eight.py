@@ -1,17 +1,21 @@
 """Experiment I (thesis section 4.2): the figure eight, a lemniscate of Gerono rotated by 90 degrees.
 
 The ideal curve is part of the task's definition; scoring compares an executed TCP path with it.
+:data:`TASK` is the registered task (``lfd_sim.tasks.get("figure-eight")``).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.data.demofile import DemonstrationSet
+from lfd_sim.sim.plan import Plan, servo_trajectory
+from lfd_sim.tasks.base import Condition, StepHook, Task, TrialResult
 
 
 @dataclass(frozen=True)
@@ -75,3 +79,77 @@ def score_path(path: np.ndarray, task: FigureEight, n_curve: int = 4000) -> Path
     d_curve = distances_to_curve(curve, path)  # curve -> path
     return PathScore(float(np.sqrt(np.mean(d_path**2))), float(max(d_path.max(), d_curve.max())),
                      float(d_path.max()))
+
+
+# --- the registered task ---------------------------------------------------------------------------
+
+HAUSDORFF_LIMIT = 0.02  # [m] success: the drawn eight within 2 cm of the ideal curve ...
+# ... and an RMS error below the best demonstration's (the policy is better than its teachers)
+
+
+class FigureEightTask(Task):
+    """Draw the figure eight in the air (Experiment I): no objects; each trial learns from a set of
+    demonstrations of its own, recorded from the trial's seed; scored on the executed TCP path."""
+
+    name = "figure-eight"
+    scene = "figure_eight"
+    objects = ()
+    default_methods = ("full", "homoscedastic", "no-dtw")
+    record_fields = ("rms_error_m", "hausdorff_m", "max_error_m", "best_demo_rms_m", "demo_seed")
+    trial_demonstrations = True
+
+    def __init__(self, curve: FigureEight = FigureEight()) -> None:
+        super().__init__()
+        self.curve = curve
+
+    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
+                       **teacher: Any) -> DemonstrationSet:
+        from lfd_sim.teach.figure_eight import demonstrations
+
+        return demonstrations(n, seed=seed, task=self.curve, progress=progress, **teacher)
+
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None) -> list[Condition]:
+        """Trial i records ``demos`` (a number) demonstrations from child i of SeedSequence([seed, 2])."""
+        if not isinstance(demos, int):
+            raise InputError("demos: figure-eight records new demonstrations for every trial; give a number, not a file")
+        children = np.random.SeedSequence([seed, 2]).spawn(n)
+        return [{"demo_seed": int(c.generate_state(1)[0]), "n_demos": demos} for c in children]
+
+    def trial_demos(self, condition: Condition) -> DemonstrationSet:
+        return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]))
+
+    def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
+        return {}
+
+    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
+             on_step: StepHook | None = None) -> TrialResult:
+        """Played from rest at the plan's first step; scored against the curve and the demonstrations."""
+        from lfd_sim.sim.playback import at_rest, play
+        from lfd_sim.teach.common import RATE_HZ
+
+        model = self.model()
+        traj = servo_trajectory(plan)
+        log = play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
+                   on_sample=on_sample, on_step=on_step)
+        s = PathScore(float("inf"), float("inf"), float("inf")) if log.diverged else score_path(log.tcp_pos, self.curve)
+        best = min(score_path(d.tcp_pos, self.curve).rms_error_m for d in demos.demos)
+        failure = None
+        if log.diverged:
+            failure = "diverged"
+        elif s.hausdorff_m >= HAUSDORFF_LIMIT:
+            failure = "hausdorff >= 2 cm"
+        elif s.rms_error_m >= best:
+            failure = "rms above best demo"
+        record = {"success": failure is None, "failure": failure, "detail": log.diverged,
+                  "rms_error_m": float(s.rms_error_m), "hausdorff_m": float(s.hausdorff_m),
+                  "max_error_m": float(s.max_error_m), "best_demo_rms_m": float(best),
+                  "demo_seed": condition.get("demo_seed")}
+        return TrialResult({**record, **dict(plan.info)}, log)
+
+    def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
+        inf = float("inf")
+        return {"success": False, "failure": failure, "detail": detail, "rms_error_m": inf, "hausdorff_m": inf,
+                "max_error_m": inf, "best_demo_rms_m": float("nan"), "demo_seed": condition.get("demo_seed")}
+
+
+TASK = FigureEightTask()

@@ -1,19 +1,21 @@
 """Experiment II (thesis section 4.3): grasp the cup, empty its balls into the trash bin.
 
 Scene set-up (placing the cup, its balls and the bin), the documented placement regions, and
-scoring from the simulated physical state only.
+scoring from the simulated physical state only. :data:`TASK` is the registered task
+(``lfd_sim.tasks.get("grasp-empty")``).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.sim.model import arm_index, body_id
+from lfd_sim.sim.model import arm_index, body_id, geom_id
+from lfd_sim.tasks.base import Task
 
 BALL_COUNT = 12
 CUP_BOTTOM_HALF = 0.002  # [m] half thickness of the cup's bottom plate
@@ -95,11 +97,10 @@ class SceneIds:
         balls = np.array([body_id(model, f"ball{i:02d}") for i in range(BALL_COUNT)])
         jnt = lambda b: model.body_jntadr[b]  # noqa: E731
         return SceneIds(cup=cup, cup_qpos=int(model.jnt_qposadr[jnt(cup)]),
-                        cup_bottom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "cup_bottom"),
+                        cup_bottom=geom_id(model, "cup_bottom"),
                         trash=body_id(model, "trash"), balls=balls,
                         ball_qpos=np.array([model.jnt_qposadr[jnt(b)] for b in balls]),
-                        pads=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n)
-                                       for n in ("pad_left", "pad_right")]),
+                        pads=np.array([geom_id(model, n) for n in ("pad_left", "pad_right")]),
                         cup_geoms=np.flatnonzero(model.geom_bodyid == cup))
 
 
@@ -216,3 +217,127 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, pla
             failure = "spill outside"
     return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, diverged,
                       float(np.rad2deg(monitor.max_tilt_before_pour)))
+
+
+# --- new placements --------------------------------------------------------------------------------
+
+FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
+                            np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
+NOVELTY = 0.01  # [m] a new placement differs from every demonstrated one by more than this (cup or bin)
+
+
+def placement_of(demo: Any) -> Placement:
+    """Where the cup and bin stood (xy [m]) in a grasp-empty demonstration."""
+    return Placement(np.asarray(demo.objects["cup"][:2]), np.asarray(demo.objects["trash"][:2]))
+
+
+def trial_placements(n: int, seed: int, randomize: bool, demos: Any) -> list[Placement]:
+    """New placements: drawn from the regions (each trial from its own child of ``seed``) or one fixed.
+
+    Never one used by a demonstration: a draw within 1 cm of a demonstrated cup and bin is redrawn.
+    """
+    used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in demos.demos]
+    if not randomize:
+        return [FIXED_PLACEMENT] * n
+    out = []
+    for child in np.random.SeedSequence([seed, 1]).spawn(n):
+        rng = np.random.default_rng(child)
+        while True:
+            p = sample_placement(rng)
+            if all(np.linalg.norm(p.cup_xy - c) > NOVELTY or np.linalg.norm(p.trash_xy - t) > NOVELTY
+                   for c, t in used):
+                break
+        out.append(p)
+    return out
+
+
+def placement_condition(p: Placement) -> dict[str, list[float]]:
+    return {"cup_xy": [float(v) for v in p.cup_xy], "trash_xy": [float(v) for v in p.trash_xy]}
+
+
+def condition_placement(condition: dict[str, Any]) -> Placement:
+    return Placement(np.array(condition["cup_xy"], dtype=float), np.array(condition["trash_xy"], dtype=float))
+
+
+def score_record(score: GraspScore) -> dict[str, Any]:
+    """A trial record's task fields (JSON-ready) from its score."""
+    return {"success": bool(score.success), "failure": score.failure, "detail": score.detail,
+            "balls_in_trash": int(score.balls_in_trash), "balls_total": int(score.balls_total),
+            "lifted": bool(score.lifted), "max_lift_m": float(score.max_lift_m),
+            "max_tilt_before_pour_deg": float(score.max_tilt_before_pour_deg),
+            "cup_xy": list(score.cup_xy), "trash_xy": list(score.trash_xy)}
+
+
+# --- the registered task ---------------------------------------------------------------------------
+
+class GraspEmptyTask(Task):
+    """Grasp the cup, carry it over the bin, pour the balls, return (Experiment II).
+
+    The trials share one set of demonstrations at four placements and are played at new placements
+    drawn from the documented regions; scored from the physical state (:func:`score`).
+    """
+
+    name = "grasp-empty"
+    scene = "cup_trash"
+    objects = ("cup", "trash")
+    default_methods = ("full", "joint-only", "task-only", "homoscedastic", "no-dtw", "nearest-demo")
+    record_fields = ("balls_in_trash", "balls_total", "lifted", "max_lift_m", "max_tilt_before_pour_deg",
+                     "cup_xy", "trash_xy")
+    regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
+
+    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
+                       conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
+        """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
+        from lfd_sim.teach.grasp_empty import demonstrations
+
+        placements = None if conditions is None else [condition_placement(c) for c in conditions]
+        return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
+
+    def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
+        return placement_condition(Placement(np.asarray(objects_xy["cup"], dtype=float),
+                                             np.asarray(objects_xy["trash"], dtype=float)))
+
+    def teacher_summary(self, demos: Any) -> str:
+        ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
+        return f"teacher success {ok}/{len(demos.demos)}"
+
+    def conditions(self, n: int, seed: int, demos: Any) -> list[dict[str, Any]]:
+        return [placement_condition(p) for p in trial_placements(n, seed, True, demos)]
+
+    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
+        return [placement_condition(placement_of(d)) for d in demos.demos]
+
+    def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
+        p = condition_placement(condition)
+        return {"cup": np.append(p.cup_xy, 0.0), "trash": np.append(p.trash_xy, 0.0)}
+
+    def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
+             on_step: Any = None) -> Any:
+        """Place the objects, play the plan through the servos, settle, score; a failed trial whose plan
+        the method knows to miss a tight target (or to be clipped at a joint limit) is put down to that."""
+        from dataclasses import replace
+
+        from lfd_sim.sim.plan import servo_trajectory
+        from lfd_sim.tasks.base import TrialResult
+        from lfd_sim.teach.grasp_empty import run_trial
+
+        traj = servo_trajectory(plan)
+        trial = run_trial(self.model(), condition_placement(condition), traj, plan.joints[0],
+                          gripper_start=float(traj.gripper[0]), on_sample=on_sample, on_step=on_step)
+        s = trial.score
+        if not s.success and s.failure != "diverged":  # the physics decides; the method may know why
+            if plan.unreachable is not None:
+                s = replace(s, failure="unreachable", detail=plan.unreachable)
+            elif plan.clipped:
+                s = replace(s, failure="joint limit",
+                            detail=f"{plan.clipped} reproduction steps clipped at a joint limit ({s.failure} followed)")
+        return TrialResult({**score_record(s), **dict(plan.info)}, trial.log)
+
+    def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
+        p = condition_placement(condition)
+        s = GraspScore(False, 0, BALL_COUNT, False, failure, (float(p.cup_xy[0]), float(p.cup_xy[1])),
+                       (float(p.trash_xy[0]), float(p.trash_xy[1])), 0.0, detail)
+        return score_record(s)
+
+
+TASK = GraspEmptyTask()

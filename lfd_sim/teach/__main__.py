@@ -14,13 +14,14 @@ from lfd_sim.core.runtime import configure_command_line
 
 configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
 from lfd_sim.core.cli import CliError, Progress, add_debug_flag, run  # noqa: E402
-from lfd_sim.data.demofile import TASKS, describe, save_demonstrations  # noqa: E402
+from lfd_sim import tasks  # noqa: E402
+from lfd_sim.data.demofile import describe, save_demonstrations  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m lfd_sim.teach", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("task", choices=TASKS)
+    parser.add_argument("task", choices=tasks.names())
     parser.add_argument("--demos", type=int, default=4, help="number of demonstrations (default 4)")
     parser.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
     parser.add_argument("--out", type=Path, default=Path("demos.npz"), help="output .npz (default demos.npz)")
@@ -32,21 +33,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.seed < 0:
         raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
     progress = Progress(f"teach {args.task}", args.demos)
-    if args.task == "figure-eight":
-        from lfd_sim.teach.figure_eight import demonstrations
-    else:
-        from lfd_sim.teach.grasp_empty import demonstrations
-    demos = demonstrations(args.demos, seed=args.seed, progress=progress)
+    task = tasks.get(args.task)
+    demos = task.demonstrations(args.demos, seed=args.seed, progress=progress)
     path = save_demonstrations(args.out, demos)
     if args.plot:
         from lfd_sim.viz.plots import plot_demonstrations
 
         plot_demonstrations(demos, path.with_suffix(".png"))
-    extra = ""
-    if args.task == "grasp-empty":
-        ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
-        extra = f", teacher success {ok}/{len(demos)}"
-    print(f"wrote {path}: {describe(demos)}{extra}")
+    summary = task.teacher_summary(demos)
+    print(f"wrote {path}: {describe(demos)}" + (f", {summary}" if summary else ""))
     return 0
 
 

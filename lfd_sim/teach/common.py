@@ -10,7 +10,7 @@ import numpy as np
 from lfd_sim.core.errors import KinematicsError
 from lfd_sim.sim.ik import solve_ik
 from lfd_sim.sim.kinematics import Kinematics
-from lfd_sim.sim.model import SPEED_LIMIT
+from lfd_sim.sim.plan import retime_to_speed_limit  # noqa: F401  (the teachers' servo timing, as every plan's)
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog
 from lfd_sim.data.demofile import Demonstration
 
@@ -47,25 +47,6 @@ def plan_to_joints(kin: Kinematics, plan: CartesianPlan, q_start: np.ndarray,
                 f"residual {res.position_error * 1e3:.1f} mm, {np.rad2deg(res.rotation_error):.1f} deg")
         q = out[i] = res.q
     return JointTrajectory(plan.time, out, plan.gripper)
-
-
-def retime_to_speed_limit(traj: JointTrajectory, limit: float = SPEED_LIMIT, margin: float = 0.9) -> JointTrajectory:
-    """Slow the trajectory down where, and only where, a joint would exceed ``margin * limit`` [rad/s].
-
-    New time runs at rate max(1, speed / (margin * limit)) of the old, smoothed over 0.3 s, so the
-    path is unchanged and the peak speed drops below the limit (checked; a second pass if needed).
-    """
-    for _ in range(3):
-        speed = np.abs(traj.spline()(traj.time, 1)[:, :5]).max(axis=1)  # (n,)
-        ratio = np.maximum(1.0, speed / (margin * limit))
-        if ratio.max() <= 1.0:
-            return traj
-        width = max(3, int(round(0.3 / np.median(np.diff(traj.time)))))
-        kernel = np.ones(width) / width
-        ratio = np.maximum(ratio, np.convolve(np.pad(ratio, width, mode="edge"), kernel, mode="same")[width:-width])
-        dt = np.diff(traj.time) * 0.5 * (ratio[1:] + ratio[:-1])
-        traj = JointTrajectory(traj.time[0] + np.concatenate([[0.0], np.cumsum(dt)]), traj.joints, traj.gripper)
-    return traj
 
 
 def record(log: PlaybackLog, kin: Kinematics, rng: np.random.Generator, encoder_noise: float,

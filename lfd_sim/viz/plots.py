@@ -128,7 +128,7 @@ def plot_figure_eight(result: Any, demos: DemonstrationSet, curve: np.ndarray, d
     rep = result.reproduction.tcp
     ax.plot(rep[::3, 1], rep[::3, 0], "C0+", ms=6, label="policy steps")
     ax.set(xlabel="y [m]", ylabel="x [m]", aspect="equal",
-           title=f"rms {result.score.rms_error_m * 1e3:.2f} mm, Hausdorff {result.score.hausdorff_m * 1e3:.1f} mm")
+           title=f"rms {result.record['rms_error_m'] * 1e3:.2f} mm, Hausdorff {result.record['hausdorff_m'] * 1e3:.1f} mm")
     ax.legend(fontsize=8, loc="lower center")
     ax = axes[1]
     for i, (d, dist) in enumerate(zip(demos.demos, demo_dist)):

@@ -1,0 +1,121 @@
+"""What every task is: the interface the harness, the experiments and the teacher CLI rely on.
+
+A task gathers its scene, its teacher, how the conditions of new trials are drawn, how one plan is
+played and scored, and the fields of its trial records. Nothing outside ``lfd_sim.tasks`` branches on
+a task's name; a new task is one module with a :class:`Task` subclass and one line in
+:data:`lfd_sim.tasks.REGISTRY`.
+
+A trial's *condition* is a small JSON-ready dict (the objects' placement, or the seed of the
+demonstrations a trial records for itself): it travels in a picklable trial spec to any worker,
+and the same condition gives the same record, bit for bit, anywhere.
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Any, Callable, NamedTuple
+
+import mujoco
+import numpy as np
+
+from lfd_sim.data.demofile import DemonstrationSet
+from lfd_sim.sim.plan import Plan
+from lfd_sim.sim.playback import PlaybackLog
+
+Condition = dict[str, Any]
+StepHook = Callable[[mujoco.MjData], None]
+
+
+class TrialResult(NamedTuple):
+    """One played trial: its JSON-ready record (``success``, ``failure``, ``detail`` and the task's
+    :attr:`Task.record_fields`) and the playback log (None if the plan never reached the physics)."""
+
+    record: dict[str, Any]
+    log: PlaybackLog | None
+
+
+class Task(abc.ABC):
+    """A task of the testbed. Subclasses set the class attributes and implement the methods.
+
+    name: the registry name; scene: the model the trials are played in (:func:`lfd_sim.sim.model.load_model`);
+    objects: the names of the objects a policy is told about (``()``: none); default_methods: what the
+    harness compares when no method is named; record_fields: the task's own keys in every trial record;
+    trial_demonstrations: True if every trial records demonstrations of its own (its condition says
+    which), False if all trials share one set; regions: where each object may be placed.
+    """
+
+    name: str
+    scene: str
+    objects: tuple[str, ...] = ()
+    default_methods: tuple[str, ...] = ("full",)
+    record_fields: tuple[str, ...] = ()
+    trial_demonstrations: bool = False
+    regions: dict[str, Any] = {}  # object name -> where it may be placed (a Region with sample(rng))
+
+    def __init__(self) -> None:
+        self._models: dict[str, mujoco.MjModel] = {}
+
+    def __repr__(self) -> str:
+        return f"<lfd_sim task {self.name!r}>"
+
+    # --- the scene -----------------------------------------------------------------------------
+    def model(self, purpose: str = "play") -> mujoco.MjModel:
+        """The scene's model, loaded once per process and purpose ("play" for the physics, "plan" for a
+        method's kinematics: separate instances, so that placing objects never touches a planner's)."""
+        if purpose not in self._models:
+            from lfd_sim.sim.model import load_model
+
+            self._models[purpose] = load_model(self.scene)
+        return self._models[purpose]
+
+    def kinematics(self) -> Any:
+        """The arm's :class:`~lfd_sim.sim.kinematics.Kinematics` in this task's scene, for planning."""
+        if "kinematics" not in self._models:
+            from lfd_sim.sim.kinematics import Kinematics
+
+            self._models["kinematics"] = Kinematics(self.model("plan"))
+        return self._models["kinematics"]
+
+    # --- the teacher ---------------------------------------------------------------------------
+    @abc.abstractmethod
+    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
+                       **teacher: Any) -> DemonstrationSet:
+        """``n`` scripted kinesthetic demonstrations, all randomness from ``seed``."""
+
+    def teacher_summary(self, demos: DemonstrationSet) -> str:
+        """A few words on how the teacher did (the teacher CLI prints them); "" if nothing to say."""
+        return ""
+
+    # --- trials --------------------------------------------------------------------------------
+    @abc.abstractmethod
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | None) -> list[Condition]:
+        """The conditions of ``n`` new trials, condition i from its own child of ``seed`` (reproducible alone)."""
+
+    def demonstrated_conditions(self, demos: DemonstrationSet) -> list[Condition]:
+        """One condition per demonstration, as it was demonstrated (for the replay ceiling)."""
+        from lfd_sim.core.errors import InputError
+
+        raise InputError(f"task {self.name!r} has no demonstrated conditions to replay")
+
+    def condition_at(self, objects_xy: dict[str, Any]) -> Condition:
+        """The condition that puts each object at ``objects_xy[name]`` (2,) [m] on the table."""
+        from lfd_sim.core.errors import InputError
+
+        raise InputError(f"task {self.name!r} has no objects to place")
+
+    def trial_demos(self, condition: Condition) -> DemonstrationSet:
+        """The demonstrations a trial records for itself (tasks with ``trial_demonstrations``)."""
+        raise NotImplementedError
+
+    @abc.abstractmethod
+    def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
+        """What a policy is told: object name -> (3,) initial position [m]."""
+
+    @abc.abstractmethod
+    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
+             on_step: StepHook | None = None) -> TrialResult:
+        """Play a checked ``plan`` under ``condition`` in the physics and score it."""
+
+    @abc.abstractmethod
+    def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
+        """The record of a trial that never reached the physics (say, the policy raised)."""
