@@ -12,64 +12,21 @@ own method") or through an installed package's entry point group lfd_sim.methods
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 
 from lfd_sim.core.runtime import configure_command_line
 
 configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
-from lfd_sim.core.errors import InputError  # noqa: E402
-from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir, run  # noqa: E402
+from lfd_sim.commands.evaluate import main as command  # noqa: E402
+from lfd_sim.core.cli import exit_now, run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
-    from lfd_sim import methods as method_registry
-    from lfd_sim import tasks
-    from lfd_sim.eval.harness import EvalConfig, evaluate
-
-    defaults = "; ".join(f"{t}: {' '.join(tasks.get(t).default_methods)}" for t in tasks.names())
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--task", choices=tasks.names(), default="grasp-empty")
-    parser.add_argument("--methods", nargs="+", default=None,
-                        help=f"methods to compare: built-in or installed ({' '.join(method_registry.names())}) or "
-                             f"an import path package.module:function (default {defaults})")
-    parser.add_argument("--trials", type=int, default=20, help="trials per method (default 20)")
-    parser.add_argument("--seed", type=int, default=0, help="master seed of demonstrations and placements (default 0)")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    parser.add_argument("--out", type=Path, default=ROOT / "results" / "evaluate", help="output folder")
-    parser.add_argument("--resume", action="store_true", help="skip the trials already in OUT/trials.jsonl")
-    parser.add_argument("--scheduler", default=None,
-                        help="run on Dask: 'local' (a LocalCluster of --workers) or a scheduler address tcp://host:port")
-    parser.add_argument("--demos", type=demos_arg, default=4,
-                        help="number of demonstrations to record, or a .npz file (default 4; figure-eight: per trial)")
-    parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    add_debug_flag(parser)
-    args = parser.parse_args(argv)
-    methods = args.methods or list(tasks.get(args.task).default_methods)
-    for m in methods:
-        try:
-            method_registry.get(m)
-        except InputError as exc:
-            raise CliError(f"--methods: {exc}") from None
-    for name, value, low in (("--trials", args.trials, 1), ("--seed", args.seed, 0), ("--workers", args.workers, 1)):
-        if value < low:
-            raise CliError(f"{name}: expected an integer >= {low}, got {value}")
-    if isinstance(args.demos, int) and args.demos < 2:
-        raise CliError(f"--demos: expected at least 2 demonstrations or a .npz file, got {args.demos}")
-    if isinstance(args.demos, Path):
-        args.demos = str(args.demos)  # EvalConfig keeps it as text (it goes into run.json)
-    if isinstance(args.demos, str) and not Path(args.demos).is_file():
-        raise CliError(f"--demos: {args.demos!r} is neither a number nor an existing .npz file")
-    out = prepare_out_dir(args.out)
-    config = EvalConfig(args.task, tuple(methods), args.trials, args.seed, args.demos, args.workers, args.scheduler)
-    result = evaluate(config, out, resume=args.resume, plots=not args.no_plots)
-    print((out / "summary.md").read_text(), end="")
-    print(f"wrote {out}/summary.json, summary.md, trials.jsonl ({len(result.records)} trials)")
-    return 0
+    """The command with its outputs under the repository's results/ by default."""
+    return command(argv, results=ROOT / "results")
 
 
 if __name__ == "__main__":
-    sys.exit(run(main))
+    exit_now(run(main))

@@ -16,10 +16,8 @@ zlib), which ``savez_compressed`` (it stamps members with the current time) cann
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import tempfile
 import dataclasses
 import types
 import zipfile
@@ -30,6 +28,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from lfd_sim.core.atomic import atomic_path
 from lfd_sim.core.errors import DemonstrationFileError, InputError
 
 FORMAT_VERSION = 1
@@ -313,10 +312,11 @@ def save_demonstrations(path: str | os.PathLike[str], demos: DemonstrationSet) -
     """Write ``demos`` atomically to one ``.npz`` file; return the path written.
 
     A ``path`` not ending in ``.npz`` gets ``.npz`` appended (``"run1"`` -> ``"run1.npz"``,
-    ``"a.v1"`` -> ``"a.v1.npz"``). The archive is written to a temporary file in the same
-    directory, fsync'ed and renamed over ``path`` with :func:`os.replace`; on any error the
-    temporary file is removed and an existing file at ``path`` is left untouched. New files
-    get mode 0o644. Raises :class:`InputError` if ``demos`` is not a DemonstrationSet and
+    ``"a.v1"`` -> ``"a.v1.npz"``). The archive is written through :func:`lfd_sim.core.atomic.atomic_path`
+    (a marked temporary file in the same directory, fsync'ed and renamed over ``path``; the leftovers of a
+    killed run are found by :func:`~lfd_sim.core.atomic.remove_stale_temporaries`); on any error the
+    temporary file is removed and an existing file at ``path`` is left untouched. New files get the
+    mode an ordinary ``open`` gives (0o644 under the usual umask). Raises :class:`InputError` if ``demos`` is not a DemonstrationSet and
     :class:`DemonstrationFileError` if the file cannot be written.
     """
     if not isinstance(demos, DemonstrationSet):
@@ -333,26 +333,11 @@ def save_demonstrations(path: str | os.PathLike[str], demos: DemonstrationSet) -
         for field in _DEMO_ARRAYS:
             arrays[f"demo_{i:03d}/{field}"] = getattr(demo, field)
         arrays[f"demo_{i:03d}/objects"] = np.array([demo.objects[n] for n in names], dtype=np.float64).reshape(-1, 3)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "wb") as file:
+        with atomic_path(path) as tmp, open(tmp, "wb") as file:
             _write_npz(file, arrays)
-            file.flush()
-            os.fsync(file.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(exc, OSError):
-            raise DemonstrationFileError(f"{path}: cannot write: {exc}") from exc
-        raise
-    with contextlib.suppress(OSError):  # make the rename durable; not possible everywhere
-        dir_fd = os.open(path.parent, os.O_RDONLY)
-        try:
-            os.fsync(dir_fd)
-        finally:
-            os.close(dir_fd)
+    except OSError as exc:
+        raise DemonstrationFileError(f"{path}: cannot write: {exc}") from exc
     return path
 
 

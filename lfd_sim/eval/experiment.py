@@ -23,10 +23,7 @@ from lfd_sim.data.demofile import DemonstrationSet, load_demonstrations
 from lfd_sim.methods.gp_policy import Policy, learn
 from lfd_sim.methods.thesis import GPPlanner
 from lfd_sim.sim.model import arm_index
-from lfd_sim.tasks.base import Task
-from lfd_sim.tasks.figure_eight import distances_to_curve, score_path
-from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, Placement, check_placement, placement_condition,
-                                       trial_placements)
+from lfd_sim.tasks.base import Condition, Task
 from lfd_sim.viz.figures import FigureServer
 
 @contextlib.contextmanager
@@ -147,10 +144,9 @@ def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, see
         result = FigureEightResult(reproduction, trial.log, trial.record)
         if figures is not None:  # Fig. 4.4, with the demonstrations of Fig. 4.3 in grey
             curve = shape.curve()
-            distances = ([distances_to_curve(d.tcp_pos, curve) for d in demos.demos],
-                         distances_to_curve(result.log.tcp_pos, curve))
+            distances = ([task.distances(d.tcp_pos) for d in demos.demos], task.distances(result.log.tcp_pos))
             figures.draw("plot_figure_eight", result, demos, curve, distances, out / "figure_eight.png")
-        demo_scores = [score_path(d.tcp_pos, shape) for d in demos.demos]
+        demo_scores = [task.score_path(d.tcp_pos) for d in demos.demos]
         files = []
         if recorder is not None:
             with _timed(timings, "video_s"):
@@ -181,12 +177,14 @@ class FigureEightResult(NamedTuple):
 
 def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed: int = 0, trials: int = 10,
                     randomize: bool = True, video: bool = True, n_videos: int = 1, mode: str = "joint+task",
-                    plots: bool = True, placements: list[Placement] | None = None, allow_outside: bool = False,
+                    plots: bool = True, conditions: list[Condition] | None = None, allow_outside: bool = False,
                     gif: bool = False, log: Callable[[str], None] = print,
                     figures: FigureServer | None = None) -> dict[str, Any]:
     """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial.
 
-    ``task``: the grasp-empty task object; ``figures``: as for :func:`run_figure_eight`.
+    ``task``: the grasp-empty task object (any task with objects to place); ``conditions``: where to
+    place them in each trial (None: ``trials`` new placements if ``randomize``, else the task's fixed one);
+    ``figures``: as for :func:`run_figure_eight`.
     """
     start = time.perf_counter()
     if trials < 1:
@@ -198,9 +196,10 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
     timings: dict[str, float] = {}
     with _figure_server(plots, figures) as figures:
         demos, policy = demos_and_policy(demos_spec, task, seed, timings)
-        placements = placements or trial_placements(trials, seed, randomize, demos)
-        for p in placements:
-            check_placement(p, allow_outside)
+        if conditions is None:
+            conditions = task.conditions(trials, seed, demos) if randomize else [task.fixed_condition()] * trials
+        for c in conditions:
+            task.check_condition(c, allow_outside)
         if figures is not None:  # drawn while the trials run (Figs. 4.8a, 4.9, 4.10)
             figures.draw("plot_demonstrations", demos, out / "demonstrations.png")
             figures.draw("plot_object_policies", policy, out / "object_policies.png")
@@ -208,20 +207,19 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
         planner = GPPlanner(policy, mode)
         records, files = [], []
         t0 = time.perf_counter()
-        for i, p in enumerate(placements):
+        for i, condition in enumerate(conditions):
             recorder = VideoRecorder(task.model(), "front") if video and i < n_videos else None
             tt = time.perf_counter()
-            condition = placement_condition(p)
             reproduction, rec = reproduce_and_play(task, planner, condition, demos, on_sample=recorder)
             rec = {"trial": i, **rec, "wall_time_s": time.perf_counter() - tt}
             records.append(rec)
             if i == 0 and figures is not None and reproduction is not None:  # Fig. 4.11
-                figures.draw("plot_fusion", reproduction, policy, p, out / "fusion.png")
+                figures.draw("plot_fusion", reproduction, policy, task.objects_for(condition), out / "fusion.png")
             if recorder is not None and recorder.frames:
                 files += [p.name for p in recorder.write(out / f"grasp_empty_trial{i:02d}.mp4", gif)]
             ok = sum(r["success"] for r in records)
-            log(f"[{task.name}] trial {i + 1}/{len(placements)}: {'success' if rec['success'] else rec['failure']}"
-                f" ({rec['balls_in_trash']}/{rec['balls_total']} balls), success so far {ok}/{i + 1}")
+            log(f"[{task.name}] trial {i + 1}/{len(conditions)}: {'success' if rec['success'] else rec['failure']}"
+                f"{task.describe(rec)}, success so far {ok}/{i + 1}")
         timings["trials_s"] = time.perf_counter() - t0
         if figures is not None:
             with _timed(timings, "plots_s"):  # the wait for the figures once the trials are done
@@ -231,9 +229,8 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
         "task": task.name, "seed": seed, "mode": mode, "randomize_objects": randomize,
         "n_demos": len(demos.demos), "success_rate": float(np.mean([r["success"] for r in records])),
         "trials": records, "demo_success": demo_ok, "demo_success_rate": float(np.mean(demo_ok)),
-        "demo_placements": [{"cup_xy": d.objects["cup"][:2].tolist(), "trash_xy": d.objects["trash"][:2].tolist()}
-                            for d in demos.demos],
-        "regions": {"cup": CUP_REGION.describe(), "trash": TRASH_REGION.describe()},
+        "demo_placements": [{f"{k}_xy": d.objects[k][:2].tolist() for k in task.objects} for d in demos.demos],
+        "regions": {k: r.describe() for k, r in task.regions.items()},
         "files": files, "timings": timings, "wall_time_s": time.perf_counter() - start,
     }
     atomic_write_json(out / "metrics.json", metrics)

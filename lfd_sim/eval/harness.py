@@ -38,7 +38,7 @@ class EvalConfig:
     ``seed``) or a .npz file, or for a task whose trials record their own, the number each records.
     scheduler: None (local processes), "local" (a Dask LocalCluster of ``workers``) or a Dask address."""
 
-    task: str = "grasp-empty"
+    task: str = task_registry.DEFAULT
     methods: tuple[str, ...] | None = None
     trials: int = 20
     seed: int = 0

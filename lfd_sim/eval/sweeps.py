@@ -123,6 +123,7 @@ class MapResult(NamedTuple):
     demo_cups: np.ndarray
     trash_xy: np.ndarray
     failures: list[str | None]
+    regions: dict[str, Any]  # object name -> its documented region (drawn on the map)
 
 
 def sweep_distance(task: Any, work: Path, grid: tuple[int, int] = (10, 8), n_demos: int = 4, seed: int = 0,
@@ -144,7 +145,8 @@ def sweep_distance(task: Any, work: Path, grid: tuple[int, int] = (10, 8), n_dem
     (records,) = run_conditions(task, [(path, conds)], seed, workers)
     dist = np.array([min(object_distance(task.objects_for(c), d.objects) for d in demos.demos) for c in conds])
     return MapResult(xy, np.array([r["success"] for r in records]), dist,
-                     np.array([d.objects[moving][:2] for d in demos.demos]), still, [r["failure"] for r in records])
+                     np.array([d.objects[moving][:2] for d in demos.demos]), still, [r["failure"] for r in records],
+                     dict(task.regions))
 
 
 class RecoveryPoint(NamedTuple):

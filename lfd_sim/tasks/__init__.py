@@ -19,6 +19,8 @@ REGISTRY: dict[str, str] = {
     "grasp-empty": "lfd_sim.tasks.grasp_empty:TASK",
 }
 
+DEFAULT = "grasp-empty"  # what the harness evaluates when no task is named
+
 
 def names() -> tuple[str, ...]:
     """The registered task names, sorted."""

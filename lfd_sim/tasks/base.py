@@ -103,6 +103,19 @@ class Task(abc.ABC):
 
         raise InputError(f"task {self.name!r} has no objects to place")
 
+    def fixed_condition(self) -> Condition:
+        """The one condition of an experiment run without random placements."""
+        from lfd_sim.core.errors import InputError
+
+        raise InputError(f"task {self.name!r} has no fixed condition")
+
+    def check_condition(self, condition: Condition, allow_outside: bool = False) -> None:
+        """Refuse a condition outside the task's documented ranges (unless ``allow_outside``)."""
+
+    def describe(self, record: dict[str, Any]) -> str:
+        """A few words on a trial's record for a progress line (say, " (12/12 balls)")."""
+        return ""
+
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
         """The demonstrations a trial records for itself (tasks with ``trial_demonstrations``)."""
         raise NotImplementedError

@@ -102,6 +102,14 @@ class FigureEightTask(Task):
         super().__init__()
         self.curve = curve
 
+    def distances(self, path: np.ndarray, n_curve: int = 4000) -> np.ndarray:
+        """Distance (n,) [m] of each point of ``path`` (n, 3) to the ideal curve."""
+        return distances_to_curve(path, self.curve.curve(n_curve))
+
+    def score_path(self, path: np.ndarray) -> PathScore:
+        """:func:`score_path` against this task's curve."""
+        return score_path(path, self.curve)
+
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
                        **teacher: Any) -> DemonstrationSet:
         from lfd_sim.teach.figure_eight import demonstrations

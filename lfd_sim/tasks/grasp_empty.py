@@ -293,6 +293,15 @@ class GraspEmptyTask(Task):
         placements = None if conditions is None else [condition_placement(c) for c in conditions]
         return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
 
+    def fixed_condition(self) -> dict[str, Any]:
+        return placement_condition(FIXED_PLACEMENT)
+
+    def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
+        check_placement(condition_placement(condition), allow_outside)
+
+    def describe(self, record: dict[str, Any]) -> str:
+        return f" ({record['balls_in_trash']}/{record['balls_total']} balls)"
+
     def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
         return placement_condition(Placement(np.asarray(objects_xy["cup"], dtype=float),
                                              np.asarray(objects_xy["trash"], dtype=float)))

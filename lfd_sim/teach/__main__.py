@@ -18,8 +18,8 @@ from lfd_sim import tasks  # noqa: E402
 from lfd_sim.data.demofile import describe, save_demonstrations  # noqa: E402
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m lfd_sim.teach", description=__doc__,
+def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -> int:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("task", choices=tasks.names())
     parser.add_argument("--demos", type=int, default=4, help="number of demonstrations (default 4)")

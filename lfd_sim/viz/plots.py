@@ -154,12 +154,12 @@ def plot_object_policies(policy: Any, path: str | Path) -> Path:
     return save(fig, path, tight=False)
 
 
-def plot_fusion(rep: Any, policy: Any, placement: Any, path: str | Path) -> Path:
+def plot_fusion(rep: Any, policy: Any, objects: dict, path: str | Path) -> Path:
     """Fig. 4.11: per-frame targets, the joint policy and the fused reproduction; the fusion weights."""
     fig, axes = subplots(4, 2, figsize=(13, 10), sharex=True,
                          margins=dict(left=0.07, right=0.98, bottom=0.06, top=0.96, wspace=0.18, hspace=0.1))
     steps = np.arange(policy.T)
-    objs = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
+    objs = {k: np.asarray(v, dtype=float) for k, v in objects.items()}
     styles = {"cup": ("C0", "--"), "trash": ("C2", "-.")}
     for a in range(3):
         ax = axes[a, 0]

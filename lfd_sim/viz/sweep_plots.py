@@ -8,7 +8,6 @@ from typing import Any, Sequence
 import numpy as np
 
 from lfd_sim.viz.plots import save, subplots
-from lfd_sim.tasks.grasp_empty import CUP_REGION, TRASH_REGION
 
 
 def plot_rates(points: Sequence[Any], xlabel: str, title: str, path: Path, xscale: float = 1.0) -> Path:
@@ -41,8 +40,8 @@ def plot_map(res: Any, path: Path) -> Path:
     ax.scatter(res.cup_xy[~ok, 0], res.cup_xy[~ok, 1], c="C3", marker="x", s=30, label="failure")
     ax.scatter(res.demo_cups[:, 0], res.demo_cups[:, 1], c="k", marker="*", s=90, label="demonstrated cup")
     ax.scatter([res.trash_xy[0]], [res.trash_xy[1]], c="C1", marker="s", s=60, label="bin (fixed)")
-    _region(ax, CUP_REGION, color="C0", lw=1, label="cup region")
-    _region(ax, TRASH_REGION, color="C1", lw=1, ls="--", label="bin region")
+    for k, (name, region) in enumerate(res.regions.items()):
+        _region(ax, region, color=f"C{k}", lw=1, ls="-" if k == 0 else "--", label=f"{name} region")
     ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="success over the table")
     ax.legend(fontsize=6, loc="lower left")
     bins = np.linspace(0, res.distance.max() + 1e-9, 6)

@@ -1,0 +1,55 @@
+"""The ``lfd-sim`` console script: the experiments, the harness and the teacher as subcommands.
+
+    lfd-sim figure-eight [options]     Experiment I   (as python experiments/figure_eight.py)
+    lfd-sim grasp-empty [options]      Experiment II  (as python experiments/grasp_empty.py)
+    lfd-sim evaluate [options]         the harness    (as python experiments/evaluate.py)
+    lfd-sim teach TASK [options]       record demonstrations (as python -m lfd_sim.teach)
+    lfd-sim list                       the registered tasks and methods
+
+Each subcommand takes the options of its script (``lfd-sim SUBCOMMAND --help``); outputs go under
+``results/`` in the working folder unless ``--out`` says otherwise.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+SUBCOMMANDS = {
+    "figure-eight": "lfd_sim.commands.figure_eight",
+    "grasp-empty": "lfd_sim.commands.grasp_empty",
+    "evaluate": "lfd_sim.commands.evaluate",
+    "teach": "lfd_sim.teach.__main__",
+}
+
+
+def _list(argv: list[str] | None = None) -> int:
+    from lfd_sim import methods, tasks
+
+    for name in tasks.names():
+        print(f"task {name}: default methods {' '.join(tasks.get(name).default_methods)}")
+    for name in methods.names():
+        print(f"method {name}: {methods.get(name).description}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``lfd-sim``; returns the exit code (1 for a usage error, naming the choices)."""
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if argv else 1
+    sub, rest = argv[0], argv[1:]
+    if sub != "list" and sub not in SUBCOMMANDS:
+        print(f"error: lfd-sim: unknown subcommand {sub!r}; expected one of {[*SUBCOMMANDS, 'list']}", file=sys.stderr)
+        return 1
+    from lfd_sim.core.runtime import configure_command_line
+
+    configure_command_line()  # before NumPy and MuJoCo load: one BLAS thread, EGL without a display
+    from lfd_sim.core.cli import exit_now, run
+
+    if sub == "list":
+        return run(_list, rest)
+    module = importlib.import_module(SUBCOMMANDS[sub])
+    prog = f"lfd-sim {sub}"
+    exit_now(run(lambda a: module.main(a, prog=prog), rest))
