@@ -19,6 +19,7 @@ from lfd_sim.core.errors import (
     LfdSimError,
     ModelError,
     NumericalError,
+    PlanError,
     PolicyFileError,
     RenderError,
     SimulationDiverged,
@@ -44,7 +45,11 @@ _LAZY = {
     "DemonstrationSet": "lfd_sim.data.demofile",
     "save_demonstrations": "lfd_sim.data.demofile",
     "load_demonstrations": "lfd_sim.data.demofile",
+    "Plan": "lfd_sim.sim.plan",
+    "Task": "lfd_sim.tasks.base",
+    "Method": "lfd_sim.methods",
 }
+_SUBPACKAGES = ("tasks", "methods")  # lfd_sim.tasks.get(name), lfd_sim.methods.get(name)
 
 __all__ = [
     "LfdSimError",
@@ -56,12 +61,16 @@ __all__ = [
     "SimulationDiverged",
     "RenderError",
     "PolicyFileError",
+    "PlanError",
     "physics_only",
     *_LAZY,
+    *_SUBPACKAGES,
 ]
 
 
 def __getattr__(name: str) -> Any:
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f"lfd_sim.{name}")
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'lfd_sim' has no attribute {name!r}")

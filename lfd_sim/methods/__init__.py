@@ -77,7 +77,7 @@ class Method:
 _THESIS = "lfd_sim.methods.thesis"
 _BASELINES = "lfd_sim.methods.baselines"
 BUILTIN: dict[str, Method] = {m.name: m for m in (
-    Method("full", f"{_THESIS}:learn_full", "heteroscedastic GPs, DTW, joint + task fusion (the thesis)"),
+    Method("full", f"{_THESIS}:learn_full", "heteroscedastic GPs, DTW, joint+task fusion (the thesis)"),
     Method("joint-only", f"{_THESIS}:learn_joint_only", "the joint-space GP means alone"),
     Method("task-only", f"{_THESIS}:learn_task_only", "the object-relative constraints alone"),
     Method("homoscedastic", f"{_THESIS}:learn_homoscedastic", "standard GPs with one noise level"),

@@ -1,0 +1,101 @@
+"""Methods as plug-ins: the registry, import paths, entry points, and malformed plans as failures."""
+
+from importlib.metadata import EntryPoint
+
+import numpy as np
+import pytest
+
+import lfd_sim
+from lfd_sim import methods, tasks
+from lfd_sim.core.errors import InputError, PlanError
+from lfd_sim.eval.harness import EvalConfig, evaluate
+from lfd_sim.sim.plan import check_plan
+
+pytestmark = pytest.mark.filterwarnings("ignore:only 2 demonstrations")
+LOWER, UPPER = np.full(5, -1.0), np.full(5, 1.0)
+
+
+def _plan(**kw):
+    t = np.linspace(0, 1, 4)
+    return lfd_sim.Plan(**{"time": t, "joints": np.zeros((4, 5)), "gripper": np.full(4, 0.02), **kw})
+
+
+def test_builtins_are_listed_and_unknown_names_list_the_choices():
+    assert set(methods.BUILTIN) <= set(methods.names())
+    assert "full" in methods.names() and "replay-ceiling" in methods.names()
+    with pytest.raises(InputError, match=r"expected one of .*nearest-demo.* or an import path"):
+        methods.get("best")
+
+
+@pytest.mark.parametrize("name, message", [
+    ("no_such_module_xyz:learn", "cannot import module 'no_such_module_xyz'"),
+    ("os:no_such_function", "has no attribute 'no_such_function'"),
+    ("os:sep", "expected a learn function"),
+    (":learn", "not an import path"),
+])
+def test_import_paths_that_do_not_resolve_say_why(name, message):
+    with pytest.raises(InputError, match=message):
+        methods.get(name)
+
+
+def test_an_import_path_is_a_method():
+    m = methods.get("plugin_methods:learn_mean")
+    assert m.name == "plugin_methods:learn_mean" and m.conditions == "new" and m.available() is None
+
+
+def test_an_entry_point_is_a_method(monkeypatch):
+    ep = EntryPoint(name="mine", value="plugin_methods:learn_mean", group=methods.ENTRY_POINT_GROUP)
+    monkeypatch.setattr(methods, "_entry_points", lambda: {"mine": ep})
+    assert "mine" in methods.names()
+    assert methods.get("mine").learn_function().__name__ == "learn_mean"
+
+
+@pytest.mark.parametrize("plan, message", [
+    ("not a plan", "expected an lfd_sim.Plan"),
+    (_plan(time=np.array([0.0, 1.0, 1.0, 2.0])), "not strictly increasing at index 2"),
+    (_plan(joints=np.zeros((4, 4))), r"plan joints: shape \(4, 4\); expected \(4, 5\)"),
+    (_plan(gripper=np.array([0.0, np.inf, 0.0, 0.0])), "non-finite value inf at index"),
+    (_plan(joints=np.full((4, 5), 1.5)), r"theta1 = 1.5000 rad at step 0 is outside its limits"),
+    (_plan(time=np.zeros(1), joints=np.zeros((1, 5)), gripper=np.zeros(1)), "T >= 2"),
+    (_plan(info=[1]), "plan info"),
+])
+def test_malformed_plans_are_named(plan, message):
+    with pytest.raises(PlanError, match=message):
+        check_plan(plan, LOWER, UPPER)
+
+
+def test_a_plan_within_the_limits_passes():
+    plan = _plan()
+    assert check_plan(plan, LOWER, UPPER) is plan
+
+
+@pytest.fixture(scope="module")
+def demos_file(tmp_path_factory):
+    from lfd_sim.data.demofile import save_demonstrations
+
+    demos = tasks.get("grasp-empty").demonstrations(2, seed=5)
+    return str(save_demonstrations(tmp_path_factory.mktemp("demos") / "demos2.npz", demos))
+
+
+BROKEN = {
+    "plugin_methods:learn_wrong_shape": ("invalid plan", "plan joints: shape"),
+    "plugin_methods:learn_nan": ("invalid plan", "non-finite value nan at index (3, 2)"),
+    "plugin_methods:learn_outside_limits": ("invalid plan", "theta1 = 10.0000 rad at step 5 is outside its limits"),
+    "plugin_methods:learn_not_a_plan": ("invalid plan", "returned a tuple"),
+    "plugin_methods:learn_raises": ("policy error", "RuntimeError: this policy is broken"),
+    "plugin_methods:learn_fails": ("learn error", "ValueError: cannot learn from these"),
+}
+
+
+def test_a_broken_method_fails_its_trials_with_the_reason_and_the_others_run(demos_file, tmp_path):
+    names = ("plugin_methods:learn_with_seed", *BROKEN)
+    config = EvalConfig(methods=names, trials=2, seed=3, demos=demos_file, workers=1)
+    result = evaluate(config, tmp_path, plots=False, log=lambda s: None)
+    by = {(r["method"], r["trial"]): r for r in result.records}
+    assert len(by) == 2 * len(names)  # every trial ran
+    for name, (failure, detail) in BROKEN.items():
+        for i in range(2):
+            r = by[(name, i)]
+            assert not r["success"] and r["failure"] == failure and detail in r["detail"], r
+    assert by[("plugin_methods:learn_with_seed", 0)]["seed"] == 3  # the harness's seed reached learn
+    assert set(result.summary["methods"]) == set(names)

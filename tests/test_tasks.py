@@ -1,0 +1,48 @@
+"""Every registered task, as dm_control's suite test runs over every domain: two demonstrations,
+learn, one trial through the harness; deterministic, finite, with the task's record fields."""
+
+import math
+
+import numpy as np
+import pytest
+
+from lfd_sim import methods, tasks
+from lfd_sim.core.errors import InputError
+from lfd_sim.eval.harness import EvalConfig, evaluate
+from lfd_sim.tasks.base import Task
+
+pytestmark = [pytest.mark.slow, pytest.mark.filterwarnings("ignore:only 2 demonstrations")]
+COMMON = {"method", "trial", "task", "seed", "success", "failure", "detail", "wall_time_s"}
+
+
+def test_the_registry_lists_and_gets_every_task():
+    assert tasks.names() == tuple(sorted(tasks.REGISTRY)) and tasks.DEFAULT in tasks.names()
+    for name in tasks.names():
+        task = tasks.get(name)
+        assert isinstance(task, Task) and task.name == name and tasks.get(task) is task
+    with pytest.raises(InputError, match=r"task 'juggling': expected one of \['figure-eight', 'grasp-empty'\]"):
+        tasks.get("juggling")
+
+
+@pytest.mark.parametrize("name", tasks.names())
+def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path):
+    task = tasks.get(name)
+    for m in task.default_methods:
+        methods.get(m)  # every default method resolves
+    runs = []
+    for out in ("a", "b"):
+        config = EvalConfig(task=name, methods=("full",), trials=1, seed=2, demos=2, workers=1)
+        runs.append(evaluate(config, tmp_path / out, plots=False, log=lambda s: None).records)
+    (first,), (second,) = runs
+    assert set(first) == COMMON | set(task.record_fields), sorted(set(first) ^ (COMMON | set(task.record_fields)))
+    first.pop("wall_time_s"), second.pop("wall_time_s")
+    assert first == second  # the same seed, the same record, bit for bit
+    assert first["task"] == name and first["failure"] != "diverged", first
+    for key in task.record_fields:
+        values = np.ravel(first[key]) if first[key] is not None else []
+        assert all(isinstance(v, (bool, np.bool_)) or math.isfinite(float(v)) for v in values), (key, first[key])
+    demos = None if task.trial_demonstrations else task.demonstrations(2, seed=2, workers=1)
+    condition = task.conditions(1, 2, 2 if task.trial_demonstrations else demos)[0]
+    assert sorted(task.objects_for(condition)) == sorted(task.objects)
+    assert task.conditions(2, 2, 2 if task.trial_demonstrations else demos) != task.conditions(2, 3, 2 if
+                                                                                               task.trial_demonstrations else demos)
