@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -20,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError, NumericalError
 from lfd_sim.learn.gaussian import cholesky_jitter
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
+from lfd_sim.learn.predictive import Prediction, replicate_dof
 from lfd_sim.learn.repeats import (
     Collapsed,
     Grouping,
@@ -49,13 +49,6 @@ _BAD_OBJECTIVE = 1e25  # returned to L-BFGS-B where even the jittered Cholesky f
 _MIN_POWER = 1e-200  # [y units^2] the smallest mean square output taken as the data's scale
 _FTOL = 1e-8  # L-BFGS-B relative change of -log p at which ML-II stops (|log p| ~ N)
 _GTOL = 1e-4  # ... and largest projected gradient component
-
-class Prediction(NamedTuple):
-    """Predictive mean (M,) and variance (M,) -- or covariance (M, M) with ``full_cov``."""
-
-    mean: Array
-    variance: Array
-
 
 class _Evidence:
     """Log marginal likelihood (Eq. 2.35) and its gradient (Eq. 2.37) on collapsed data.
@@ -140,11 +133,16 @@ class GaussianProcess:
         center_y: subtract the sample mean of y (a constant mean function) before fitting.
         collapse_repeats: use the exact O(T^3) collapse when inputs repeat.
         max_iter: iteration limit per L-BFGS-B run.
+        predictive_dof: degrees of freedom of the Student-t band of a new demonstration
+            (:meth:`~lfd_sim.learn.predictive.Prediction.interval`); None: the number of
+            repeats per distinct input minus one (n demonstrations: n - 1), Gaussian without
+            repeats (:func:`~lfd_sim.learn.predictive.replicate_dof`). Mean and variance do
+            not depend on it.
 
     Fitted attributes: ``kernel_``, ``lengthscale_``, ``signal_variance_``, ``noise_variance_``
     (nan when per-point noise was given), ``noise_`` (N,), ``X_train_`` (N, d), ``y_train_``
     (N,), ``groups_``, ``chol_`` (T, T), ``alpha_`` (T,), ``y_offset_``,
-    ``log_marginal_likelihood_value_``, ``optimizer_results_``.
+    ``log_marginal_likelihood_value_``, ``optimizer_results_``, ``dof_``.
     """
 
     def __init__(
@@ -159,6 +157,7 @@ class GaussianProcess:
         center_y: bool = False,
         collapse_repeats: bool = True,
         max_iter: int = 200,
+        predictive_dof: float | None = None,
     ) -> None:
         if not (math.isfinite(noise_variance) and noise_variance >= 0.0):
             raise InputError(f"GaussianProcess: noise_variance must be finite and >= 0, got {noise_variance!r}")
@@ -175,6 +174,9 @@ class GaussianProcess:
         self.center_y = center_y
         self.collapse_repeats = collapse_repeats
         self.max_iter = max_iter
+        if predictive_dof is not None and not (predictive_dof > 0.0):
+            raise InputError(f"GaussianProcess: predictive_dof must be > 0 or None, got {predictive_dof!r}")
+        self.predictive_dof = predictive_dof
 
     # ------------------------------------------------------------------ fitting
     def fit(
@@ -225,6 +227,7 @@ class GaussianProcess:
         self.chol_, self.alpha_ = chol, alpha
         self.log_marginal_likelihood_value_ = lml
         self._evidence = ev
+        self.dof_ = replicate_dof(g.counts) if self.predictive_dof is None else float(self.predictive_dof)
         return self
 
     def _bounds(self, kernel: Kernel, ev: _Evidence, m2: float) -> list[tuple[float, float]]:
@@ -325,8 +328,11 @@ class GaussianProcess:
             full_cov: return the full (M, M) covariance instead of its diagonal.
 
         Returns:
-            :class:`Prediction` of mean (M,) and variance (M,) clipped >= 0, or covariance
-            (M, M) with its diagonal clipped >= 0. The noise is not included.
+            :class:`~lfd_sim.learn.predictive.Prediction` of mean (M,) and variance (M,)
+            clipped >= 0, or covariance (M, M) with its diagonal clipped >= 0. The noise is
+            not included in them; the prediction's ``interval`` adds the learned sigma_n^2
+            (band of a new demonstration, Student-t with ``dof_``), or nothing when per-point
+            noise was given to ``fit`` (its value at new inputs is not known here).
         """
         where = "GaussianProcess.predict"
         self._check_fitted(where)
@@ -340,9 +346,12 @@ class GaussianProcess:
             cov = self.kernel_(xs) - v.T @ v
             cov = 0.5 * (cov + cov.T)
             np.fill_diagonal(cov, np.maximum(np.diag(cov), 0.0))
-            return Prediction(mean, cov)
+            return Prediction(mean, cov, self.dof_, self._observation_noise())
         var = self.kernel_.diag(xs) - np.einsum("ij,ij->j", v, v)
-        return Prediction(mean, np.maximum(var, 0.0))
+        return Prediction(mean, np.maximum(var, 0.0), self.dof_, self._observation_noise())
+
+    def _observation_noise(self) -> float:
+        return 0.0 if self._evidence.fixed else float(self.noise_variance_)
 
     @property
     def theta_(self) -> Array:

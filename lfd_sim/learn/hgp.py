@@ -9,9 +9,11 @@ Cost: ML-II of both GPs runs in the first EM iteration; later iterations keep th
 hyperparameters while the noise settles (each is then a few O(T^3) factorisations), then
 re-optimise them once, warm-started (``max_reoptimizations``), and stop when the noise has
 settled under the final hyperparameters. At a fixed point this is Alg. 3.1 with ML-II in
-every iteration, at a fraction of the likelihood evaluations. Two deliberate deviations,
-both switchable: the log-noise estimates are debiased (``debias``) and the fixed-point
-iteration is over-relaxed (``relaxation``).
+every iteration, at a fraction of the likelihood evaluations. Three deliberate deviations,
+all switchable: the log-noise estimates are debiased (``debias``), the fixed-point
+iteration is over-relaxed (``relaxation``), and where inputs repeat (aligned demonstrations)
+the noise is estimated from the scatter within each time step (``residuals="within"``),
+not from the residuals to the GP mean, which also hold the mean's lack of fit.
 """
 
 from __future__ import annotations
@@ -24,11 +26,15 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
+from lfd_sim.learn.predictive import replicate_dof
 from lfd_sim.learn.repeats import Grouping, as_inputs, as_targets, group_inputs
 
 Array = NDArray[np.float64]
 
-__all__ = ["HeteroscedasticGP", "estimate_log_noise", "LOG_RESIDUAL_BIAS"]
+__all__ = ["HeteroscedasticGP", "estimate_log_noise", "within_group_residuals", "LOG_RESIDUAL_BIAS", "RESIDUALS"]
+
+#: Choices of ``HeteroscedasticGP(residuals=...)``.
+RESIDUALS = ("within", "posterior")
 
 _TINY = np.finfo(float).tiny
 _LOG_LIMIT = 700.0  # |log r| beyond this would overflow exp (r is then 1e+-304)
@@ -62,6 +68,32 @@ def estimate_log_noise(y: Array, mean: Array, variance: Array, standard_normals:
     return np.log(np.maximum(v, _TINY))
 
 
+def within_group_residuals(y: Array, groups: Grouping) -> tuple[Array, NDArray[np.bool_]]:
+    """Within-group residuals: the part of each observation's deviation that is noise.
+
+    At an input with n_g >= 2 repeated observations (n demonstrations at one aligned time
+    step), the residual to the GP mean splits into ``(y_ik - ybar_i) + (ybar_i - m_i)``. The
+    second term is shared by the whole group: it is the latent mean's lack of fit (a sharp
+    corner smoothed by the kernel), not scatter between demonstrations. Scaled by
+    ``sqrt(n_g / (n_g - 1))`` (Bessel's correction) the first term has variance r_i exactly,
+    whatever the mean does -- the residual-maximum-likelihood idea applied per group.
+
+    Args:
+        y: (N,) observations.
+        groups: their :func:`~lfd_sim.learn.repeats.group_inputs`.
+
+    Returns:
+        (N,) residuals (0 where the input does not repeat) and the (N,) mask of observations
+        whose input repeats.
+    """
+    inv = groups.inverse
+    counts = groups.counts[inv]  # (N,)
+    repeated = counts > 1.0
+    ybar = np.bincount(inv, weights=y, minlength=groups.inputs.shape[0]) / groups.counts  # (T,)
+    scale = np.sqrt(np.where(repeated, counts / np.maximum(counts - 1.0, 1.0), 0.0))
+    return (y - ybar[inv]) * scale, repeated
+
+
 class HeteroscedasticGP:
     """GP with input-dependent noise r(x) = exp(z(x)), z modelled by a second GP (Alg. 3.1).
 
@@ -88,6 +120,17 @@ class HeteroscedasticGP:
             that to ~0.5 without moving the fixed point. Must be in (0, 2).
         debias: subtract :data:`LOG_RESIDUAL_BIAS` from the log noise estimates (a deviation
             from the thesis, which would underestimate r by ~35%); False runs Alg. 3.1 as written.
+        residuals: what ESTIMATELOGNOISE samples the noise from. ``"within"`` (default): at
+            repeated inputs the :func:`within_group_residuals`, compared with the current
+            noise r alone; at inputs seen once the residual to the GP mean, as in the thesis.
+            ``"posterior"``: the residual to the GP mean everywhere, compared with
+            ``V[f] + r`` (Alg. 3.1 as written). With few demonstrations the latter feeds on
+            itself where the mean cannot follow the data: the lack of fit at a sharp turn is
+            read as noise, the larger noise lets the mean smooth the turn further, and the
+            estimate grows (with 3 figure-eight demonstrations r reached 100 times the
+            scatter between them, and the mean missed the tip by 1 cm).
+        predictive_dof: degrees of freedom of the Student-t band of a new demonstration; None:
+            the number of demonstrations minus one (see :mod:`lfd_sim.learn.predictive`).
         jitter: first relative Cholesky jitter.
         collapse_repeats: exact O(T^3) collapse of repeated inputs (:mod:`lfd_sim.learn.repeats`).
         seed: int or ``numpy.random.Generator`` (default 0: the same data give the same fit); all randomness of the fit comes from it.
@@ -96,7 +139,7 @@ class HeteroscedasticGP:
     ``gp0_`` (the homoscedastic start), ``log_noise_`` (N,) last ESTIMATELOGNOISE output,
     ``n_iter_``, ``n_reoptimizations_``, ``converged_`` (the noise settled under the final
     hyperparameters), ``changes_`` (max |change of log r| per iteration), ``kernel_``,
-    ``lengthscale_``, ``signal_variance_``.
+    ``lengthscale_``, ``signal_variance_``, ``dof_`` (of the predictive band).
     """
 
     def __init__(
@@ -114,6 +157,8 @@ class HeteroscedasticGP:
         max_reoptimizations: int = 2,
         relaxation: float = 1.5,
         debias: bool = True,
+        residuals: str = "within",
+        predictive_dof: float | None = None,
         jitter: float = 1e-10,
         collapse_repeats: bool = True,
         seed: int | np.random.Generator = 0,
@@ -138,6 +183,12 @@ class HeteroscedasticGP:
         if not (0.0 < relaxation < 2.0):
             raise InputError(f"HeteroscedasticGP: relaxation must be in (0, 2), got {relaxation!r}")
         self.relaxation = float(relaxation)
+        if residuals not in RESIDUALS:
+            raise InputError(f"HeteroscedasticGP: residuals must be one of {RESIDUALS}, got {residuals!r}")
+        self.residuals = residuals
+        if predictive_dof is not None and not (predictive_dof > 0.0):
+            raise InputError(f"HeteroscedasticGP: predictive_dof must be > 0 or None, got {predictive_dof!r}")
+        self.predictive_dof = predictive_dof
         self.jitter = jitter
         self.collapse_repeats = collapse_repeats
         self.seed = seed
@@ -169,10 +220,17 @@ class HeteroscedasticGP:
         log_r_prev = np.log(noise_at_x[self._first_of_each(groups)])  # (T,)
         reoptimize, self.converged_, self.n_reoptimizations_ = True, False, 0
         target: Array | None = None  # (N,) what GP_z was last fitted to
+        # the repeats, found even when the GP solves do not collapse them (collapse_repeats=False)
+        repeats = groups if groups.has_repeats else group_inputs(xa, True)
+        within, repeated = within_group_residuals(ya, repeats)  # (N,), (N,)
+        if self.residuals != "within":
+            repeated = np.zeros_like(repeated)
         self.changes_: list[float] = []
         for it in range(1, self.max_iter + 1):
             mean_u, var_u = gp.predict(u)  # latent posterior at the distinct inputs, (T,)
-            z = estimate_log_noise(ya, mean_u[inv], var_u[inv] + noise_at_x, draws)
+            centre = np.where(repeated, ya - within, mean_u[inv])  # y - centre: the residual that is noise
+            spread = np.where(repeated, noise_at_x, var_u[inv] + noise_at_x)
+            z = estimate_log_noise(ya, centre, spread, draws)
             if self.debias:
                 z = z - LOG_RESIDUAL_BIAS
             if target is not None:  # over-relaxed fixed-point step (see `relaxation`)
@@ -203,6 +261,7 @@ class HeteroscedasticGP:
                     break
                 reoptimize = True
         self.gp_, self.noise_gp_ = gp, gpz
+        self.dof_ = replicate_dof(groups.counts) if self.predictive_dof is None else float(self.predictive_dof)
         self.kernel_ = gp.kernel_
         self.lengthscale_, self.signal_variance_ = gp.lengthscale_, gp.signal_variance_
         return self
@@ -234,12 +293,13 @@ class HeteroscedasticGP:
         self._check_fitted("HeteroscedasticGP.predict")
         mean, var = self.gp_.predict(x_star, full_cov=full_cov)
         r = self.noise_variance(x_star)
-        return Prediction(mean, var + np.diag(r) if full_cov else var + r)
+        return Prediction(mean, var + np.diag(r) if full_cov else var + r, self.dof_)
 
     def predict_latent(self, x_star: ArrayLike, full_cov: bool = False) -> Prediction:
-        """Posterior of the latent f at x_star (Eq. 3.3 without R(X*))."""
+        """Posterior of the latent f at x_star (Eq. 3.3 without R(X*)); its ``interval`` adds r(x*)."""
         self._check_fitted("HeteroscedasticGP.predict_latent")
-        return self.gp_.predict(x_star, full_cov=full_cov)
+        mean, var = self.gp_.predict(x_star, full_cov=full_cov)
+        return Prediction(mean, var, self.dof_, self.noise_variance(x_star))
 
     def log_marginal_likelihood(self) -> float:
         """log p(y | X, theta, R(X)) of the final GP with the estimated noise fixed (Eq. 2.35)."""

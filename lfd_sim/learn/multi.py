@@ -64,7 +64,7 @@ class IndependentGPs:
                 var = var + m.noise_variance_
             means.append(mean)
             variances.append(var)
-        return Prediction(np.stack(means, axis=1), np.stack(variances, axis=1))
+        return Prediction(np.stack(means, axis=1), np.stack(variances, axis=1), self.dof_)
 
     def predict_latent(self, x_star: ArrayLike) -> Prediction:
         """Posterior of the latent functions: mean (M, D) and variance (M, D), noise excluded."""
@@ -72,7 +72,13 @@ class IndependentGPs:
             m.predict(x_star) if isinstance(m, GaussianProcess) else m.predict_latent(x_star)
             for m in self.models
         ]
-        return Prediction(np.stack([o.mean for o in outs], 1), np.stack([o.variance for o in outs], 1))
+        return Prediction(np.stack([o.mean for o in outs], 1), np.stack([o.variance for o in outs], 1),
+                          self.dof_, self.noise_variance(x_star))
+
+    @property
+    def dof_(self) -> Array:
+        """(D,) degrees of freedom of each output's Student-t band (:mod:`lfd_sim.learn.predictive`)."""
+        return np.array([m.dof_ for m in self.models])
 
     def noise_variance(self, x_star: ArrayLike) -> Array:
         """(M, D) noise variance of each output at x_star [output units^2]."""
