@@ -534,3 +534,58 @@ def test_loader_on_damaged_bytes_loads_or_raises_file_error(cut: float, flips: l
             load_demonstrations(path)
         except DemonstrationFileError as exc:
             assert str(exc).startswith(str(path))
+
+
+def _planar_set(n_demos: int = 2) -> DemonstrationSet:
+    """A 2-D data set (like LASA): joints (n, 2) [mm], no gripper, TCP or objects."""
+    rng = np.random.default_rng(3)
+    demos = tuple(Demonstration(time=np.arange(30) / 10.0, joints=rng.normal(size=(30, 2)), gripper=None,
+                                tcp_pos=None, tcp_quat=None, objects={}, outcome={}, seed=0, perturbation={})
+                  for _ in range(n_demos))
+    return DemonstrationSet(task="lasa-handwriting", seed=0, rate_hz=10.0, joint_names=("x", "y"),
+                            gripper_name=None, task_params={"shape": "test"}, demos=demos, joint_units="mm")
+
+
+def test_planar_data_set_round_trip(tmp_path: Path) -> None:
+    ds = _planar_set()
+    path = save_demonstrations(tmp_path / "planar.npz", ds)
+    assert sorted(raw_arrays(path)) == ["demo_000/joints", "demo_000/objects", "demo_000/time",
+                                        "demo_001/joints", "demo_001/objects", "demo_001/time",
+                                        "format_version", "metadata"]
+    back = load_demonstrations(path)
+    assert back == ds and back.joint_units == "mm" and back.absent_fields == ("gripper", "tcp_pos", "tcp_quat")
+
+
+def test_robot_metadata_has_no_new_fields(tmp_path: Path) -> None:
+    meta = json.loads(str(raw_arrays(save_demonstrations(tmp_path / "r.npz", make_set()))["metadata"]))
+    assert "joint_units" not in meta and "absent_fields" not in meta  # robot files keep their bytes
+
+
+def test_planar_set_inconsistencies_raise() -> None:
+    ds = _planar_set()
+    with pytest.raises(InputError, match="'gripper_name' is 'finger'"):
+        DemonstrationSet(**{**_fields(ds), "gripper_name": "finger"})
+    robot = make_set(n_demos=1).demos[0]
+    with pytest.raises(InputError, match=r"demos\[1\] lacks \[\]"):
+        DemonstrationSet(**{**_fields(ds), "joint_names": tuple(f"j{i}" for i in range(5)),
+                            "demos": (Demonstration(**{**_fields(ds.demos[0]), "joints": np.zeros((30, 5))}), robot)})
+    with pytest.raises(InputError, match="'joint_units'"):
+        DemonstrationSet(**{**_fields(ds), "joint_units": ""})
+    with pytest.raises(InputError, match="lasa-handwriting"):
+        DemonstrationSet(**{**_fields(ds), "task": "handwriting"})
+
+
+def _fields(obj: Any) -> dict[str, Any]:
+    import dataclasses
+
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+
+
+def test_absent_fields_in_a_file_are_checked(tmp_path: Path) -> None:
+    path = save_demonstrations(tmp_path / "planar.npz", _planar_set())
+    arrays = raw_arrays(path)
+    meta = json.loads(str(arrays["metadata"]))
+    meta["absent_fields"] = ["gripper", "elbow"]
+    arrays["metadata"] = np.asarray(json.dumps(meta))
+    with pytest.raises(DemonstrationFileError, match="'absent_fields'"):
+        load_demonstrations(write_raw(tmp_path / "bad.npz", arrays))

@@ -8,6 +8,12 @@ The file is readable with plain numpy and json (no pickles, no lfd_sim needed)::
 
 The layout is :data:`LAYOUT` (also stored in every file's metadata).
 
+A recorded data set (:data:`DATASETS`, e.g. the LASA handwriting shapes) fits the same file:
+its ``joints`` are the recorded dimensions in ``joint_units`` (named by ``joint_names``), and
+the robot's arrays it does not have (gripper, tcp_pos, tcp_quat) are None. A robot file's
+metadata and bytes are what they always were: the two extra metadata fields
+(``joint_units``, ``absent_fields``) are written only when they differ from a robot's.
+
 The archive is written by hand with :mod:`zipfile` and :func:`numpy.lib.format.write_array`
 rather than :func:`numpy.savez_compressed`: the result is the same standard npz, but with
 fixed zip timestamps, so the same set saved twice gives identical bytes (given the same
@@ -32,7 +38,9 @@ import numpy as np
 
 from lfd_sim.errors import DemonstrationFileError, InputError
 
-TASKS: tuple[str, ...] = ("figure-eight", "grasp-empty")
+TASKS: tuple[str, ...] = ("figure-eight", "grasp-empty")  # what the teachers record
+DATASETS: tuple[str, ...] = ("lasa-handwriting",)  # recorded data sources (lfd_sim.datasets)
+OPTIONAL_FIELDS: tuple[str, ...] = ("gripper", "tcp_pos", "tcp_quat")  # None for a data set without them
 FORMAT_VERSION = 1
 READABLE_VERSIONS: tuple[int, ...] = (1,)
 QUAT_NORM_TOL = 1e-6  # allowed | |q| - 1 | of a stored tcp quaternion
@@ -124,9 +132,10 @@ def _normalise_json(value: Any, field: str) -> Any:
 class Demonstration:
     """One demonstration sampled at ``n >= 2`` instants; arrays are read-only float64 copies.
 
-    time: (n,) [s] strictly increasing; joints: (n, n_joints) [rad] encoder angles;
+    time: (n,) [s] strictly increasing; joints: (n, n_joints) [rad] encoder angles (or the
+    recorded dimensions of a data set, in its set's ``joint_units``);
     gripper: (n,) [m] per-finger opening; tcp_pos: (n, 3) [m] world; tcp_quat: (n, 4) unit
-    quaternion (w, x, y, z) world; objects: name -> (3,) initial world position [m];
+    quaternion (w, x, y, z) world -- each of these three None where the source has none; objects: name -> (3,) initial world position [m];
     outcome: name -> bool/int/float (``{}`` if not scored); seed: this demo's seed (>= 0);
     perturbation: name -> realised float value (e.g. ``delay_s``).
     Equality (``==``) compares every array exactly and every mapping by value.
@@ -134,9 +143,9 @@ class Demonstration:
 
     time: np.ndarray
     joints: np.ndarray
-    gripper: np.ndarray
-    tcp_pos: np.ndarray
-    tcp_quat: np.ndarray
+    gripper: np.ndarray | None
+    tcp_pos: np.ndarray | None
+    tcp_quat: np.ndarray | None
     objects: Mapping[str, np.ndarray]
     outcome: Mapping[str, bool | int | float]
     seed: int
@@ -154,10 +163,14 @@ class Demonstration:
             raise InputError(f"field 'time' is not strictly increasing: time[{i + 1}] = {float(self.time[i + 1])!r}"
                              f" <= time[{i}] = {float(self.time[i])!r}")
         put("joints", _float_array(self.joints, "joints", ("n", "n_joints"), dims))
-        put("gripper", _float_array(self.gripper, "gripper", ("n",), dims))
-        put("tcp_pos", _float_array(self.tcp_pos, "tcp_pos", ("n", 3), dims))
-        put("tcp_quat", _float_array(self.tcp_quat, "tcp_quat", ("n", 4), dims))
-        off = np.flatnonzero(np.abs(np.linalg.norm(self.tcp_quat, axis=1) - 1.0) > QUAT_NORM_TOL)
+        if self.gripper is not None:
+            put("gripper", _float_array(self.gripper, "gripper", ("n",), dims))
+        if self.tcp_pos is not None:
+            put("tcp_pos", _float_array(self.tcp_pos, "tcp_pos", ("n", 3), dims))
+        if self.tcp_quat is not None:
+            put("tcp_quat", _float_array(self.tcp_quat, "tcp_quat", ("n", 4), dims))
+        off = (np.flatnonzero(np.abs(np.linalg.norm(self.tcp_quat, axis=1) - 1.0) > QUAT_NORM_TOL)
+               if self.tcp_quat is not None else np.zeros(0, dtype=int))
         if off.size:
             i = int(off[0])
             raise InputError(f"field 'tcp_quat' row {i} has norm {float(np.linalg.norm(self.tcp_quat[i]))!r}; "
@@ -179,6 +192,11 @@ class Demonstration:
         """time[-1] - time[0] [s]."""
         return float(self.time[-1] - self.time[0])
 
+    @property
+    def absent_fields(self) -> tuple[str, ...]:
+        """Which of :data:`OPTIONAL_FIELDS` this demonstration lacks (None), in that order."""
+        return tuple(f for f in OPTIONAL_FIELDS if getattr(self, f) is None)
+
     def __reduce__(self) -> tuple:
         """Pickle (for process pools) through the constructor: read-only mappings travel as dicts."""
         return (type(self), tuple(dict(v) if isinstance(v, types.MappingProxyType) else v
@@ -187,7 +205,9 @@ class Demonstration:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Demonstration):
             return NotImplemented
-        return (all(np.array_equal(getattr(self, f), getattr(other, f)) for f in _DEMO_ARRAYS)
+        return (self.absent_fields == other.absent_fields
+                and all(np.array_equal(getattr(self, f), getattr(other, f)) for f in _DEMO_ARRAYS
+                        if getattr(self, f) is not None)
                 and self.objects.keys() == other.objects.keys()
                 and all(np.array_equal(v, other.objects[k]) for k, v in self.objects.items())
                 and dict(self.outcome) == dict(other.outcome) and self.seed == other.seed
@@ -198,10 +218,13 @@ class Demonstration:
 class DemonstrationSet:
     """A set of demonstrations of one task, all with the same joints and object names.
 
-    task: one of :data:`TASKS`; seed: seed of the whole set (>= 0); rate_hz: sampling rate
-    [Hz] > 0; joint_names: one per column of every ``joints``; gripper_name: the gripper
-    joint; task_params: JSON-serialisable task definition, stored in its JSON form (tuples
-    become lists); demos: at least one :class:`Demonstration`.
+    task: one of :data:`TASKS` or :data:`DATASETS`; seed: seed of the whole set (>= 0);
+    rate_hz: sampling rate [Hz] > 0; joint_names: one per column of every ``joints``;
+    gripper_name: the gripper joint, None exactly when the demonstrations have no gripper;
+    task_params: JSON-serialisable task definition, stored in its JSON form (tuples
+    become lists); demos: at least one :class:`Demonstration`, all lacking the same
+    optional arrays; joint_units: unit of ``joints`` ("rad" for the arm; e.g. "mm" for a
+    handwriting data set).
     """
 
     task: str
@@ -211,11 +234,14 @@ class DemonstrationSet:
     gripper_name: str
     task_params: Mapping[str, Any]
     demos: tuple[Demonstration, ...]
+    joint_units: str = "rad"
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 (frozen)
-        if not isinstance(self.task, str) or self.task not in TASKS:
-            raise InputError(f"field 'task' is {self.task!r}; expected one of {TASKS}")
+        if not isinstance(self.task, str) or self.task not in TASKS + DATASETS:
+            raise InputError(f"field 'task' is {self.task!r}; expected one of {TASKS + DATASETS}")
+        if not isinstance(self.joint_units, str) or not self.joint_units:
+            raise InputError(f"field 'joint_units' is {self.joint_units!r}; expected a non-empty string such as 'rad'")
         put("seed", _seed(self.seed, "seed"))
         if not _finite(self.rate_hz) or self.rate_hz <= 0:
             raise InputError(f"field 'rate_hz' is {self.rate_hz!r}; expected a finite number > 0 [Hz]")
@@ -225,8 +251,9 @@ class DemonstrationSet:
                 or not all(isinstance(n, str) and n for n in names) or len(set(names)) != len(names)):
             raise InputError(f"field 'joint_names' is {names!r}; expected a non-empty sequence of distinct non-empty strings")
         put("joint_names", tuple(names))
-        if not isinstance(self.gripper_name, str) or not self.gripper_name:
-            raise InputError(f"field 'gripper_name' is {self.gripper_name!r}; expected a non-empty string")
+        if self.gripper_name is not None and (not isinstance(self.gripper_name, str) or not self.gripper_name):
+            raise InputError(f"field 'gripper_name' is {self.gripper_name!r}; expected a non-empty string "
+                             "(or None for demonstrations without a gripper)")
         if not isinstance(self.task_params, Mapping):
             raise InputError(f"field 'task_params' is a {type(self.task_params).__name__}; expected a mapping")
         put("task_params", types.MappingProxyType(_normalise_json(dict(self.task_params), "task_params")))
@@ -241,9 +268,22 @@ class DemonstrationSet:
             if demo.joints.shape[1] != len(self.joint_names):
                 raise InputError(f"demos[{i}].joints has {demo.joints.shape[1]} columns; expected "
                                  f"{len(self.joint_names)}, one per joint_names {self.joint_names}")
+            if demo.absent_fields != self.demos[0].absent_fields:
+                raise InputError(f"demos[{i}] lacks {list(demo.absent_fields)}; expected the same arrays as "
+                                 f"demos[0], which lacks {list(self.demos[0].absent_fields)}")
             if set(demo.objects) != set(self.object_names):
                 raise InputError(f"demos[{i}].objects has the names {sorted(demo.objects)}; expected "
                                  f"those of demos[0]: {sorted(self.object_names)}")
+
+        if (self.gripper_name is None) != (self.demos[0].gripper is None):
+            has = "have no gripper" if self.demos[0].gripper is None else "have a gripper"
+            raise InputError(f"field 'gripper_name' is {self.gripper_name!r} but the demonstrations {has}; "
+                             "expected a name exactly when they have one")
+
+    @property
+    def absent_fields(self) -> tuple[str, ...]:
+        """The optional arrays (of :data:`OPTIONAL_FIELDS`) the demonstrations lack."""
+        return self.demos[0].absent_fields
 
     @property
     def object_names(self) -> tuple[str, ...]:
@@ -267,8 +307,8 @@ class DemonstrationSet:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, DemonstrationSet):
             return NotImplemented
-        return (self.task, self.seed, self.rate_hz, self.joint_names, self.gripper_name) == (
-            other.task, other.seed, other.rate_hz, other.joint_names, other.gripper_name
+        return (self.task, self.seed, self.rate_hz, self.joint_names, self.gripper_name, self.joint_units) == (
+            other.task, other.seed, other.rate_hz, other.joint_names, other.gripper_name, other.joint_units
         ) and dict(self.task_params) == dict(other.task_params) and self.demos == other.demos
 
 
@@ -280,8 +320,12 @@ def describe(demos: DemonstrationSet) -> str:
 
 
 def _metadata(demos: DemonstrationSet) -> dict[str, Any]:
-    """The JSON metadata of a file: everything but the arrays."""
-    return {
+    """The JSON metadata of a file: everything but the arrays.
+
+    ``joint_units`` and ``absent_fields`` only when they differ from a robot's ("rad", none),
+    so that a robot file's bytes are unchanged by their introduction.
+    """
+    meta = {
         "format_version": FORMAT_VERSION, "layout": LAYOUT, "units": UNITS,
         "task": demos.task, "seed": demos.seed, "rate_hz": demos.rate_hz,
         "joint_names": list(demos.joint_names), "gripper_name": demos.gripper_name,
@@ -290,6 +334,11 @@ def _metadata(demos: DemonstrationSet) -> dict[str, Any]:
         "demos": [{"seed": d.seed, "outcome": dict(d.outcome), "perturbation": dict(d.perturbation)}
                   for d in demos],
     }
+    if demos.joint_units != "rad":
+        meta["joint_units"] = demos.joint_units
+    if demos.absent_fields:
+        meta["absent_fields"] = list(demos.absent_fields)
+    return meta
 
 
 def _npz_path(path: str | os.PathLike[str]) -> Path:
@@ -330,7 +379,8 @@ def save_demonstrations(path: str | os.PathLike[str], demos: DemonstrationSet) -
     names = demos.object_names
     for i, demo in enumerate(demos):
         for field in _DEMO_ARRAYS:
-            arrays[f"demo_{i:03d}/{field}"] = getattr(demo, field)
+            if getattr(demo, field) is not None:
+                arrays[f"demo_{i:03d}/{field}"] = getattr(demo, field)
         arrays[f"demo_{i:03d}/objects"] = np.array([demo.objects[n] for n in names], dtype=np.float64).reshape(-1, 3)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -411,6 +461,9 @@ def _read_metadata(path: Path, arrays: Mapping[str, np.ndarray]) -> dict[str, An
             raise err(f"metadata demos[{i}] is {str(entry)[:80]!r}; expected an object with seed, outcome, perturbation")
     if not isinstance(names, list) or not all(isinstance(s, str) for s in names) or len(set(names)) != len(names):
         raise err(f"metadata field 'object_names' is {names!r}; expected a list of distinct strings")
+    absent = meta.get("absent_fields", [])
+    if not isinstance(absent, list) or not set(absent) <= set(OPTIONAL_FIELDS) or len(set(absent)) != len(absent):
+        raise err(f"metadata field 'absent_fields' is {absent!r}; expected a list of distinct names from {list(OPTIONAL_FIELDS)}")
     return meta
 
 
@@ -432,18 +485,20 @@ def load_demonstrations(path: str | os.PathLike[str]) -> DemonstrationSet:
     arrays = _read_arrays(path)
     meta = _read_metadata(path, arrays)
     n, names = meta["n_demos"], meta["object_names"]
-    wanted = {"format_version", "metadata"} | {f"demo_{i:03d}/{f}" for i in range(n) for f in ARRAY_FIELDS}
+    absent = meta.get("absent_fields", [])
+    fields = [f for f in ARRAY_FIELDS if f not in absent]
+    wanted = {"format_version", "metadata"} | {f"demo_{i:03d}/{f}" for i in range(n) for f in fields}
     missing, extra = sorted(wanted - arrays.keys()), sorted(arrays.keys() - wanted)
     if missing or extra:
         what = f"lacks the arrays {missing[:6]}" if missing else f"has unexpected arrays {extra[:6]}"
-        raise DemonstrationFileError(f"{path}: {what}; expected {sorted(ARRAY_FIELDS)} for each of "
+        raise DemonstrationFileError(f"{path}: {what}; expected {sorted(fields)} for each of "
                                      f"n_demos = {n} demos (keys 'demo_000/time' ...)")
     demos = []
     for i, entry in enumerate(meta["demos"]):
         prefix = f"demo_{i:03d}"
         try:
             objects = _float_array(arrays[f"{prefix}/objects"], "objects", (len(names), 3), {})
-            demos.append(Demonstration(**{f: arrays[f"{prefix}/{f}"] for f in _DEMO_ARRAYS},
+            demos.append(Demonstration(**{f: arrays.get(f"{prefix}/{f}") for f in _DEMO_ARRAYS},
                                        objects=dict(zip(names, objects)), outcome=entry["outcome"],
                                        seed=entry["seed"], perturbation=entry["perturbation"]))
         except InputError as exc:
@@ -451,6 +506,7 @@ def load_demonstrations(path: str | os.PathLike[str]) -> DemonstrationSet:
     try:
         return DemonstrationSet(task=meta["task"], seed=meta["seed"], rate_hz=meta["rate_hz"],
                                 joint_names=meta["joint_names"], gripper_name=meta["gripper_name"],
-                                task_params=meta["task_params"], demos=tuple(demos))
+                                task_params=meta["task_params"], demos=tuple(demos),
+                                joint_units=meta.get("joint_units", "rad"))
     except InputError as exc:
         raise DemonstrationFileError(f"{path}: demonstration set: {exc}") from None
