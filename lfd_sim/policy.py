@@ -19,6 +19,7 @@ from lfd_sim.atomic import atomic_path
 from lfd_sim.errors import InputError, PolicyFileError
 from lfd_sim.learn.align import align
 from lfd_sim.learn.multi import fit_independent
+from lfd_sim.learn.predictive import band_multiplier
 from lfd_sim.learn.resample import resample
 from lfd_sim.teach.demofile import DemonstrationSet
 
@@ -33,7 +34,8 @@ class Policy:
     duration: playback duration [s] (the mean demonstration duration).
     joint_mean, joint_var: (T, 6) GP mean and predictive variance of theta1..5 [rad, rad^2] and the
     gripper gap [m, m^2]. frames: object names; rel_mean, rel_var: (M, T, 3) TCP position relative
-    to each object's initial position [m, m^2]. info: how it was learned (JSON-serialisable).
+    to each object's initial position [m, m^2]. info: how it was learned (JSON-serialisable);
+    ``info["band_dof"]``: degrees of freedom of the Student-t band of a new demonstration (n - 1).
     """
 
     task: str
@@ -48,6 +50,11 @@ class Policy:
     @property
     def T(self) -> int:
         return int(self.joint_mean.shape[0])
+
+    def band_multiplier(self, level: float = 0.95) -> float:
+        """Half-width of the ``level`` band of a new demonstration in predictive sd's (Student-t,
+        :mod:`lfd_sim.learn.predictive`); Gaussian for a policy that records no ``band_dof``."""
+        return float(band_multiplier(level, self.info.get("band_dof", float("inf"))))
 
     def time(self) -> np.ndarray:
         """(T,) playback time of each step [s]."""
@@ -149,11 +156,12 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     mu, sd = Y.mean(axis=0), Y.std(axis=0)
     sd = np.where(sd > 1e-12, sd, 1.0)
     model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed, workers=workers)
-    mean, var = model.predict(np.arange(T, dtype=float))  # (T, D)
+    pred = model.predict(np.arange(T, dtype=float))
+    mean, var = pred  # (T, D)
     mean, var = mean * sd + mu, var * sd**2
     M = len(frames)
     info = {"T": T, "dtw": use_dtw, "heteroscedastic": heteroscedastic, "n_demos": n, "seed": seed,
-            "demo_seed": demos.seed}
+            "demo_seed": demos.seed, "band_dof": float(np.min(pred.dof))}
     return Policy(demos.task, float(np.mean([d.duration for d in demos.demos])),
                   mean[:, :JOINT_DIMS], var[:, :JOINT_DIMS], frames,
                   mean[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2),

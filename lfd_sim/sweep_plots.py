@@ -63,9 +63,11 @@ def plot_recovery(points: Sequence[Any], path: Path) -> Path:
     fig, (ax, bx) = subplots(1, 2, figsize=(8.0, 3.0))
     ax.plot(n, [p.error_m * 1000 for p in points], "o-")
     ax.set(xlabel="demonstrations", ylabel="mean distance [mm]", title="GP mean vs unperturbed path (cup frame)")
-    bx.plot(n, [p.coverage for p in points], "o-", label="held-out samples in band")
-    bx.axhline(0.95, color="k", ls=":", label="nominal 95%")
-    bx.set(xlabel="demonstrations", ylabel="coverage", ylim=(0, 1.02), title="95% band calibration")
+    for level, key in ((0.5, "coverage_50"), (0.8, "coverage_80"), (0.95, "coverage")):
+        line, = bx.plot(n, [getattr(p, key) for p in points], "o-", label=f"in {level:.0%} band (Student-t)")
+        bx.axhline(level, color=line.get_color(), ls=":", lw=0.8)
+    bx.plot(n, [p.coverage_gauss_95 for p in points], "x--", color="0.5", label="in mean +- 1.96 sd")
+    bx.set(xlabel="demonstrations", ylabel="held-out coverage", ylim=(0, 1.02), title="band calibration")
     bx.legend(fontsize=7)
     return save(fig, path)
 

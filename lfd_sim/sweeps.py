@@ -155,17 +155,25 @@ def sweep_distance(work: Path, grid: tuple[int, int] = (10, 8), n_demos: int = 4
 
 class RecoveryPoint(NamedTuple):
     """n_demos; error_m: mean distance [m] of the learned TCP path (relative to the cup) to the teacher's
-    unperturbed one; coverage: fraction of held-out samples inside the 95% band; n_held_out."""
+    unperturbed one; coverage: fraction of held-out samples inside the 95% band of a new demonstration
+    (Student-t, :meth:`Policy.band_multiplier`); n_held_out; coverage_50, coverage_80: the same for the 50%
+    and 80% bands; coverage_gauss_95: inside mean +- 1.96 sd (the Gaussian band, for comparison)."""
 
     n_demos: int
     error_m: float
     coverage: float
     n_held_out: int
+    coverage_50: float = float("nan")
+    coverage_80: float = float("nan")
+    coverage_gauss_95: float = float("nan")
 
 
-def _band_coverage(policy: Any, demo: Any, frame: int) -> float:
-    """Fraction of ``demo``'s TCP-relative-to-object samples, DTW-aligned to the policy's time base by the
-    joint angles, that lie within the policy's mean +- 1.96 sd along each axis."""
+RECOVERY_LEVELS = (0.5, 0.8, 0.95)
+
+
+def _band_coverage(policy: Any, demo: Any, frame: int, multipliers: Sequence[float] = (1.96,)) -> list[float]:
+    """Fractions of ``demo``'s TCP-relative-to-object samples, DTW-aligned to the policy's time base by the
+    joint angles, that lie within the policy's mean +- k sd along each axis, one per k in ``multipliers``."""
     from lfd_sim.learn.dtw import dtw
     from lfd_sim.learn.resample import resample
 
@@ -173,7 +181,8 @@ def _band_coverage(policy: Any, demo: Any, frame: int) -> float:
     cols = resample(np.hstack([demo.joints, rel]), policy.T, time=np.asarray(demo.time)).values  # (T, 8)
     path = dtw(policy.joint_mean[:, :5], cols[:, :5]).path  # (L, 2): (policy step, demo step)
     mean, sd = policy.rel_mean[frame][path[:, 0]], np.sqrt(policy.rel_var[frame][path[:, 0]])
-    return float(np.mean(np.abs(cols[path[:, 1], 5:] - mean) <= 1.96 * sd))
+    dev = np.abs(cols[path[:, 1], 5:] - mean)
+    return [float(np.mean(dev <= k * sd)) for k in multipliers]
 
 
 def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed: int = 0,
@@ -195,8 +204,9 @@ def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed
         policy = learn(subset(noisy, n), seed=seed)
         err = float(np.mean(truth.query(policy.rel_mean[frame])[0]))
         held = noisy.demos[n:]
-        cov = float(np.mean([_band_coverage(policy, d, frame) for d in held])) if held else float("nan")
-        out.append(RecoveryPoint(n, err, cov, len(held)))
+        ks = [policy.band_multiplier(lv) for lv in RECOVERY_LEVELS] + [1.959963984540054]
+        cov = np.mean([_band_coverage(policy, d, frame, ks) for d in held], axis=0) if held else np.full(4, np.nan)
+        out.append(RecoveryPoint(n, err, float(cov[2]), len(held), float(cov[0]), float(cov[1]), float(cov[3])))
     return out
 
 
