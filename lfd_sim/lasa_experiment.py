@@ -12,7 +12,7 @@ scored against each method's mean and predictive distribution:
   area of the quadrilateral (m_t, m_t+1, y_t+1, y_t) between mean and aligned held-out demonstration;
 - ``coverage_50/80/95``: fraction of the held-out coordinates (steps x dimensions) inside the
   method's central band at that level; ``coverage_gauss_95``: the same for mean +- 1.96 sd
-  (the band before Student-t, for comparison);
+  with the predictive variance alone (the band before this issue's Student-t and correlated-mean term);
 - ``nlpd``: negative log predictive density of the held-out points, summed over the two
   dimensions and averaged over steps [nats, positions in mm].
 """
@@ -102,7 +102,7 @@ def evaluate_shape(shape: str, methods: Sequence[str] = tuple(METHODS), seed: in
             for lv in LEVELS:
                 lo, hi = p.interval(lv)
                 m[f"coverage_{round(lv * 100)}"].append(float(np.mean((y >= lo) & (y <= hi))))
-            sd = np.sqrt(np.maximum(np.asarray(p.variance), 0.0) + getattr(p, "observation_noise", 0.0))
+            sd = np.sqrt(np.maximum(np.asarray(p.variance), 0.0))  # the predictive variance alone: the old band
             m["coverage_gauss_95"].append(float(np.mean(np.abs(y - mean) <= 1.959963984540054 * sd)))
             m["nlpd"].append(-float(np.mean(np.sum(p.log_density(y), axis=1))))
             if held == 0:

@@ -54,7 +54,7 @@ def _gp(train: Array, seed: int, heteroscedastic: bool) -> Prediction:
     y, mu, sd = _standardise(train)
     x = np.tile(np.arange(t, dtype=float), n)  # (n T,)
     p = fit_independent(x, y, heteroscedastic=heteroscedastic, seed=seed, workers=1).predict(np.arange(t, dtype=float))
-    return Prediction(p.mean * sd + mu, p.variance * sd**2, p.dof)
+    return Prediction(p.mean * sd + mu, p.variance * sd**2, p.dof, p.observation_noise * sd**2)
 
 
 def fit_hgp(train: Array, seed: int = 0) -> Prediction:

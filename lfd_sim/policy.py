@@ -35,7 +35,10 @@ class Policy:
     joint_mean, joint_var: (T, 6) GP mean and predictive variance of theta1..5 [rad, rad^2] and the
     gripper gap [m, m^2]. frames: object names; rel_mean, rel_var: (M, T, 3) TCP position relative
     to each object's initial position [m, m^2]. info: how it was learned (JSON-serialisable);
-    ``info["band_dof"]``: degrees of freedom of the Student-t band of a new demonstration (n - 1).
+    ``info["band_dof"]``: degrees of freedom of the Student-t band of a new demonstration (n - 1);
+    joint_band_var (T, 6), rel_band_var (M, T, 3): the variance that band uses (the predictive
+    variance plus the correlated-mean term of :func:`~lfd_sim.learn.predictive.correlated_mean_correction`);
+    empty: the predictive variance. The fusion (Algorithm 3.2) weighs by joint_var and rel_var only.
     """
 
     task: str
@@ -46,6 +49,8 @@ class Policy:
     rel_mean: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
     rel_var: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
     info: dict[str, Any] = field(default_factory=dict)
+    joint_band_var: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    rel_band_var: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
 
     @property
     def T(self) -> int:
@@ -56,6 +61,13 @@ class Policy:
         :mod:`lfd_sim.learn.predictive`); Gaussian for a policy that records no ``band_dof``."""
         return float(band_multiplier(level, self.info.get("band_dof", float("inf"))))
 
+    def rel_band(self, frame: int, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper), each (T, 3) [m]: where a new demonstration's TCP relative to ``frames[frame]``
+        lies at ``level``, per axis (Student-t with ``band_dof``)."""
+        var = self.rel_band_var[frame] if self.rel_band_var.size else self.rel_var[frame]
+        half = self.band_multiplier(level) * np.sqrt(var)
+        return self.rel_mean[frame] - half, self.rel_mean[frame] + half
+
     def time(self) -> np.ndarray:
         """(T,) playback time of each step [s]."""
         return np.linspace(0.0, self.duration, self.T)
@@ -65,6 +77,7 @@ class Policy:
         path = Path(path)
         arrays = {"format_version": np.array(POLICY_FORMAT_VERSION), "joint_mean": self.joint_mean,
                   "joint_var": self.joint_var, "rel_mean": self.rel_mean, "rel_var": self.rel_var,
+                  "joint_band_var": self.joint_band_var, "rel_band_var": self.rel_band_var,
                   "meta": np.array(json.dumps({"task": self.task, "duration": self.duration,
                                                "frames": list(self.frames), "info": self.info}))}
         with atomic_path(path, suffix=".npz") as tmp:
@@ -81,6 +94,8 @@ class Policy:
                     raise PolicyFileError(f"{path}: policy format version {version}; this code reads {POLICY_FORMAT_VERSION}")
                 meta = json.loads(str(f["meta"]))
                 arrays = {k: f[k].astype(float) for k in ("joint_mean", "joint_var", "rel_mean", "rel_var")}
+                for k, empty in (("joint_band_var", (0, 0)), ("rel_band_var", (0, 0, 3))):  # absent in older files
+                    arrays[k] = f[k].astype(float) if k in f.files else np.zeros(empty)
         except PolicyFileError:
             raise
         except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
@@ -89,7 +104,8 @@ class Policy:
             if not np.all(np.isfinite(a)):
                 raise PolicyFileError(f"{path}: array {k!r} contains NaN or inf")
         return Policy(meta["task"], float(meta["duration"]), arrays["joint_mean"], arrays["joint_var"],
-                      tuple(meta["frames"]), arrays["rel_mean"], arrays["rel_var"], meta["info"])
+                      tuple(meta["frames"]), arrays["rel_mean"], arrays["rel_var"], meta["info"],
+                      arrays["joint_band_var"], arrays["rel_band_var"])
 
 
 def demo_matrix(demos: DemonstrationSet, frames: tuple[str, ...]) -> list[np.ndarray]:
@@ -158,6 +174,7 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     model = fit_independent(x, (Y - mu) / sd, heteroscedastic=heteroscedastic, seed=seed, workers=workers)
     pred = model.predict(np.arange(T, dtype=float))
     mean, var = pred  # (T, D)
+    band_var = (var + np.broadcast_to(pred.observation_noise, var.shape)) * sd**2  # (T, D)
     mean, var = mean * sd + mu, var * sd**2
     M = len(frames)
     info = {"T": T, "dtw": use_dtw, "heteroscedastic": heteroscedastic, "n_demos": n, "seed": seed,
@@ -165,4 +182,5 @@ def learn(demos: DemonstrationSet, T: int = 100, use_dtw: bool = True, heterosce
     return Policy(demos.task, float(np.mean([d.duration for d in demos.demos])),
                   mean[:, :JOINT_DIMS], var[:, :JOINT_DIMS], frames,
                   mean[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2),
-                  var[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2), info)
+                  var[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2), info,
+                  band_var[:, :JOINT_DIMS], band_var[:, JOINT_DIMS:].reshape(T, M, 3).transpose(1, 0, 2))

@@ -171,18 +171,23 @@ class RecoveryPoint(NamedTuple):
 RECOVERY_LEVELS = (0.5, 0.8, 0.95)
 
 
-def _band_coverage(policy: Any, demo: Any, frame: int, multipliers: Sequence[float] = (1.96,)) -> list[float]:
+def _band_coverage(policy: Any, demo: Any, frame: int, levels: Sequence[float] = RECOVERY_LEVELS) -> list[float]:
     """Fractions of ``demo``'s TCP-relative-to-object samples, DTW-aligned to the policy's time base by the
-    joint angles, that lie within the policy's mean +- k sd along each axis, one per k in ``multipliers``."""
+    joint angles, inside the policy's band of a new demonstration (:meth:`Policy.rel_band`) along each axis,
+    one per level; then the fraction inside mean +- 1.96 sd of the predictive variance (the Gaussian band)."""
     from lfd_sim.learn.dtw import dtw
     from lfd_sim.learn.resample import resample
 
     rel = np.asarray(demo.tcp_pos) - np.asarray(demo.objects[policy.frames[frame]])  # (n, 3)
     cols = resample(np.hstack([demo.joints, rel]), policy.T, time=np.asarray(demo.time)).values  # (T, 8)
     path = dtw(policy.joint_mean[:, :5], cols[:, :5]).path  # (L, 2): (policy step, demo step)
-    mean, sd = policy.rel_mean[frame][path[:, 0]], np.sqrt(policy.rel_var[frame][path[:, 0]])
-    dev = np.abs(cols[path[:, 1], 5:] - mean)
-    return [float(np.mean(dev <= k * sd)) for k in multipliers]
+    y, steps = cols[path[:, 1], 5:], path[:, 0]
+    out = []
+    for lv in levels:
+        lo, hi = policy.rel_band(frame, lv)
+        out.append(float(np.mean((y >= lo[steps]) & (y <= hi[steps]))))
+    mean, sd = policy.rel_mean[frame][steps], np.sqrt(policy.rel_var[frame][steps])
+    return out + [float(np.mean(np.abs(y - mean) <= 1.959963984540054 * sd))]
 
 
 def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed: int = 0,
@@ -204,8 +209,7 @@ def sweep_recovery(counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int = 12, seed
         policy = learn(subset(noisy, n), seed=seed)
         err = float(np.mean(truth.query(policy.rel_mean[frame])[0]))
         held = noisy.demos[n:]
-        ks = [policy.band_multiplier(lv) for lv in RECOVERY_LEVELS] + [1.959963984540054]
-        cov = np.mean([_band_coverage(policy, d, frame, ks) for d in held], axis=0) if held else np.full(4, np.nan)
+        cov = np.mean([_band_coverage(policy, d, frame) for d in held], axis=0) if held else np.full(4, np.nan)
         out.append(RecoveryPoint(n, err, float(cov[2]), len(held), float(cov[0]), float(cov[1]), float(cov[3])))
     return out
 

@@ -13,7 +13,7 @@ from lfd_sim.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess
 from lfd_sim.learn.hgp import HeteroscedasticGP
 from lfd_sim.learn.multi import fit_independent
-from lfd_sim.learn.predictive import Prediction, band_multiplier, replicate_dof
+from lfd_sim.learn.predictive import Prediction, band_multiplier, correlated_mean_correction, replicate_dof
 
 
 def _demos(n: int = 6, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -53,6 +53,26 @@ def test_full_cov_interval_uses_the_diagonal() -> None:
     np.testing.assert_allclose(hi, scipy.stats.norm.ppf(0.75) * np.array([2.0, 3.0]))
 
 
+def test_correlated_mean_correction() -> None:
+    np.testing.assert_allclose(correlated_mean_correction([0.01, 0.5], [1.0, 1.0], 4.0), [0.19, 0.0])
+    assert np.all(correlated_mean_correction([0.01], [1.0], math.inf) == 0.0)
+
+
+def test_mean_and_variance_are_those_of_before() -> None:
+    """The bands add attributes only: predict's pair is the latent posterior / predictive of Alg. 2.1 / 3.1."""
+    x, y = _demos(4)
+    t = np.linspace(0, 1, 5)
+    gp = GaussianProcess().fit(x, y)
+    mean, var = gp.predict(t)
+    ks = gp.kernel_(t[:, None], gp.groups_.inputs)
+    np.testing.assert_allclose(mean, ks @ gp.alpha_, rtol=1e-12)
+    h = HeteroscedasticGP(seed=0).fit(x, y)
+    m2, v2 = h.predict(t)
+    lm, lv = h.gp_.predict(t)
+    np.testing.assert_array_equal(m2, lm)
+    np.testing.assert_array_equal(v2, lv + h.noise_variance(t))
+
+
 def test_replicate_dof() -> None:
     assert replicate_dof(np.full(10, 6.0)) == 5.0
     assert replicate_dof(np.ones(10)) == math.inf
@@ -63,13 +83,18 @@ def test_models_carry_dof_and_keep_their_numbers() -> None:
     t = np.linspace(0, 1, 9)
     gp = GaussianProcess().fit(x, y)
     p = gp.predict(t)
-    assert gp.dof_ == 5.0 and p.dof == 5.0 and p.observation_noise == gp.noise_variance_
+    sn2 = gp.noise_variance_
+    assert gp.dof_ == 5.0 and p.dof == 5.0
+    # a new demonstration: the noise, and the mean uncertain by at least sigma_n^2 / n
+    np.testing.assert_allclose(p.observation_noise, sn2 + np.maximum(sn2 / 6 - p.variance, 0.0))
     lo, hi = p.interval(0.8)
-    half = scipy.stats.t.ppf(0.9, 5) * np.sqrt(p.variance + gp.noise_variance_)
+    half = scipy.stats.t.ppf(0.9, 5) * np.sqrt(np.maximum(p.variance, sn2 / 6) + sn2)
     np.testing.assert_allclose(hi - p.mean, half)
     h = HeteroscedasticGP(seed=0).fit(x, y)
     ph = h.predict(t)
-    assert ph.dof == 5.0 and ph.observation_noise == 0.0
+    r = h.noise_variance(t)
+    assert ph.dof == 5.0
+    np.testing.assert_allclose(ph.observation_noise, correlated_mean_correction(ph.variance - r, r, 5.0))
     lat = h.predict_latent(t)
     np.testing.assert_allclose(lat.interval(0.95)[1], ph.interval(0.95)[1])
     both = fit_independent(x, np.column_stack([y, 2 * y]), heteroscedastic=True, seed=0)

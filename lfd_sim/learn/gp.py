@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError, NumericalError
 from lfd_sim.learn.gaussian import cholesky_jitter
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
-from lfd_sim.learn.predictive import Prediction, replicate_dof
+from lfd_sim.learn.predictive import Prediction, correlated_mean_correction, replicate_dof
 from lfd_sim.learn.repeats import (
     Collapsed,
     Grouping,
@@ -346,12 +346,16 @@ class GaussianProcess:
             cov = self.kernel_(xs) - v.T @ v
             cov = 0.5 * (cov + cov.T)
             np.fill_diagonal(cov, np.maximum(np.diag(cov), 0.0))
-            return Prediction(mean, cov, self.dof_, self._observation_noise())
-        var = self.kernel_.diag(xs) - np.einsum("ij,ij->j", v, v)
-        return Prediction(mean, np.maximum(var, 0.0), self.dof_, self._observation_noise())
+            return Prediction(mean, cov, self.dof_, self._observation_noise(np.diag(cov)))
+        var = np.maximum(self.kernel_.diag(xs) - np.einsum("ij,ij->j", v, v), 0.0)
+        return Prediction(mean, var, self.dof_, self._observation_noise(var))
 
-    def _observation_noise(self) -> float:
-        return 0.0 if self._evidence.fixed else float(self.noise_variance_)
+    def _observation_noise(self, latent_var: Array) -> Array | float:
+        """What a new demonstration adds to the latent variance: sigma_n^2 and the correlated-mean term."""
+        if self._evidence.fixed:
+            return 0.0
+        sn2 = float(self.noise_variance_)
+        return sn2 + correlated_mean_correction(latent_var, sn2, self.dof_)
 
     @property
     def theta_(self) -> Array:

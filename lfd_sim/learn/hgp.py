@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.kernels import Kernel, SquaredExponential
-from lfd_sim.learn.predictive import replicate_dof
+from lfd_sim.learn.predictive import correlated_mean_correction, replicate_dof
 from lfd_sim.learn.repeats import Grouping, as_inputs, as_targets, group_inputs
 
 Array = NDArray[np.float64]
@@ -293,13 +293,16 @@ class HeteroscedasticGP:
         self._check_fitted("HeteroscedasticGP.predict")
         mean, var = self.gp_.predict(x_star, full_cov=full_cov)
         r = self.noise_variance(x_star)
-        return Prediction(mean, var + np.diag(r) if full_cov else var + r, self.dof_)
+        extra = correlated_mean_correction(np.diag(var) if full_cov else var, r, self.dof_)
+        return Prediction(mean, var + np.diag(r) if full_cov else var + r, self.dof_, extra)
 
     def predict_latent(self, x_star: ArrayLike, full_cov: bool = False) -> Prediction:
         """Posterior of the latent f at x_star (Eq. 3.3 without R(X*)); its ``interval`` adds r(x*)."""
         self._check_fitted("HeteroscedasticGP.predict_latent")
         mean, var = self.gp_.predict(x_star, full_cov=full_cov)
-        return Prediction(mean, var, self.dof_, self.noise_variance(x_star))
+        r = self.noise_variance(x_star)
+        extra = correlated_mean_correction(np.diag(var) if full_cov else var, r, self.dof_)
+        return Prediction(mean, var, self.dof_, r + extra)
 
     def log_marginal_likelihood(self) -> float:
         """log p(y | X, theta, R(X)) of the final GP with the estimated noise fixed (Eq. 2.35)."""

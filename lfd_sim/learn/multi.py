@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.errors import InputError
 from lfd_sim.learn.gp import GaussianProcess, Prediction
 from lfd_sim.learn.hgp import HeteroscedasticGP
+from lfd_sim.learn.predictive import correlated_mean_correction
 from lfd_sim.learn.repeats import as_inputs, group_inputs
 from lfd_sim.parallel import parallel_map
 
@@ -57,14 +58,19 @@ class IndependentGPs:
         Returns:
             :class:`~lfd_sim.learn.gp.Prediction` of mean (M, D) and variance (M, D).
         """
-        means, variances = [], []
+        means, variances, extras = [], [], []
         for m in self.models:
-            mean, var = m.predict(x_star)
-            if isinstance(m, GaussianProcess):
+            p = m.predict(x_star)
+            mean, var = p
+            if isinstance(m, GaussianProcess):  # the correlated-mean term on the latent variance, then the noise
+                extra = correlated_mean_correction(var, m.noise_variance_, m.dof_)
                 var = var + m.noise_variance_
+            else:
+                extra = np.broadcast_to(p.observation_noise, mean.shape)
             means.append(mean)
             variances.append(var)
-        return Prediction(np.stack(means, axis=1), np.stack(variances, axis=1), self.dof_)
+            extras.append(extra)
+        return Prediction(np.stack(means, axis=1), np.stack(variances, axis=1), self.dof_, np.stack(extras, axis=1))
 
     def predict_latent(self, x_star: ArrayLike) -> Prediction:
         """Posterior of the latent functions: mean (M, D) and variance (M, D), noise excluded."""

@@ -37,7 +37,7 @@ from lfd_sim.errors import InputError
 
 Array = NDArray[np.float64]
 
-__all__ = ["Prediction", "replicate_dof", "band_multiplier"]
+__all__ = ["Prediction", "replicate_dof", "band_multiplier", "correlated_mean_correction"]
 
 
 def replicate_dof(counts: Array) -> float:
@@ -49,6 +49,23 @@ def replicate_dof(counts: Array) -> float:
     """
     c = float(np.mean(counts)) if np.size(counts) else 1.0
     return c - 1.0 if c > 1.0 + 1e-12 else math.inf
+
+
+def correlated_mean_correction(latent_variance: ArrayLike, noise: ArrayLike, dof: float) -> Array:
+    """Variance to add so that the mean's uncertainty is at least ``r / n`` (correlated deviations).
+
+    The GP's latent variance ``V[f*]`` treats the n deviations at neighbouring steps as independent
+    evidence, so smoothing over k correlated steps shrinks it to about ``r / (n k)``. But a
+    demonstration's deviation is one smooth function: its neighbours carry the same deviation, and the
+    mean of n demonstrations is uncertain by ``r / n`` however many steps it pools. The band therefore
+    uses ``max(V[f*], r / n)``; this returns the difference ``max(0, r / n - V[f*])`` (0 without
+    repeats, ``dof`` infinite). Shapes broadcast; [y units^2].
+    """
+    lv = np.asarray(latent_variance, dtype=float)
+    r = np.asarray(noise, dtype=float)
+    if not math.isfinite(dof):
+        return np.zeros(np.broadcast(lv, r).shape)
+    return np.maximum(r / (dof + 1.0) - lv, 0.0)
 
 
 def _check_level(level: float, where: str) -> float:
