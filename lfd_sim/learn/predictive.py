@@ -15,9 +15,17 @@ steps later). The predictive density of a new draw from a normal population whos
 is known only through n samples -- the posterior predictive under the Jeffreys prior, or the
 classical prediction interval -- is a Student-t with n - 1 degrees of freedom, centred on the
 mean, with scale ``s sqrt(1 + 1/n)``. The GP's predictive variance ``V[f*] + r(x*)`` is that
-scale squared (``V[f*]`` ~ r / n is the uncertainty of the mean), so the band is
-``mean +- t_{n-1}((1 + level) / 2) sqrt(V[f*] + r(x*))``. For 6 demonstrations the 95%
-multiplier is 2.57 instead of 1.96; for 3 it is 4.30; as n grows it tends to 1.96.
+scale squared if ``V[f*]`` is the uncertainty of the mean, r / n. The GP's ``V[f*]`` is
+smaller: it pools the neighbouring steps as if their deviations were independent. They are not
+(the same smooth deviation functions), so the band uses ``max(V[f*], r / n)``
+(:func:`correlated_mean_correction`, carried as :attr:`Prediction.observation_noise`):
+
+    mean +- t_{n-1}((1 + level) / 2) sqrt(max(V[f*], r(x*) / n) + r(x*))
+
+For 6 demonstrations the 95% multiplier is 2.57 instead of 1.96; for 3 it is 4.30; for 2 it
+is 12.7 (a Cauchy: two demonstrations say little about their spread); as n grows it tends to
+1.96. Measured (leave-one-out over LASA's 30 shapes, 6 training demonstrations): 50 / 82 / 95%
+of held-out points inside the 50 / 80 / 95% bands, against 89% inside mean +- 1.96 sd.
 
 The variance itself is unchanged: the product of Gaussians of Algorithm 3.2 still weighs
 constraints by ``1 / var``, and a common factor of all variances (the multiplier at one n
