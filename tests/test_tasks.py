@@ -20,7 +20,7 @@ def test_the_registry_lists_and_gets_every_task():
     for name in tasks.names():
         task = tasks.get(name)
         assert isinstance(task, Task) and task.name == name and tasks.get(task) is task
-    with pytest.raises(InputError, match=r"task 'juggling': expected one of \['figure-eight', 'grasp-empty'\]"):
+    with pytest.raises(InputError, match=r"task 'juggling': expected one of \['figure-eight', 'grasp-empty', "):
         tasks.get("juggling")
 
 
@@ -39,7 +39,9 @@ def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path):
     assert first == second  # the same seed, the same record, bit for bit
     assert first["task"] == name and first["failure"] != "diverged", first
     for key in task.record_fields:
-        values = np.ravel(first[key]) if first[key] is not None else []
+        if isinstance(first[key], str) or first[key] is None:
+            continue
+        values = np.ravel(first[key])
         assert all(isinstance(v, (bool, np.bool_)) or math.isfinite(float(v)) for v in values), (key, first[key])
     demos = None if task.trial_demonstrations else task.demonstrations(2, seed=2, workers=1)
     condition = task.conditions(1, 2, 2 if task.trial_demonstrations else demos)[0]

@@ -3,6 +3,7 @@
     lfd-sim figure-eight [options]     Experiment I   (as python experiments/figure_eight.py)
     lfd-sim grasp-empty [options]      Experiment II  (as python experiments/grasp_empty.py)
     lfd-sim evaluate [options]         the harness    (as python experiments/evaluate.py)
+    lfd-sim lasa-writing [options]     the arm writes a LASA shape (as python experiments/lasa_writing.py)
     lfd-sim teach TASK [options]       record demonstrations (as python -m lfd_sim.teach)
     lfd-sim list                       the registered tasks and methods
 
@@ -19,6 +20,7 @@ SUBCOMMANDS = {
     "figure-eight": "lfd_sim.commands.figure_eight",
     "grasp-empty": "lfd_sim.commands.grasp_empty",
     "evaluate": "lfd_sim.commands.evaluate",
+    "lasa-writing": "lfd_sim.commands.lasa_writing",
     "teach": "lfd_sim.teach.__main__",
 }
 

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
 REGISTRY: dict[str, str] = {
     "figure-eight": "lfd_sim.tasks.figure_eight:TASK",
     "grasp-empty": "lfd_sim.tasks.grasp_empty:TASK",
+    "lasa-writing": "lfd_sim.tasks.lasa_writing:TASK",
 }
 
 DEFAULT = "grasp-empty"  # what the harness evaluates when no task is named

@@ -188,3 +188,17 @@ def plot_fusion(rep: Any, policy: Any, objects: dict, path: str | Path) -> Path:
     ax.set(xlabel="time step")
     ax.legend(fontsize=7)
     return save(fig, path, tight=False)
+
+
+def plot_writing(executed: np.ndarray, train: list[np.ndarray], held: np.ndarray, title: str,
+                 path: str | Path) -> Path:
+    """The LASA writing task in its plane: the human strokes learned from (grey), the held-out one
+    (dashed) and the arm's executed path (red); all (n, 2) [m] in the plane."""
+    fig, ax = subplots(figsize=(5.5, 5.2))
+    for k, s in enumerate(train):
+        ax.plot(s[:, 0] * 100, s[:, 1] * 100, color="0.6", lw=0.8, label="human strokes learned from" if k == 0 else None)
+    ax.plot(held[:, 0] * 100, held[:, 1] * 100, "k--", lw=1.2, label="held-out human stroke")
+    ax.plot(executed[:, 0] * 100, executed[:, 1] * 100, "C3", lw=1.6, label="executed by the arm (MuJoCo)")
+    ax.set(xlabel="across [cm]", ylabel="up [cm]", aspect="equal", title=title)
+    ax.legend(fontsize=7, loc="best")
+    return save(fig, path)
