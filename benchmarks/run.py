@@ -75,15 +75,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
 
-    from lfd_sim.methods.baselines import placement_of
+    from lfd_sim import tasks
+    from lfd_sim.tasks.grasp_empty import placement_condition, placement_of
     from lfd_sim.learn.align import align
     from lfd_sim.learn.dtw import dtw
     from lfd_sim.learn.multi import fit_independent
     from lfd_sim.learn.resample import resample
-    from lfd_sim.eval.pipeline import grasp_trial, reproduce_with, to_trajectory
     from lfd_sim.methods.gp_policy import demo_matrix, learn
+    from lfd_sim.methods.thesis import GPPlanner
+    from lfd_sim.sim.plan import servo_trajectory
     from lfd_sim.sim.kinematics import Kinematics
-    from lfd_sim.sim.model import TCP_SITE, load_model
+    from lfd_sim.sim.model import arm_index, load_model
     from lfd_sim.tasks.grasp_empty import sample_placement
     from lfd_sim.teach.grasp_empty import demonstrations, run_trial
 
@@ -156,9 +158,10 @@ def main(argv: list[str] | None = None) -> int:
     log("reproduction ...")
     placement = sample_placement(np.random.default_rng(args.seed + 1))
     objects = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
-    t_rep, rep = best_time(lambda: reproduce_with(policy, kin, objects, "joint+task"), args.repeats)
+    planner, task = GPPlanner(policy, "joint+task"), tasks.get("grasp-empty")
+    t_rep, rep = best_time(lambda: planner.reproduce(objects), args.repeats)
     data = mujoco.MjData(model)
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, TCP_SITE)
+    site = arm_index(model).tcp
     jacp = np.zeros((3, model.nv))
 
     def raw_kinematics() -> None:
@@ -172,12 +175,13 @@ def main(argv: list[str] | None = None) -> int:
                     "raw mj_kinematics + mj_jacSite", t_raw))
 
     log("playback ...")
-    traj = to_trajectory(rep)
+    traj = servo_trajectory(planner.plan(rep))
     n_play = trial_steps(model, traj.duration)
     t_play, _ = best_time(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), args.repeats)
     t_bare, _ = best_time(lambda: bare_steps(model, placement, n_play, rep.joints[0]), args.repeats)
     rows.append(row(f"playback + scoring ({traj.duration:.1f} s motion)", t_play, f"bare mj_step x {n_play}", t_bare))
-    t_trial, _ = best_time(lambda: grasp_trial(policy, model, placement), args.repeats)
+    condition = placement_condition(placement)
+    t_trial, _ = best_time(lambda: task.play(planner(objects), condition, demos), args.repeats)
     rows.append(row("whole grasp trial (reproduce, play, score)", t_trial, f"bare mj_step x {n_play}", t_bare))
 
     log("rendering ...")

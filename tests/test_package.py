@@ -7,6 +7,7 @@ into a fresh virtual environment that sees this environment's dependencies throu
 
 import json
 import os
+import shutil
 import site
 import subprocess
 import sys
@@ -28,8 +29,11 @@ def _run(cmd, cwd, env=None, timeout=300):
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     base = tmp_path_factory.mktemp("wheel")
+    source = base / "source"  # a copy: the build writes build/ and *.egg-info, and must not see stale ones
+    shutil.copytree(ROOT, source, symlinks=True, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "dist", "results", "*.egg-info", "__pycache__", ".pytest_cache", ".hypothesis"))
     _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(base / "dist"),
-          str(ROOT)], cwd=base)
+          str(source)], cwd=base)
     (wheel,) = (base / "dist").glob("lfd_sim-*.whl")
     venv = base / "venv"
     _run([sys.executable, "-m", "venv", "--without-pip", str(venv)], cwd=base)
