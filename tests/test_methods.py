@@ -99,3 +99,23 @@ def test_a_broken_method_fails_its_trials_with_the_reason_and_the_others_run(dem
             assert not r["success"] and r["failure"] == failure and detail in r["detail"], r
     assert by[("plugin_methods:learn_with_seed", 0)]["seed"] == 3  # the harness's seed reached learn
     assert set(result.summary["methods"]) == set(names)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["grasp-empty", "figure-eight"])
+def test_the_evaluate_script_runs_an_outside_method_next_to_full(task, tmp_path):
+    """The issue's done criterion, as a user types it: module:function beside full, the same statistics."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    cmd = [sys.executable, "experiments/evaluate.py", "--task", task, "--methods", "full", "examples.frame_switching:learn",
+           "--trials", "1", "--demos", "2", "--workers", "1", "--no-plots", "--out", str(tmp_path)]
+    proc = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    outside = summary["methods"]["examples.frame_switching:learn"]
+    assert outside["n"] == 1 and set(outside) == set(summary["methods"]["full"])  # the same statistics
+    assert "examples.frame_switching:learn" in summary["vs_full"]
