@@ -84,14 +84,12 @@ def main(argv: list[str] | None = None) -> int:
     from lfd_sim.methods.gp_policy import demo_matrix, learn
     from lfd_sim.methods.thesis import GPPlanner
     from lfd_sim.sim.plan import servo_trajectory
-    from lfd_sim.sim.kinematics import Kinematics
     from lfd_sim.sim.model import arm_index, load_model
     from lfd_sim.tasks.grasp_empty import sample_placement
     from lfd_sim.teach.grasp_empty import demonstrations, run_trial
 
     rows: list[str] = []
     model = load_model("cup_trash")
-    kin = Kinematics(model)
     log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
 
     log("demonstrations ...")

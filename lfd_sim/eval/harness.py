@@ -20,7 +20,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator
 
-import numpy as np
 
 from lfd_sim.core.cli import Progress, atomic_write_json, atomic_write_text
 from lfd_sim.core.errors import InputError

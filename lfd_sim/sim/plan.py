@@ -75,7 +75,7 @@ def check_plan(plan: Any, lower: np.ndarray, upper: np.ndarray) -> Plan:
         i = int(np.argmax(np.diff(time) <= 0))
         raise PlanError(f"plan time: not strictly increasing at index {i + 1} ({time[i]} then {time[i + 1]} s)")
     joints = _array(plan.joints, "joints", (T, 5))
-    gripper = _array(plan.gripper, "gripper", (T,))
+    _array(plan.gripper, "gripper", (T,))  # finite and of the right shape (the servo command clips its range)
     below, above = joints < lower - LIMIT_TOLERANCE, joints > upper + LIMIT_TOLERANCE
     if below.any() or above.any():
         t, j = np.argwhere(below | above)[0]

@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any, Callable
 
-import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
