@@ -4,29 +4,17 @@
                                    [--seed S] [--workers W] [--out DIR] [--resume]
                                    [--scheduler local|tcp://host:port] [--demos N|FILE]
 
-Writes DIR/trials.jsonl (one line per finished trial), DIR/summary.json, DIR/summary.md and
-DIR/success.png, DIR/failures.png. Built-in methods: full joint-only task-only homoscedastic
-no-dtw nearest-demo gmr replay-ceiling; any other as package.module:function (README, "Bring your
-own method") or through an installed package's entry point group lfd_sim.methods.
+Options and outputs: ``--help``, or :mod:`lfd_sim.commands.evaluate`, where the command lives (also as
+``lfd-sim evaluate``).
 """
-
-from __future__ import annotations
 
 from pathlib import Path
 
-from lfd_sim.core.runtime import configure_command_line
+from lfd_sim.commands import script
 
-configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
-from lfd_sim.commands.evaluate import main as command  # noqa: E402
-from lfd_sim.core.cli import exit_now, run  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def main(argv: list[str] | None = None) -> int:
-    """The command with its outputs under the repository's results/ by default."""
-    return command(argv, results=ROOT / "results")
-
+main = script("evaluate", Path(__file__).resolve().parents[1] / "results")  # outputs under the repository's results/
 
 if __name__ == "__main__":
+    from lfd_sim.core.cli import exit_now, run
+
     exit_now(run(main))

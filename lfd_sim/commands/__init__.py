@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import importlib
 import sys
+from pathlib import Path
+from typing import Callable
 
 SUBCOMMANDS = {
     "figure-eight": "lfd_sim.commands.figure_eight",
@@ -23,6 +25,18 @@ SUBCOMMANDS = {
     "lasa-writing": "lfd_sim.commands.lasa_writing",
     "teach": "lfd_sim.teach.__main__",
 }
+
+
+def script(name: str, results: Path) -> Callable[[list[str] | None], int]:
+    """The ``main`` of an ``experiments/`` script: subcommand ``name`` with its outputs under ``results``.
+
+    Configures the process first (before NumPy and MuJoCo load), as every command line does.
+    """
+    from lfd_sim.core.runtime import configure_command_line
+
+    configure_command_line()
+    module = importlib.import_module(SUBCOMMANDS[name])
+    return lambda argv=None: module.main(argv, results=results)
 
 
 def _list(argv: list[str] | None = None) -> int:

@@ -129,6 +129,19 @@ class Task(abc.ABC):
              on_step: StepHook | None = None) -> TrialResult:
         """Play a checked ``plan`` under ``condition`` in the physics and score it."""
 
+    def play_from_rest(self, plan: Plan, on_sample: StepHook | None = None, on_step: StepHook | None = None
+                       ) -> PlaybackLog:
+        """Play ``plan``'s servo trajectory in the scene from rest at its first step (for a task with nothing
+        to place), sampled at the demonstrations' 100 Hz."""
+        from lfd_sim.sim.plan import servo_trajectory
+        from lfd_sim.sim.playback import at_rest, play
+        from lfd_sim.teach.common import RATE_HZ
+
+        model = self.model()
+        traj = servo_trajectory(plan)
+        return play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
+                    on_sample=on_sample, on_step=on_step)
+
     @abc.abstractmethod
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
         """The record of a trial that never reached the physics (say, the policy raised)."""

@@ -14,7 +14,7 @@ from scipy.spatial import cKDTree
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.sim.plan import Plan, servo_trajectory
+from lfd_sim.sim.plan import Plan
 from lfd_sim.tasks.base import Condition, StepHook, Task, TrialResult
 
 
@@ -132,13 +132,7 @@ class FigureEightTask(Task):
     def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
              on_step: StepHook | None = None) -> TrialResult:
         """Played from rest at the plan's first step; scored against the curve and the demonstrations."""
-        from lfd_sim.sim.playback import at_rest, play
-        from lfd_sim.teach.common import RATE_HZ
-
-        model = self.model()
-        traj = servo_trajectory(plan)
-        log = play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
-                   on_sample=on_sample, on_step=on_step)
+        log = self.play_from_rest(plan, on_sample, on_step)
         s = PathScore(float("inf"), float("inf"), float("inf")) if log.diverged else score_path(log.tcp_pos, self.curve)
         best = min(score_path(d.tcp_pos, self.curve).rms_error_m for d in demos.demos)
         failure = None

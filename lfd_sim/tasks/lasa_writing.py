@@ -20,7 +20,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.sim.plan import Plan, servo_trajectory
+from lfd_sim.sim.plan import Plan
 from lfd_sim.tasks.base import Condition, StepHook, Task, TrialResult
 
 PATH_SAMPLES = 200  # both paths resampled (by time) to this many points before DTW
@@ -104,13 +104,9 @@ class LasaWritingTask(Task):
     def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
              on_step: StepHook | None = None) -> TrialResult:
         from lfd_sim.learn.align import align
-        from lfd_sim.sim.playback import at_rest, play
-        from lfd_sim.teach.common import RATE_HZ
 
-        model = self.model()
-        traj = servo_trajectory(plan)
-        log = play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
-                   on_sample=on_sample, on_step=on_step)
+
+        log = self.play_from_rest(plan, on_sample, on_step)
         held, train, plane = self._human(demos, condition)
         human = [dtw_rms(s, held) for s in train]
         record = {"shape": condition["shape"], "held_out": int(condition["held_out"]),
