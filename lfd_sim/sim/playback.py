@@ -72,12 +72,19 @@ class JointTrajectory:
 def at_rest(model: mujoco.MjModel, joints: np.ndarray, gripper: float) -> mujoco.MjData:
     """A fresh MjData with the arm resting at ``joints`` (5,) [rad], fingers at ``gripper`` [m], servos holding there."""
     data = mujoco.MjData(model)
+    set_rest(model, data, joints, gripper)
+    return data
+
+
+def set_rest(model: mujoco.MjModel, data: mujoco.MjData, joints: np.ndarray, gripper: float) -> None:
+    """Reset ``data`` (mj_resetData) and rest the arm at ``joints`` (5,) [rad], fingers at ``gripper`` [m]
+    (what :func:`at_rest` does to a fresh MjData; an environment's reset does it to its own)."""
+    mujoco.mj_resetData(model, data)
     index = arm_index(model)
     data.qpos[index.qpos] = joints
     data.qpos[index.gripper_qpos] = gripper
     data.ctrl[index.actuators] = joints
     data.ctrl[index.gripper_actuator] = gripper
-    return data
 
 
 def servo_lead(model: mujoco.MjModel, index: ArmIndex | None = None) -> np.ndarray:

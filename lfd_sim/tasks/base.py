@@ -13,7 +13,7 @@ and the same condition gives the same record, bit for bit, anywhere.
 from __future__ import annotations
 
 import abc
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, Protocol
 
 import mujoco
 import numpy as np
@@ -32,6 +32,19 @@ class TrialResult(NamedTuple):
 
     record: dict[str, Any]
     log: PlaybackLog | None
+
+
+class EpisodeScorer(Protocol):
+    """A task's scorer, fed as a rollout goes (:meth:`Task.scorer`): the trials' own criteria, step by step.
+
+    ``observe(data)`` at every recorded sample (the first at t = 0 included); ``result(model, data, diverged)``
+    at any moment: ``{"success": bool, "failure": str | None, "detail": str | None}`` as the task's trial
+    record would say if the rollout ended now.
+    """
+
+    def observe(self, data: mujoco.MjData) -> None: ...
+
+    def result(self, model: mujoco.MjModel, data: mujoco.MjData, diverged: str | None = None) -> dict[str, Any]: ...
 
 
 class Task(abc.ABC):
@@ -128,6 +141,43 @@ class Task(abc.ABC):
     def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
              on_step: StepHook | None = None) -> TrialResult:
         """Play a checked ``plan`` under ``condition`` in the physics and score it."""
+
+    # --- episodes (lfd_sim.envs): a new task gets an environment from these defaults ----------------
+    episode_seconds: float = 20.0  # [s] an environment episode's time limit
+
+    def nominal_condition(self) -> Condition:
+        """The condition an environment uses when told "nominal": the fixed one, or {} if the task has none."""
+        from lfd_sim.core.errors import InputError
+
+        try:
+            return self.fixed_condition()
+        except InputError:
+            return {}
+
+    def draw_condition(self, rng: np.random.Generator) -> Condition:
+        """A condition drawn with ``rng``: each object in its region (:attr:`regions`); nominal without objects."""
+        if not self.regions:
+            return self.nominal_condition()
+        return self.condition_at({name: self.regions[name].sample(rng) for name in self.objects})
+
+    def start(self, condition: Condition) -> tuple[np.ndarray, float]:
+        """Where an episode starts: joint angles (5,) [rad] and finger opening [m] (default: home, open)."""
+        from lfd_sim.sim.model import GRIPPER_OPEN_MAX, home_qpos
+
+        return home_qpos(self.model()), GRIPPER_OPEN_MAX
+
+    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: Condition) -> None:
+        """Set up the scene in ``data`` (the arm already at rest) for ``condition``, as :meth:`play` does
+        before its first sample; ``data.time`` is then the episode's t = 0. Default: nothing to place."""
+
+    def scorer(self, model: mujoco.MjModel, condition: Condition,
+               demos: DemonstrationSet | None = None) -> EpisodeScorer:
+        """The scorer :meth:`play` uses, for a rollout in ``model`` under ``condition``."""
+        raise NotImplementedError(f"task {self.name!r} has no episode scorer")
+
+    def extra_observations(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
+        """Observations of the task's own beyond the arm's and the objects' (float64 arrays); default none."""
+        return {}
 
     @abc.abstractmethod
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:

@@ -87,6 +87,40 @@ HAUSDORFF_LIMIT = 0.02  # [m] success: the drawn eight within 2 cm of the ideal 
 # ... and an RMS error below the best demonstration's (the policy is better than its teachers)
 
 
+def verdict(path: np.ndarray, curve: FigureEight, diverged: str | None, best_demo_rms: float | None) -> dict[str, Any]:
+    """A trial's success, failure, detail and path scores from its TCP path (n, 3) [m]; the RMS criterion
+    only where the best demonstration's RMS is known (``best_demo_rms``; an environment has none)."""
+    inf = float("inf")
+    s = PathScore(inf, inf, inf) if diverged or len(path) < 2 else score_path(path, curve)
+    failure = None
+    if diverged:
+        failure = "diverged"
+    elif s.hausdorff_m >= HAUSDORFF_LIMIT:
+        failure = "hausdorff >= 2 cm"
+    elif best_demo_rms is not None and s.rms_error_m >= best_demo_rms:
+        failure = "rms above best demo"
+    return {"success": failure is None, "failure": failure, "detail": diverged,
+            "rms_error_m": float(s.rms_error_m), "hausdorff_m": float(s.hausdorff_m), "max_error_m": float(s.max_error_m)}
+
+
+class PathScorer:
+    """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the TCP
+    path at every sample, :func:`verdict` on the path so far."""
+
+    def __init__(self, model: Any, curve: FigureEight, best_demo_rms: float | None) -> None:
+        from lfd_sim.sim.model import arm_index
+
+        self.tcp = arm_index(model).tcp
+        self.curve, self.best = curve, best_demo_rms
+        self.path: list[np.ndarray] = []
+
+    def observe(self, data: Any) -> None:
+        self.path.append(data.site_xpos[self.tcp].copy())
+
+    def result(self, model: Any, data: Any, diverged: str | None = None) -> dict[str, Any]:
+        return verdict(np.array(self.path).reshape(-1, 3), self.curve, diverged, self.best)
+
+
 class FigureEightTask(Task):
     """Draw the figure eight in the air (Experiment I): no objects; each trial learns from a set of
     demonstrations of its own, recorded from the trial's seed; scored on the executed TCP path."""
@@ -139,20 +173,32 @@ class FigureEightTask(Task):
         traj = servo_trajectory(plan)
         log = play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
                    on_sample=on_sample, on_step=on_step)
-        s = PathScore(float("inf"), float("inf"), float("inf")) if log.diverged else score_path(log.tcp_pos, self.curve)
-        best = min(score_path(d.tcp_pos, self.curve).rms_error_m for d in demos.demos)
-        failure = None
-        if log.diverged:
-            failure = "diverged"
-        elif s.hausdorff_m >= HAUSDORFF_LIMIT:
-            failure = "hausdorff >= 2 cm"
-        elif s.rms_error_m >= best:
-            failure = "rms above best demo"
-        record = {"success": failure is None, "failure": failure, "detail": log.diverged,
-                  "rms_error_m": float(s.rms_error_m), "hausdorff_m": float(s.hausdorff_m),
-                  "max_error_m": float(s.max_error_m), "best_demo_rms_m": float(best),
+        best = self.best_demo_rms(demos)
+        record = {**verdict(log.tcp_pos, self.curve, log.diverged, best), "best_demo_rms_m": float(best),
                   "demo_seed": condition.get("demo_seed")}
         return TrialResult({**record, **dict(plan.info)}, log)
+
+    def best_demo_rms(self, demos: DemonstrationSet) -> float:
+        """The smallest RMS error [m] of a demonstration's TCP path to the curve."""
+        return min(score_path(d.tcp_pos, self.curve).rms_error_m for d in demos.demos)
+
+    # --- episodes (lfd_sim.envs) -----------------------------------------------------------------
+    @property
+    def episode_seconds(self) -> float:  # type: ignore[override]
+        return 1.5 * self.curve.duration  # [s] the eight, the teacher's delay and hold, and slack
+
+    def start(self, condition: Condition) -> tuple[np.ndarray, float]:
+        """The teacher's start: the TCP at the curve's start, gripper horizontal, fingers as drawn."""
+        from lfd_sim.teach.figure_eight import GRIPPER_GAP, start_posture
+
+        return start_posture(self.kinematics(), self.curve), GRIPPER_GAP
+
+    def scorer(self, model: Any, condition: Condition, demos: DemonstrationSet | None = None) -> PathScorer:
+        return PathScorer(model, self.curve, None if demos is None else self.best_demo_rms(demos))
+
+    def extra_observations(self, data: Any) -> dict[str, np.ndarray]:
+        """``phase``: (1,) time / the curve's nominal duration (1 where an unhurried eight ends)."""
+        return {"phase": np.array([data.time / self.curve.duration])}
 
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
         inf = float("inf")

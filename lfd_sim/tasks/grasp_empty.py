@@ -268,6 +268,21 @@ def score_record(score: GraspScore) -> dict[str, Any]:
             "cup_xy": list(score.cup_xy), "trash_xy": list(score.trash_xy)}
 
 
+class GraspScorer:
+    """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the
+    :class:`GraspMonitor` at every sample, :func:`score` of the state at any moment."""
+
+    def __init__(self, model: mujoco.MjModel, placement: Placement) -> None:
+        self.monitor = GraspMonitor(model)
+        self.placement = placement
+
+    def observe(self, data: mujoco.MjData) -> None:
+        self.monitor(data)
+
+    def result(self, model: mujoco.MjModel, data: mujoco.MjData, diverged: str | None = None) -> dict[str, Any]:
+        return score_record(score(model, data, self.monitor, self.placement, diverged=diverged))
+
+
 # --- the registered task ---------------------------------------------------------------------------
 
 class GraspEmptyTask(Task):
@@ -284,6 +299,21 @@ class GraspEmptyTask(Task):
     record_fields = ("balls_in_trash", "balls_total", "lifted", "max_lift_m", "max_tilt_before_pour_deg",
                      "cup_xy", "trash_xy")
     regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
+    episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling
+
+    def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
+        """The teacher's nominal start posture (0.53 m out, 0.25 m up), fingers open."""
+        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
+
+        return start_posture(self.kinematics(), None)[0], OPEN_GAP
+
+    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: dict[str, Any]) -> None:
+        from lfd_sim.teach.grasp_empty import prepare_scene
+
+        prepare_scene(model, data, condition_placement(condition))
+
+    def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> GraspScorer:
+        return GraspScorer(model, condition_placement(condition))
 
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
                        conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:

@@ -126,6 +126,18 @@ class Trial(NamedTuple):
     score: GraspScore
 
 
+def prepare_scene(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
+    """Place the objects at ``placement``, let the balls settle for :data:`SETTLE` s, restart the clock at 0.
+
+    The arm is where ``data`` holds it (:func:`~lfd_sim.sim.playback.at_rest`). Every trial, demonstration
+    and environment episode of grasp-empty starts from here.
+    """
+    place_objects(model, data, placement)
+    for _ in range(int(round(SETTLE / model.opt.timestep))):
+        mujoco.mj_step(model, data)
+    data.time = 0.0
+
+
 def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory, q_start: np.ndarray,
               gripper_start: float = OPEN_GAP, on_sample: Callable[[mujoco.MjData], None] | None = None,
               on_step: Callable[[mujoco.MjData], None] | None = None) -> Trial:
@@ -134,10 +146,7 @@ def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory
     Used alike by the teacher and by reproduction: the same physics and the same scoring.
     """
     data = at_rest(model, q_start, gripper_start)
-    place_objects(model, data, placement)
-    for _ in range(int(round(SETTLE / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    data.time = 0.0
+    prepare_scene(model, data, placement)
     monitor = GraspMonitor(model)
 
     def sample(d: mujoco.MjData) -> None:

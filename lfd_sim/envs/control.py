@@ -1,0 +1,168 @@
+"""Every registered task as a dm_control environment (``dm_control.rl.control``).
+
+:func:`load` builds a :class:`dm_control.rl.control.Environment` around :class:`EpisodeTask`, which
+takes everything from the task object: its scene model, where an episode starts (:meth:`Task.start`),
+how the scene is set up (:meth:`Task.prepare`), its scorer (:meth:`Task.scorer`) and its extra
+observations. Nothing here knows a task by name.
+
+Physics: the model is a private copy of ``task.model()`` (placing objects may edit the model, as
+grasp-empty moves the bin) wrapped by ``dm_control.mujoco.Physics.from_model``; every physics step
+is one ``mujoco.mj_step`` (``legacy_step`` off), exactly as :func:`lfd_sim.sim.playback.play` steps, so
+the same controls give the same states bit for bit.
+
+Actions, (6,) float64: the five joints' position targets [rad] and the gripper's per-finger opening
+command [m], held for one control step of 0.01 s (100 Hz, the demonstrations' rate; 5 physics steps).
+
+Observations (an OrderedDict of float64 arrays): ``joints`` (5,) [rad], ``joint_velocities`` (5,)
+[rad/s], ``gripper`` (1,) per-finger opening [m], ``tcp_pos`` (3,) [m], ``tcp_quat`` (4,) (w, x, y, z),
+``<object>_pos`` (3,) [m] for each of the task's objects, the task's own (figure eight: ``phase`` (1,),
+time / nominal duration), and ``success`` (1,): 1.0 if the task's scorer would call the episode a
+success were it to end now. Reward: that same success as 1.0 or 0.0; discount 1. The scorer's full
+verdict (``success``, ``failure``, ``detail``) is :attr:`EpisodeTask.result` after every step.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections import OrderedDict
+from collections.abc import Mapping
+from typing import Any
+
+import mujoco
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+from dm_control.rl import control
+from dm_env import specs
+
+from lfd_sim.core.errors import InputError
+from lfd_sim.sim.model import GRIPPER_OPEN_MAX, arm_index, body_id
+from lfd_sim.sim.playback import JointTrajectory, check_state, servo_lead, set_rest
+from lfd_sim.tasks import get as get_task
+from lfd_sim.tasks.base import Condition, Task
+
+CONTROL_TIMESTEP = 0.01  # [s] 100 Hz, the demonstrations' sampling rate
+CONDITIONS = ("nominal", "random")  # or a condition dict of the task
+
+
+class EpisodeTask(control.Task):
+    """A registered lfd_sim task as a ``dm_control.rl.control.Task`` (see the module's docstring).
+
+    condition: "nominal" (the task's :meth:`~lfd_sim.tasks.base.Task.nominal_condition` every episode),
+    "random" (each episode's condition drawn with :attr:`rng`, :meth:`~lfd_sim.tasks.base.Task.draw_condition`)
+    or a condition dict; rng: the one source of randomness.
+    """
+
+    def __init__(self, task: Task, condition: str | Condition = "nominal", rng: np.random.Generator | None = None) -> None:
+        if not (isinstance(condition, Mapping) or condition in CONDITIONS):
+            raise InputError(f"condition {condition!r}: expected one of {list(CONDITIONS)} or a condition dict of "
+                             f"task {task.name!r}")
+        if isinstance(condition, Mapping):
+            task.check_condition(dict(condition))
+        self.task = task
+        self.condition_kind = condition
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.condition: Condition = {}
+        self.result: dict[str, Any] = {}
+        self.options: dict[str, Any] = {}  # for the next episode only: "condition", "joints", "gripper"
+        self._scorer: Any = None
+        self._index: Any = None
+
+    # --- episodes ------------------------------------------------------------------------------
+    def episode_condition(self) -> Condition:
+        """The next episode's condition (draws from :attr:`rng` when "random")."""
+        chosen = self.options.get("condition", self.condition_kind)
+        if isinstance(chosen, Mapping):
+            self.task.check_condition(dict(chosen), allow_outside=True)
+            return dict(chosen)
+        if chosen not in CONDITIONS:
+            raise InputError(f"option condition {chosen!r}: expected one of {list(CONDITIONS)} or a condition dict")
+        return self.task.nominal_condition() if chosen == "nominal" else self.task.draw_condition(self.rng)
+
+    def initialize_episode(self, physics: dm_mujoco.Physics) -> None:
+        model, data = physics.model.ptr, physics.data.ptr
+        self._index = arm_index(model)
+        self.condition = self.episode_condition()
+        joints, gripper = self.task.start(self.condition)
+        joints = np.asarray(self.options.get("joints", joints), dtype=float)
+        gripper = float(self.options.get("gripper", gripper))
+        if joints.shape != (5,) or not np.all(np.isfinite(joints)):
+            raise InputError(f"option joints: expected 5 finite joint angles [rad], got {joints.tolist()}")
+        self.options = {}
+        set_rest(model, data, joints, gripper)
+        self.task.prepare(model, data, self.condition)
+        mujoco.mj_forward(model, data)
+        self._scorer = self.task.scorer(model, self.condition)
+        self._scorer.observe(data)
+        self.result = self._scorer.result(model, data)
+
+    def before_step(self, action: np.ndarray, physics: dm_mujoco.Physics) -> None:
+        action = np.asarray(action, dtype=float)
+        if action.shape != (6,) or not np.all(np.isfinite(action)):
+            raise InputError(f"action: expected 6 finite numbers (5 joint targets [rad], gripper [m]), got {action!r}")
+        data = physics.data.ptr
+        data.ctrl[self._index.actuators] = action[:5]
+        data.ctrl[self._index.gripper_actuator] = action[5]
+
+    def after_step(self, physics: dm_mujoco.Physics) -> None:
+        model, data = physics.model.ptr, physics.data.ptr
+        check_state(model, data)  # raises SimulationDiverged naming the reason
+        self._scorer.observe(data)
+        self.result = self._scorer.result(model, data)
+
+    # --- specs and observations ---------------------------------------------------------------
+    def action_spec(self, physics: dm_mujoco.Physics) -> specs.BoundedArray:
+        index = arm_index(physics.model.ptr)
+        return specs.BoundedArray((6,), np.float64, np.append(index.lower, 0.0), np.append(index.upper, GRIPPER_OPEN_MAX),
+                                  name="joint targets [rad] and gripper opening [m]")
+
+    def observation_spec(self, physics: dm_mujoco.Physics) -> OrderedDict:
+        return OrderedDict((k, specs.Array(v.shape, np.float64, name=k)) for k, v in self.get_observation(physics).items())
+
+    def get_observation(self, physics: dm_mujoco.Physics) -> OrderedDict:
+        model, data = physics.model.ptr, physics.data.ptr
+        index = self._index or arm_index(model)
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, data.site_xmat[index.tcp])
+        obs = OrderedDict(joints=data.qpos[index.qpos].copy(), joint_velocities=data.qvel[index.dof].copy(),
+                          gripper=np.array([data.qpos[index.gripper_qpos[0]]]), tcp_pos=data.site_xpos[index.tcp].copy(),
+                          tcp_quat=quat)
+        for name in self.task.objects:
+            obs[f"{name}_pos"] = data.xpos[body_id(model, name)].copy()
+        obs.update(self.task.extra_observations(data))
+        obs["success"] = np.array([1.0 if self.result.get("success") else 0.0])
+        return OrderedDict((k, np.asarray(v, dtype=np.float64)) for k, v in obs.items())
+
+    def get_reward(self, physics: dm_mujoco.Physics) -> float:
+        return 1.0 if self.result.get("success") else 0.0
+
+
+def load(task: str | Task, condition: str | Condition = "nominal", seed: int = 0,
+         time_limit: float | None = None) -> control.Environment:
+    """A ``dm_control.rl.control.Environment`` of the registered ``task`` (see the module's docstring).
+
+    condition: "nominal", "random" (drawn from ``seed``, a fresh draw every reset) or a condition dict;
+    time_limit [s]: the episode's length (default the task's ``episode_seconds``).
+    """
+    task = get_task(task)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed {seed!r}: expected a non-negative integer")
+    physics = dm_mujoco.Physics.from_model(dm_mujoco.wrapper.MjModel(copy.copy(task.model())))
+    episode = EpisodeTask(task, condition, np.random.default_rng(int(seed)))
+    return control.Environment(physics, episode, time_limit=time_limit or task.episode_seconds,
+                               control_timestep=CONTROL_TIMESTEP,
+                               legacy_step=False)  # one mj_step per physics step, as lfd_sim's playback
+
+
+def actions_for(trajectory: JointTrajectory, model: mujoco.MjModel, hold: float = 0.0,
+                feedforward: bool = True) -> np.ndarray:
+    """Actions (n, 6) that play ``trajectory`` through an environment: the servo references of
+    :func:`lfd_sim.sim.playback.play` at the end of each 0.01 s control step (with its servo lead), then
+    the last held for ``hold`` [s]. Playback changes the reference every physics step; an action holds it
+    for a control step, so the two differ by up to a step's motion (see the tests' tolerance).
+    """
+    lead = np.append(servo_lead(model), 0.0) if feedforward else np.zeros(6)
+    n = int(round((trajectory.duration + hold) / CONTROL_TIMESTEP))
+    t = trajectory.time[0] + CONTROL_TIMESTEP * np.arange(1, n + 1)  # (n,)
+    t_ref = np.clip(t[:, None] + lead[None, :], trajectory.time[0], trajectory.time[-1])  # (n, 6)
+    spline = trajectory.spline()
+    return np.stack([spline(t_ref[:, j])[:, j] for j in range(6)], axis=1)  # (n, 6)
