@@ -4,6 +4,9 @@
     lfd-sim grasp-empty [options]      Experiment II  (as python experiments/grasp_empty.py)
     lfd-sim evaluate [options]         the harness    (as python experiments/evaluate.py)
     lfd-sim teach TASK [options]       record demonstrations (as python -m lfd_sim.teach)
+    lfd-sim export DEMOS --format F OUT  a demonstrations file as robomimic HDF5 or a LeRobot v3.0 folder
+    lfd-sim import SRC --format F DEMOS  an exported data set back into a demonstrations file
+    lfd-sim replay TRIAL.npz [--video OUT.mp4]  a trial's saved MuJoCo states, as a video or in the viewer
     lfd-sim list                       the registered tasks and methods
 
 Each subcommand takes the options of its script (``lfd-sim SUBCOMMAND --help``); outputs go under
@@ -20,6 +23,9 @@ SUBCOMMANDS = {
     "grasp-empty": "lfd_sim.commands.grasp_empty",
     "evaluate": "lfd_sim.commands.evaluate",
     "teach": "lfd_sim.teach.__main__",
+    "export": "lfd_sim.commands.export",
+    "import": "lfd_sim.commands.export:main_import",
+    "replay": "lfd_sim.commands.replay",
 }
 
 
@@ -50,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
 
     if sub == "list":
         return run(_list, rest)
-    module = importlib.import_module(SUBCOMMANDS[sub])
+    module_name, _, func = SUBCOMMANDS[sub].partition(":")
+    entry = getattr(importlib.import_module(module_name), func or "main")
     prog = f"lfd-sim {sub}"
-    exit_now(run(lambda a: module.main(a, prog=prog), rest))
+    exit_now(run(lambda a: entry(a, prog=prog), rest))

@@ -47,3 +47,7 @@ class PolicyFileError(LfdSimError):
 
 class PlanError(LfdSimError):
     """A policy's plan is malformed (wrong shape, NaN, joints outside their limits, not a Plan)."""
+
+
+class DatasetFormatError(LfdSimError):
+    """An exported data set (robomimic HDF5, LeRobot folder) is missing, of another format or lacks a field."""

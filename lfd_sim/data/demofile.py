@@ -376,14 +376,9 @@ def save_demonstrations(path: str | os.PathLike[str], demos: DemonstrationSet) -
         raise DemonstrationFileError(f"{path}: cannot write: directory {path.parent} does not exist")
     arrays: dict[str, np.ndarray] = {
         "format_version": np.asarray(FORMAT_VERSION, dtype=np.int64),
-        "metadata": np.asarray(json.dumps(_metadata(demos), indent=1, allow_nan=False)),  # 0-d <U
+        "metadata": np.asarray(metadata_json(demos)),  # 0-d <U
     }
-    names = demos.object_names
-    for i, demo in enumerate(demos):
-        for field in _DEMO_ARRAYS:
-            if getattr(demo, field) is not None:
-                arrays[f"demo_{i:03d}/{field}"] = getattr(demo, field)
-        arrays[f"demo_{i:03d}/objects"] = np.array([demo.objects[n] for n in names], dtype=np.float64).reshape(-1, 3)
+    arrays.update(demo_arrays(demos))
     try:
         with atomic_path(path) as tmp, open(tmp, "wb") as file:
             _write_npz(file, arrays)
@@ -470,6 +465,31 @@ def load_demonstrations(path: str | os.PathLike[str]) -> DemonstrationSet:
         raise DemonstrationFileError(f"{path}: {'is not a file' if path.exists() else 'no such file'}; "
                                      "expected a .npz file written by save_demonstrations")
     arrays = _read_arrays(path)
+    return from_arrays(path, arrays)
+
+
+def metadata_json(demos: DemonstrationSet) -> str:
+    """The file's JSON metadata of ``demos`` (everything but the arrays), as :func:`save_demonstrations` writes it."""
+    return json.dumps(_metadata(demos), indent=1, allow_nan=False)
+
+
+def demo_arrays(demos: DemonstrationSet) -> dict[str, np.ndarray]:
+    """The arrays of the file (``"demo_000/time"`` ...; objects (n_objects, 3) in object_names order)."""
+    arrays: dict[str, np.ndarray] = {}
+    names = demos.object_names
+    for i, demo in enumerate(demos):
+        for field in _DEMO_ARRAYS:
+            if getattr(demo, field) is not None:
+                arrays[f"demo_{i:03d}/{field}"] = getattr(demo, field)
+        arrays[f"demo_{i:03d}/objects"] = np.array([demo.objects[n] for n in names], dtype=np.float64).reshape(-1, 3)
+    return arrays
+
+
+def from_arrays(path: str | os.PathLike[str], arrays: Mapping[str, np.ndarray]) -> DemonstrationSet:
+    """The set a file's arrays (:func:`demo_arrays`, plus ``format_version`` and ``metadata``, a 0-d JSON
+    string) describe, validated as :func:`load_demonstrations` does; errors start with ``path``
+    (the file the arrays came from, of any format)."""
+    path = Path(path)
     meta = _read_metadata(path, arrays)
     n, names = meta["n_demos"], meta["object_names"]
     absent = meta.get("absent_fields", [])

@@ -1,0 +1,32 @@
+"""Dataset formats of the field, by name: ``export(demos, format, path)`` and ``import_(format, path)``.
+
+FORMATS: "robomimic" (one HDF5 file, :mod:`lfd_sim.data.robomimic`), "lerobot" (a LeRobot v3.0 folder,
+:mod:`lfd_sim.data.lerobot`). h5py and pyarrow are the optional extra ``[export]``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from pathlib import Path
+
+from lfd_sim.core.errors import InputError
+from lfd_sim.data.demofile import DemonstrationSet
+
+FORMATS: dict[str, str] = {"robomimic": "lfd_sim.data.robomimic", "lerobot": "lfd_sim.data.lerobot"}
+
+
+def _module(fmt: str):  # noqa: ANN202
+    if fmt not in FORMATS:
+        raise InputError(f"format {fmt!r}: expected one of {list(FORMATS)}")
+    return importlib.import_module(FORMATS[fmt])
+
+
+def export(demos: DemonstrationSet, fmt: str, path: str | os.PathLike[str]) -> Path:
+    """Write ``demos`` in the format ``fmt`` to ``path`` (a file or a folder, as the format is)."""
+    return getattr(_module(fmt), f"export_{fmt}")(demos, path)
+
+
+def import_(fmt: str, path: str | os.PathLike[str]) -> DemonstrationSet:
+    """Read the demonstrations an :func:`export` in ``fmt`` wrote to ``path``, bit for bit."""
+    return getattr(_module(fmt), f"import_{fmt}")(path)

@@ -1,0 +1,210 @@
+"""Demonstrations as a LeRobot v3.0 dataset folder, and back (``lfd-sim export/import --format lerobot``).
+
+LeRobot's v3.0 layout (``lerobot.datasets.utils``: INFO_PATH, STATS_PATH, TASKS_PATH, DEFAULT_DATA_PATH,
+DEFAULT_EPISODES_PATH; CODEBASE_VERSION "v3.0"):
+
+- ``meta/info.json``: ``codebase_version``, ``robot_type``, ``fps``, ``total_episodes``, ``total_frames``,
+  ``total_tasks``, ``chunks_size``, ``data_files_size_in_mb``, ``video_files_size_in_mb``, ``splits``,
+  ``data_path``, ``video_path`` (null: no videos) and ``features`` (name -> dtype, shape, names);
+- ``meta/stats.json``: per feature ``min``, ``max``, ``mean``, ``std``, ``count``;
+- ``meta/tasks.parquet``: ``task_index`` and ``task`` (the task's description);
+- ``meta/episodes/chunk-000/file-000.parquet``: ``episode_index``, ``tasks``, ``length``,
+  ``data/chunk_index``, ``data/file_index``, ``dataset_from_index``, ``dataset_to_index``,
+  ``meta/episodes/chunk_index``, ``meta/episodes/file_index``;
+- ``data/chunk-000/file-000.parquet``: one row per sample, the features (fixed-size lists of float64)
+  and ``timestamp`` (float32, s from the episode's start), ``frame_index``, ``episode_index``, ``index``,
+  ``task_index`` (int64).
+
+Features: ``observation.state`` (joints and gripper, 6), ``observation.joints`` (5), ``observation.gripper``
+(1), ``observation.tcp_pos`` (3), ``observation.tcp_quat`` (4), ``observation.environment_state`` (the
+objects' initial positions, 3 per object; absent without objects), ``observation.time`` (1, float64: the
+exact sample time, as float32 ``timestamp`` cannot keep it), ``action`` (6, :mod:`lfd_sim.envs.rollout`),
+``next.reward``, ``next.done``. ``info.json`` carries ``lfd_sim_metadata``, so the import is exact.
+The folder is written beside the target under a temporary name and renamed into place.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.core.atomic import TEMP_MARK
+from lfd_sim.core.errors import DatasetFormatError, InputError
+from lfd_sim.data.demofile import FORMAT_VERSION, DemonstrationSet, from_arrays, metadata_json
+
+CODEBASE_VERSION = "v3.0"
+DATA_PATH = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
+INDEX_COLUMNS = ("timestamp", "frame_index", "episode_index", "index", "task_index")
+
+
+def _pyarrow() -> tuple[Any, Any]:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise InputError("LeRobot export/import needs pyarrow: pip install 'lfd_sim[export]'") from None
+    return pa, pq
+
+
+def _features(demos: DemonstrationSet) -> dict[str, tuple[int, list[str] | None]]:
+    """Feature name -> (width, names) of every per-sample float64 column."""
+    joints = list(demos.joint_names)
+    out = {"observation.state": (len(joints) + 1, joints + [demos.gripper_name]),
+           "observation.joints": (len(joints), joints), "observation.gripper": (1, [demos.gripper_name]),
+           "observation.tcp_pos": (3, ["x", "y", "z"]), "observation.tcp_quat": (4, ["w", "x", "y", "z"])}
+    if demos.object_names:
+        out["observation.environment_state"] = (3 * len(demos.object_names),
+                                                [f"{o}_{c}" for o in demos.object_names for c in "xyz"])
+    out.update({"observation.time": (1, ["t"]), "action": (len(joints) + 1, [f"{j}_target" for j in joints] + ["gripper_command"]),
+                "next.reward": (1, None), "next.done": (1, None)})
+    return out
+
+
+def _columns(demos: DemonstrationSet) -> dict[str, np.ndarray]:
+    """Every feature's (N, width) float64 array over all samples of all demos, and the index columns."""
+    from lfd_sim.envs.rollout import replay
+
+    cols: dict[str, list[np.ndarray]] = {}
+    for i, d in enumerate(demos):
+        roll = replay(demos, i)
+        n = len(d.time)
+        per = {"observation.state": np.column_stack([d.joints, d.gripper]), "observation.joints": d.joints,
+               "observation.gripper": d.gripper[:, None], "observation.tcp_pos": d.tcp_pos,
+               "observation.tcp_quat": d.tcp_quat, "observation.time": d.time[:, None], "action": roll.actions,
+               "next.reward": roll.rewards[:, None], "next.done": roll.dones[:, None]}
+        if demos.object_names:
+            per["observation.environment_state"] = np.repeat(
+                np.concatenate([d.objects[o] for o in demos.object_names])[None, :], n, axis=0)
+        per.update({"timestamp": (d.time - d.time[0]).astype(np.float32), "frame_index": np.arange(n),
+                    "episode_index": np.full(n, i), "task_index": np.zeros(n, dtype=np.int64)})
+        for k, v in per.items():
+            cols.setdefault(k, []).append(v)
+    out = {k: np.concatenate(v) for k, v in cols.items()}
+    out["index"] = np.arange(len(out["timestamp"]))
+    return out
+
+
+def _fixed_list(pa: Any, arr: np.ndarray) -> Any:
+    return pa.FixedSizeListArray.from_arrays(pa.array(np.ascontiguousarray(arr, dtype=np.float64).ravel()), arr.shape[1])
+
+
+def export_lerobot(demos: DemonstrationSet, folder: str | os.PathLike[str]) -> Path:
+    """Write ``demos`` (of a registered task) as the LeRobot v3.0 dataset ``folder`` (replaced whole)."""
+    pa, pq = _pyarrow()
+    from lfd_sim.tasks import get as get_task, names
+
+    if demos.task not in names():
+        raise InputError(f"demonstrations of {demos.task!r}: export needs a registered task's demonstrations "
+                         f"(one of {list(names())}), whose environment replays them")
+    if demos.absent_fields:
+        raise InputError(f"demonstrations lack {list(demos.absent_fields)}; export needs a robot's readings")
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"{folder}: is a file; expected a folder (new or a LeRobot dataset to replace)")
+    features = _features(demos)
+    cols = _columns(demos)
+    lengths = [len(d.time) for d in demos]
+    description = (type(get_task(demos.task)).__doc__ or demos.task).strip().split("\n")[0]
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}{TEMP_MARK}"))
+    try:
+        (tmp / "meta/episodes/chunk-000").mkdir(parents=True)
+        (tmp / "data/chunk-000").mkdir(parents=True)
+        table = {k: _fixed_list(pa, cols[k]) for k in features}
+        table.update({k: pa.array(cols[k]) for k in INDEX_COLUMNS})
+        pq.write_table(pa.table(table), tmp / DATA_PATH.format(chunk_index=0, file_index=0))
+        starts = np.concatenate([[0], np.cumsum(lengths)])
+        n = len(demos)
+        pq.write_table(pa.table({
+            "episode_index": pa.array(np.arange(n)), "tasks": pa.array([[description]] * n),
+            "length": pa.array(np.array(lengths, dtype=np.int64)),
+            "data/chunk_index": pa.array(np.zeros(n, dtype=np.int64)), "data/file_index": pa.array(np.zeros(n, dtype=np.int64)),
+            "dataset_from_index": pa.array(starts[:-1]), "dataset_to_index": pa.array(starts[1:]),
+            "meta/episodes/chunk_index": pa.array(np.zeros(n, dtype=np.int64)),
+            "meta/episodes/file_index": pa.array(np.zeros(n, dtype=np.int64))}),
+            tmp / EPISODES_PATH.format(chunk_index=0, file_index=0))
+        pq.write_table(pa.table({"task_index": pa.array([0]), "task": pa.array([description])}), tmp / "meta/tasks.parquet")
+        feat_json: dict[str, Any] = {k: {"dtype": "float64", "shape": [w], "names": nm} for k, (w, nm) in features.items()}
+        feat_json.update({"timestamp": {"dtype": "float32", "shape": [1], "names": None},
+                          **{k: {"dtype": "int64", "shape": [1], "names": None} for k in INDEX_COLUMNS[1:]}})
+        info = {"codebase_version": CODEBASE_VERSION, "robot_type": "katana_6m180", "total_episodes": n,
+                "total_frames": int(starts[-1]), "total_tasks": 1, "chunks_size": 1000, "data_files_size_in_mb": 100,
+                "video_files_size_in_mb": 500, "fps": int(round(demos.rate_hz)), "splits": {"train": f"0:{n}"},
+                "data_path": DATA_PATH, "video_path": None, "features": feat_json,
+                "lfd_sim_format_version": FORMAT_VERSION, "lfd_sim_metadata": json.loads(metadata_json(demos))}
+        (tmp / "meta/info.json").write_text(json.dumps(info, indent=2))
+        stats = {k: {"min": cols[k].min(0).tolist(), "max": cols[k].max(0).tolist(), "mean": cols[k].mean(0).tolist(),
+                     "std": cols[k].std(0).tolist(), "count": [int(len(cols[k]))]} for k in features}
+        (tmp / "meta/stats.json").write_text(json.dumps(stats, indent=2))
+        old = None
+        if folder.exists():  # swap: the old folder aside, the new one in, the old one removed
+            old = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}{TEMP_MARK}old."))
+            os.replace(folder, old / folder.name)
+        os.replace(tmp, folder)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
+
+
+def import_lerobot(folder: str | os.PathLike[str]) -> DemonstrationSet:
+    """The :class:`DemonstrationSet` of a LeRobot folder written by :func:`export_lerobot`, bit for bit."""
+    pa, pq = _pyarrow()
+    folder = Path(folder)
+    info_path = folder / "meta/info.json"
+    if not folder.exists():
+        raise DatasetFormatError(f"{folder}: no such folder; expected a LeRobot v3.0 dataset folder")
+    if not info_path.is_file():
+        raise DatasetFormatError(f"{folder}: lacks meta/info.json; expected a LeRobot v3.0 dataset folder")
+    try:
+        info = json.loads(info_path.read_text())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise DatasetFormatError(f"{info_path}: not JSON ({exc})") from None
+    if info.get("codebase_version") != CODEBASE_VERSION:
+        raise DatasetFormatError(f"{info_path}: field 'codebase_version' is {info.get('codebase_version')!r}; "
+                                 f"expected {CODEBASE_VERSION!r}")
+    meta = info.get("lfd_sim_metadata")
+    if not isinstance(meta, dict):
+        raise DatasetFormatError(f"{info_path}: lacks the field 'lfd_sim_metadata'; expected a dataset exported "
+                                 "by lfd-sim export")
+    data_path = folder / DATA_PATH.format(chunk_index=0, file_index=0)
+    try:
+        table = pq.read_table(data_path)
+    except (OSError, pa.ArrowInvalid) as exc:
+        raise DatasetFormatError(f"{data_path}: unreadable parquet ({exc})") from None
+
+    def column(name: str) -> np.ndarray:
+        if name not in table.column_names:
+            raise DatasetFormatError(f"{data_path}: lacks the column {name!r}; has {table.column_names}")
+        col = table.column(name).combine_chunks()
+        if pa.types.is_fixed_size_list(col.type):
+            return col.flatten().to_numpy().reshape(len(col), col.type.list_size)
+        return col.to_numpy()
+
+    episode = column("episode_index")
+    arrays: dict[str, np.ndarray] = {
+        "format_version": np.asarray(int(info.get("lfd_sim_format_version", FORMAT_VERSION)), dtype=np.int64),
+        "metadata": np.asarray(json.dumps(meta))}
+    fields = {"time": ("observation.time", 0), "joints": ("observation.joints", None),
+              "gripper": ("observation.gripper", 0), "tcp_pos": ("observation.tcp_pos", None),
+              "tcp_quat": ("observation.tcp_quat", None)}
+    values = {k: column(c) for k, (c, _) in fields.items()}
+    names = meta.get("object_names", [])
+    env_state = column("observation.environment_state") if names else None
+    for i in range(int(meta.get("n_demos", 0))):
+        rows = episode == i
+        for k, (_, col0) in fields.items():
+            v = values[k][rows]
+            arrays[f"demo_{i:03d}/{k}"] = v[:, col0] if col0 is not None else v
+        first = env_state[rows][0] if env_state is not None and rows.any() else np.zeros(0)
+        arrays[f"demo_{i:03d}/objects"] = first.reshape(-1, 3)
+    return from_arrays(info_path, arrays)

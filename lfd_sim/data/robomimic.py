@@ -1,0 +1,137 @@
+"""Demonstrations as a robomimic HDF5 file, and back (``lfd-sim export/import --format robomimic``).
+
+robomimic's layout (robomimic.readthedocs.io, "Dataset structure"; its ``FileUtils`` and ``SequenceDataset``):
+
+- group ``data``, attributes ``total`` (samples in all demos) and ``env_args`` (JSON: ``env_name`` the
+  Gymnasium id, ``type`` 2 = robomimic's EnvType.GYM_TYPE, ``env_type`` "gym", ``env_kwargs``);
+- ``data/demo_<i>`` (i from 0), attributes ``num_samples`` and ``model_file`` (the scene's MJCF text),
+  datasets ``states`` (T, D) (``mj_getState(mjSTATE_INTEGRATION)`` of the replay, :mod:`lfd_sim.envs.rollout`),
+  ``actions`` (T, 6), ``rewards`` (T,), ``dones`` (T,), groups ``obs`` and ``next_obs`` with
+  ``joints`` (T, 5), ``gripper`` (T, 1), ``tcp_pos`` (T, 3), ``tcp_quat`` (T, 4), ``time`` (T, 1) and
+  ``<object>_pos`` (T, 3) (the initial position, on every row); ``next_obs`` is ``obs`` one sample on
+  (the last row repeated);
+- ``mask/train`` and ``mask/valid``: the demo names (bytes) of each split (here all in train, none valid).
+
+``obs`` hold the demonstration's recorded readings (encoder noise included), not the replay's, and
+``data`` carries ``lfd_sim_metadata`` (the demonstrations file's JSON metadata), so the import gives back
+the :class:`~lfd_sim.data.demofile.DemonstrationSet` bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.core.atomic import atomic_path
+from lfd_sim.core.errors import DatasetFormatError, InputError
+from lfd_sim.data.demofile import FORMAT_VERSION, DemonstrationSet, from_arrays, metadata_json
+
+ROBOMIMIC_GYM_TYPE = 2  # robomimic.envs.env_base.EnvType.GYM_TYPE
+_OBS = ("time", "joints", "gripper", "tcp_pos", "tcp_quat")
+
+
+def _h5py() -> Any:
+    try:
+        import h5py
+    except ImportError:
+        raise InputError("robomimic export/import needs h5py: pip install 'lfd_sim[export]'") from None
+    return h5py
+
+
+def _column(a: np.ndarray) -> np.ndarray:
+    return a.reshape(len(a), -1)  # (T,) -> (T, 1)
+
+
+def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str]) -> Path:
+    """Write ``demos`` (of a registered task) to the robomimic HDF5 file ``path``, atomically."""
+    h5py = _h5py()
+    from lfd_sim.envs.gym import gym_id
+    from lfd_sim.envs.rollout import replay
+    from lfd_sim.sim.model import ASSETS_DIR, MODELS
+    from lfd_sim.tasks import get as get_task, names
+
+    if demos.task not in names():
+        raise InputError(f"demonstrations of {demos.task!r}: export needs a registered task's demonstrations "
+                         f"(one of {list(names())}), whose environment replays them")
+    if demos.absent_fields:
+        raise InputError(f"demonstrations lack {list(demos.absent_fields)}; export needs a robot's readings")
+    task = get_task(demos.task)
+    model_xml = (ASSETS_DIR / MODELS[task.scene]).read_text() if task.scene in MODELS else Path(task.scene).read_text()
+    env_args = {"env_name": gym_id(demos.task), "type": ROBOMIMIC_GYM_TYPE, "env_type": "gym",
+                "env_kwargs": {"task": demos.task, "condition": "demonstrated"}}
+    path = Path(path)
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        data = f.create_group("data")
+        data.attrs["env_args"] = json.dumps(env_args)
+        data.attrs["lfd_sim_metadata"] = metadata_json(demos)
+        data.attrs["lfd_sim_format_version"] = FORMAT_VERSION
+        total = 0
+        for i, demo in enumerate(demos):
+            roll = replay(demos, i)
+            g = data.create_group(f"demo_{i}")
+            n = len(demo.time)
+            g.attrs["num_samples"] = n
+            g.attrs["model_file"] = model_xml
+            for name, arr in (("states", roll.states), ("actions", roll.actions), ("rewards", roll.rewards),
+                              ("dones", roll.dones)):
+                g.create_dataset(name, data=arr)
+            obs = {k: _column(getattr(demo, k)) for k in _OBS}
+            obs.update({f"{o}_pos": np.repeat(demo.objects[o][None, :], n, axis=0) for o in demos.object_names})
+            for group, shift in (("obs", 0), ("next_obs", 1)):
+                og = g.create_group(group)
+                for k, arr in obs.items():
+                    og.create_dataset(k, data=np.vstack([arr[shift:], arr[-1:]])[:n] if shift else arr)
+            total += n
+        data.attrs["total"] = total
+        mask = f.create_group("mask")
+        mask.create_dataset("train", data=np.array([f"demo_{i}".encode() for i in range(len(demos))], dtype="S"))
+        mask.create_dataset("valid", data=np.array([], dtype="S8"))
+    return path
+
+
+def import_robomimic(path: str | os.PathLike[str]) -> DemonstrationSet:
+    """The :class:`DemonstrationSet` of a robomimic file written by :func:`export_robomimic`, bit for bit."""
+    h5py = _h5py()
+    path = Path(path)
+    if not path.is_file():
+        raise DatasetFormatError(f"{path}: no such file; expected a robomimic .hdf5 file")
+    if not h5py.is_hdf5(path):
+        raise DatasetFormatError(f"{path}: not an HDF5 file; expected a robomimic .hdf5 file (group 'data')")
+    with h5py.File(path, "r") as f:
+        def need(obj: Any, key: str, where: str) -> Any:
+            if key not in obj:
+                raise DatasetFormatError(f"{path}: lacks {where}{key!r}; expected robomimic's layout as "
+                                         "lfd_sim exports it")
+            return obj[key]
+
+        data = need(f, "data", "")
+        meta_raw = data.attrs.get("lfd_sim_metadata")
+        if meta_raw is None:
+            raise DatasetFormatError(f"{path}: data has no attribute 'lfd_sim_metadata'; expected a file exported "
+                                     "by lfd-sim export (other robomimic files hold no lfd_sim demonstrations)")
+        meta_text = meta_raw.decode() if isinstance(meta_raw, bytes) else str(meta_raw)
+        try:
+            n_demos = int(json.loads(meta_text)["n_demos"])
+            names = json.loads(meta_text)["object_names"]
+            absent = json.loads(meta_text).get("absent_fields", [])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise DatasetFormatError(f"{path}: attribute data.lfd_sim_metadata is not lfd_sim metadata ({exc})") from None
+        arrays: dict[str, np.ndarray] = {
+            "format_version": np.asarray(int(data.attrs.get("lfd_sim_format_version", FORMAT_VERSION)), dtype=np.int64),
+            "metadata": np.asarray(meta_text)}
+        for i in range(n_demos):
+            g = need(data, f"demo_{i}", "group data/")
+            obs = need(g, "obs", f"group data/demo_{i}/")
+            for k in _OBS:
+                if k in absent:
+                    continue
+                arr = np.asarray(need(obs, k, f"dataset data/demo_{i}/obs/")[()])
+                arrays[f"demo_{i:03d}/{k}"] = arr[:, 0] if k in ("time", "gripper") else arr
+            arrays[f"demo_{i:03d}/objects"] = np.array(
+                [np.asarray(need(obs, f"{o}_pos", f"dataset data/demo_{i}/obs/")[0]) for o in names],
+                dtype=np.float64).reshape(-1, 3)
+    return from_arrays(path, arrays)

@@ -1,0 +1,120 @@
+"""Dataset export and import: robomimic HDF5 and LeRobot v3.0, checked with h5py and pyarrow, round trips bit for bit."""
+
+import json
+
+import numpy as np
+import pytest
+
+from lfd_sim import InputError, tasks
+from lfd_sim.core.errors import DatasetFormatError
+from lfd_sim.data.demofile import ARRAY_FIELDS, demo_arrays, save_demonstrations
+
+h5py = pytest.importorskip("h5py")
+pq = pytest.importorskip("pyarrow.parquet")
+from lfd_sim.data.export import FORMATS, export, import_  # noqa: E402
+
+
+@pytest.fixture(scope="module", params=tasks.names())
+def demos(request):
+    return tasks.get(request.param).demonstrations(1, seed=2, workers=1)
+
+
+def _assert_same_arrays(a, b):
+    assert a == b
+    aa, bb = demo_arrays(a), demo_arrays(b)
+    assert aa.keys() == bb.keys() and all(np.array_equal(aa[k], bb[k]) and aa[k].dtype == bb[k].dtype for k in aa)
+
+
+def test_robomimic_round_trip_and_layout(demos, tmp_path):
+    path = export(demos, "robomimic", tmp_path / "out.hdf5")
+    _assert_same_arrays(import_("robomimic", path), demos)
+    with h5py.File(path, "r") as f:
+        data = f["data"]
+        env_args = json.loads(data.attrs["env_args"])
+        assert {"env_name", "env_type", "env_kwargs"} <= env_args.keys() and env_args["env_name"].startswith("lfd_sim/")
+        assert data.attrs["total"] == sum(len(d.time) for d in demos)
+        g = data["demo_0"]
+        n = len(demos[0].time)
+        assert g.attrs["num_samples"] == n and "<mujoco" in g.attrs["model_file"]
+        assert g["actions"].shape == (n, 6) and g["rewards"].shape == (n,) and g["dones"].shape == (n,)
+        assert g["states"].shape[0] == n and g["dones"][-1] == 1
+        assert set(g["obs"]) == set(g["next_obs"]) >= {"joints", "gripper", "tcp_pos", "tcp_quat"}
+        assert np.array_equal(g["next_obs/joints"][:-1], g["obs/joints"][1:])
+        assert list(f["mask/train"]) == [b"demo_0"] and len(f["mask/valid"]) == 0
+
+
+def test_robomimic_states_replay_bit_for_bit(demos, tmp_path):
+    """Setting states[t] and applying actions[t] for one control step gives states[t + 1]."""
+    import mujoco
+
+    from lfd_sim.envs.rollout import STATE_SPEC, get_state
+
+    path = export(demos, "robomimic", tmp_path / "out.hdf5")
+    with h5py.File(path, "r") as f:
+        states, actions = f["data/demo_0/states"][()], f["data/demo_0/actions"][()]
+    task = tasks.get(demos.task)
+    model = task.model("replay-test")
+    if task.objects:  # the bin stands where the demonstration put it (a model quantity)
+        task.prepare(model, mujoco.MjData(model), task.demonstrated_conditions(demos)[0])
+    data = mujoco.MjData(model)
+    for t in (0, len(states) // 2):
+        mujoco.mj_setState(model, data, states[t], STATE_SPEC)
+        data.ctrl[:6] = actions[t]
+        mujoco.mj_step(model, data, 5)
+        assert np.array_equal(get_state(model, data), states[t + 1])
+
+
+def test_lerobot_round_trip_and_layout(demos, tmp_path):
+    out = export(demos, "lerobot", tmp_path / "ds")
+    _assert_same_arrays(import_("lerobot", out), demos)
+    info = json.loads((out / "meta/info.json").read_text())
+    assert info["codebase_version"] == "v3.0" and info["fps"] == 100 and info["total_episodes"] == 1
+    assert all({"dtype", "shape", "names"} <= v.keys() for v in info["features"].values())
+    data = pq.read_table(out / "data/chunk-000/file-000.parquet")
+    assert {"timestamp", "frame_index", "episode_index", "index", "task_index", "action", "observation.state"} <= set(data.column_names)
+    assert data.num_rows == info["total_frames"] == len(demos[0].time)
+    episodes = pq.read_table(out / "meta/episodes/chunk-000/file-000.parquet")
+    assert {"episode_index", "length", "dataset_from_index", "dataset_to_index"} <= set(episodes.column_names)
+    assert pq.read_table(out / "meta/tasks.parquet").column_names == ["task_index", "task"]
+    assert "observation.state" in json.loads((out / "meta/stats.json").read_text())
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folder left
+    export(demos, "lerobot", out)  # replaced whole
+    _assert_same_arrays(import_("lerobot", out), demos)
+
+
+def test_cli_round_trip_gives_the_same_file_bytes(demos, tmp_path):
+    from lfd_sim.commands import export as cmd
+
+    src = save_demonstrations(tmp_path / "demos.npz", demos)
+    for fmt, out in (("robomimic", tmp_path / "d.hdf5"), ("lerobot", tmp_path / "d")):
+        assert cmd.main([str(src), "--format", fmt, str(out)]) == 0
+        assert cmd.main_import([str(out), "--format", fmt, str(tmp_path / f"back_{fmt}.npz")]) == 0
+        assert (tmp_path / f"back_{fmt}.npz").read_bytes() == src.read_bytes()
+
+
+def test_bad_input_names_the_file_and_the_field(tmp_path):
+    demos = tasks.get("figure-eight").demonstrations(1, seed=0, workers=1)
+    with pytest.raises(InputError, match=r"format 'csv': expected one of \['robomimic', 'lerobot'\]"):
+        export(demos, "csv", tmp_path / "x")
+    with pytest.raises(DatasetFormatError, match="missing.hdf5: no such file"):
+        import_("robomimic", tmp_path / "missing.hdf5")
+    npz = save_demonstrations(tmp_path / "demos.npz", demos)
+    with pytest.raises(DatasetFormatError, match="demos.npz: not an HDF5 file"):
+        import_("robomimic", npz)
+    with pytest.raises(DatasetFormatError, match="lacks meta/info.json"):
+        import_("lerobot", tmp_path)
+    path = export(demos, "robomimic", tmp_path / "out.hdf5")
+    with h5py.File(path, "a") as f:
+        del f["data/demo_0/obs/tcp_pos"]
+    with pytest.raises(DatasetFormatError, match=r"out.hdf5: lacks dataset data/demo_0/obs/'tcp_pos'"):
+        import_("robomimic", path)
+    with h5py.File(tmp_path / "other.hdf5", "w") as f:
+        f.create_group("data")
+    with pytest.raises(DatasetFormatError, match="other.hdf5: data has no attribute 'lfd_sim_metadata'"):
+        import_("robomimic", tmp_path / "other.hdf5")
+    out = export(demos, "lerobot", tmp_path / "ds")
+    info = json.loads((out / "meta/info.json").read_text())
+    (out / "meta/info.json").write_text(json.dumps({**info, "codebase_version": "v2.1"}))
+    with pytest.raises(DatasetFormatError, match="field 'codebase_version' is 'v2.1'; expected 'v3.0'"):
+        import_("lerobot", out)
+    assert set(FORMATS) == {"robomimic", "lerobot"} and "objects" in ARRAY_FIELDS
