@@ -51,3 +51,7 @@ class PlanError(LfdSimError):
 
 class DatasetFormatError(LfdSimError):
     """An exported data set (robomimic HDF5, LeRobot folder) is missing, of another format or lacks a field."""
+
+
+class StatesFileError(LfdSimError):
+    """A trial's states file (lfd_sim.sim.states) is missing, unreadable or lacks a field."""

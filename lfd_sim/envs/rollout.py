@@ -16,16 +16,16 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import mujoco
 import numpy as np
 
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.envs.control import CONTROL_TIMESTEP, actions_for, load
 from lfd_sim.sim.plan import gripper_command
 from lfd_sim.sim.playback import JointTrajectory
+from lfd_sim.sim.states import STATE_SPEC, get_state  # mjSTATE_INTEGRATION: time, qpos, qvel, act, warm start, ctrl
 from lfd_sim.tasks import get as get_task
 
-STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION  # the full integration state: time, qpos, qvel, act, warmstart, ctrl, ...
+__all__ = ["STATE_SPEC", "Rollout", "demonstration_actions", "get_state", "replay"]
 
 
 class Rollout(NamedTuple):
@@ -37,13 +37,6 @@ class Rollout(NamedTuple):
     rewards: np.ndarray
     dones: np.ndarray
     result: dict
-
-
-def get_state(model: mujoco.MjModel, data: mujoco.MjData, spec: int = STATE_SPEC) -> np.ndarray:
-    """``mj_getState`` of ``data``: a (D,) float64 copy of the state named by ``spec``."""
-    state = np.empty(mujoco.mj_stateSize(model, spec))
-    mujoco.mj_getState(model, data, state, spec)
-    return state
 
 
 def demonstration_actions(demo: Demonstration, model: mujoco.MjModel) -> np.ndarray:

@@ -91,8 +91,9 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
-def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any) -> dict[str, Any]:
-    """Ask ``policy`` for a plan under ``condition``, check it, play it and score it: the record."""
+def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None) -> dict[str, Any]:
+    """Ask ``policy`` for a plan under ``condition``, check it, play it and score it: the record
+    (``on_sample``: called at every sample of the playback, say a :class:`~lfd_sim.sim.states.StateRecorder`)."""
     if isinstance(policy, BaseException):
         return task.failed(condition, "learn error", _describe(policy))
     try:
@@ -107,7 +108,7 @@ def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any) ->
         return task.failed(condition, "invalid plan", str(exc))
     except Exception as exc:  # noqa: BLE001  (a policy's bug fails its trial, not the run)
         return task.failed(condition, "policy error", _describe(exc))
-    return task.play(plan, condition, demos).record
+    return task.play(plan, condition, demos, on_sample=on_sample).record
 
 
 def run_trial_spec(spec: TrialSpec) -> dict[str, Any]:
@@ -126,3 +127,27 @@ def run_trial_spec(spec: TrialSpec) -> dict[str, Any]:
     record = play_trial(task, policy, spec.condition, demos)
     return {"method": spec.method, "trial": spec.trial, "task": spec.task, "seed": spec.seed, **record,
             "wall_time_s": time.perf_counter() - start}
+
+
+def record_trial_states(spec: TrialSpec, path: Any, on_sample: Any = None) -> dict[str, Any]:
+    """Run the trial ``spec`` again, saving its MuJoCo state at every sample to the states file ``path``
+    (:func:`lfd_sim.sim.states.save_states`); return the record (the same as the harness's, timing aside).
+    A trial that never reached the physics saves no file. ``on_sample``: a further hook (a video)."""
+    from dataclasses import asdict
+
+    from lfd_sim.sim.states import StateRecorder, save_states
+
+    task = tasks.get(spec.task)
+    demos_key, demos = _demos(task, spec)
+    policy = policy_for(methods.get(spec.method), demos, demos_key, spec.seed)
+    recorder = StateRecorder(task.model())
+
+    def sample(data: Any) -> None:
+        recorder(data)
+        if on_sample is not None:
+            on_sample(data)
+
+    record = play_trial(task, policy, spec.condition, demos, on_sample=sample)
+    if len(recorder.states):
+        save_states(path, recorder.states, demos.rate_hz, {"spec": asdict(spec), "record": record})
+    return record

@@ -1,0 +1,74 @@
+"""States that replay: a trial's MuJoCo states saved at the sample rate, set back bit for bit, and
+re-simulated from the first one to the same rest."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from lfd_sim import tasks
+from lfd_sim.eval.trials import TrialSpec, record_trial_states
+from lfd_sim.sim.states import StatesFileError, get_state, load_states, replay
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    """A figure-eight trial of the replay-ceiling method (its own demonstrations, from the condition)."""
+    task = tasks.get("figure-eight")
+    condition = task.conditions(1, 0, 2)[0]
+    path = tmp_path_factory.mktemp("states") / "trial.npz"
+    spec = TrialSpec(task="figure-eight", method="replay-ceiling", trial=0, seed=0, condition=condition)
+    record = record_trial_states(spec, path)
+    return path, spec, record
+
+
+def test_saved_states_set_back_bit_for_bit(saved):
+    from lfd_sim.commands.replay import scene_for
+
+    path, spec, record = saved
+    s = load_states(path)
+    assert s.info["record"]["success"] == record["success"] and s.info["spec"]["method"] == "replay-ceiling"
+    model, data = scene_for(s.info)
+    for i in replay(model, data, s.states, s.spec):
+        assert np.array_equal(get_state(model, data, s.spec), s.states[i])
+
+
+def test_a_re_simulation_from_the_first_state_reproduces_the_rest(saved):
+    """The trial played again from states[0] (a fresh MjData set to it) records the same states."""
+    from lfd_sim.commands.replay import scene_for
+    from lfd_sim.eval.trials import _demos, policy_for
+    from lfd_sim import methods
+    from lfd_sim.sim.plan import servo_trajectory
+    from lfd_sim.sim.playback import play
+    from lfd_sim.sim.states import StateRecorder
+
+    path, spec, _ = saved
+    s = load_states(path)
+    task = tasks.get(spec.task)
+    key, demos = _demos(task, spec)
+    plan = policy_for(methods.get(spec.method), demos, key, spec.seed)(task.objects_for(spec.condition))
+    model, data = scene_for(s.info)
+    mujoco.mj_setState(model, data, s.states[0], s.spec)
+    recorder = StateRecorder(model)
+    play(model, data, servo_trajectory(plan), rate_hz=s.rate_hz, on_sample=recorder)
+    assert np.array_equal(recorder.states, s.states)
+
+
+@pytest.mark.render
+def test_replay_command_renders_a_video(saved, tmp_path):
+    from lfd_sim.commands.replay import main
+    from lfd_sim.sim import render
+
+    try:
+        render.ensure_available()
+    except Exception as exc:  # noqa: BLE001
+        pytest.skip(f"no OpenGL back end: {exc}")
+    assert main([str(saved[0]), "--video", str(tmp_path / "t.mp4")]) == 0
+    assert (tmp_path / "t.mp4").stat().st_size > 1000
+
+
+def test_bad_states_file_names_the_file(tmp_path):
+    with pytest.raises(StatesFileError, match="missing.npz: no such file"):
+        load_states(tmp_path / "missing.npz")
+    np.savez(tmp_path / "other.npz", x=np.zeros(2))
+    with pytest.raises(StatesFileError, match=r"other.npz: lacks the arrays \['states'"):
+        load_states(tmp_path / "other.npz")
