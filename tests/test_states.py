@@ -22,7 +22,7 @@ def saved(tmp_path_factory):
 
 
 def test_saved_states_set_back_bit_for_bit(saved):
-    from lfd_sim.commands.replay import scene_for
+    from lfd_sim.eval.replay import scene_for
 
     path, spec, record = saved
     s = load_states(path)
@@ -34,7 +34,7 @@ def test_saved_states_set_back_bit_for_bit(saved):
 
 def test_a_re_simulation_from_the_first_state_reproduces_the_rest(saved):
     """The trial played again from states[0] (a fresh MjData set to it) records the same states."""
-    from lfd_sim.commands.replay import scene_for
+    from lfd_sim.eval.replay import scene_for
     from lfd_sim.eval.trials import _demos, policy_for
     from lfd_sim import methods
     from lfd_sim.sim.plan import servo_trajectory

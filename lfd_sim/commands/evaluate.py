@@ -2,10 +2,11 @@
 
     python experiments/evaluate.py [--task grasp-empty|figure-eight] [--methods M ...] [--trials N]
                                    [--seed S] [--workers W] [--out DIR] [--resume]
-                                   [--scheduler local|tcp://host:port] [--demos N|FILE]
+                                   [--scheduler local|tcp://host:port] [--demos N|FILE] [--report-videos N]
 
-Writes DIR/trials.jsonl (one line per finished trial), DIR/summary.json, DIR/summary.md and
-DIR/success.png, DIR/failures.png. Built-in methods: full joint-only task-only homoscedastic
+Writes DIR/trials.jsonl (one line per finished trial), DIR/summary.json, DIR/summary.md,
+DIR/success.png, DIR/failures.png and DIR/report.html (the table, the plots, videos of N successes
+and of one trial per failure reason under DIR/report/, each trial's seed, condition and rerun command). Built-in methods: full joint-only task-only homoscedastic
 no-dtw nearest-demo gmr replay-ceiling; any other as package.module:function (README, "Bring your
 own method") or through an installed package's entry point group lfd_sim.methods.
 """
@@ -41,7 +42,9 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
                         help="run on Dask: 'local' (a LocalCluster of --workers) or a scheduler address tcp://host:port")
     parser.add_argument("--demos", type=demos_arg, default=4,
                         help="number of demonstrations to record, or a .npz file (default 4; figure-eight: per trial)")
-    parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures and the report's videos")
+    parser.add_argument("--report-videos", type=int, default=2,
+                        help="successes with a video in report.html (default 2; each failure reason gets one too; 0: none)")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
     methods = args.methods or list(tasks.get(args.task).default_methods)
@@ -61,8 +64,10 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
         raise CliError(f"--demos: {args.demos!r} is neither a number nor an existing .npz file")
     out = prepare_out_dir(args.out)
     config = EvalConfig(args.task, tuple(methods), args.trials, args.seed, args.demos, args.workers, args.scheduler)
-    result = evaluate(config, out, resume=args.resume, plots=not args.no_plots)
+    if args.report_videos < 0:
+        raise CliError(f"--report-videos: expected an integer >= 0, got {args.report_videos}")
+    result = evaluate(config, out, resume=args.resume, plots=not args.no_plots, report_videos=args.report_videos)
     print((out / "summary.md").read_text(), end="")
-    print(f"wrote {out}/summary.json, summary.md, trials.jsonl ({len(result.records)} trials)")
+    print(f"wrote {out}/summary.json, summary.md, report.html, trials.jsonl ({len(result.records)} trials)")
     return 0
 

@@ -218,8 +218,10 @@ def _progress_line(records: dict[tuple[str, int], dict[str, Any]], methods: Iter
 
 def evaluate(config: EvalConfig, out: Path, resume: bool = False, plots: bool = True,
              log: Callable[[str], None] = lambda s: print(s, file=sys.stderr, flush=True),
-             limit: int | None = None) -> EvalResult:
-    """Run (or continue, ``resume``) an evaluation into ``out``; write the summary, table and plots.
+             limit: int | None = None, report_videos: int = 2) -> EvalResult:
+    """Run (or continue, ``resume``) an evaluation into ``out``; write the summary, table, plots and
+    ``report.html`` (with videos of ``report_videos`` successes and one trial per failure reason;
+    none without ``plots``, the page says why).
 
     limit: stop after this many new trials (for tests and for spreading a run over sessions); the
     summary then covers the trials done so far.
@@ -259,4 +261,8 @@ def evaluate(config: EvalConfig, out: Path, resume: bool = False, plots: bool = 
     from lfd_sim.eval.report import write_report
 
     summary = write_report(out, config, records, skipped, plots=plots)
+    from lfd_sim.eval.html_report import write_html_report
+
+    write_html_report(out, config, summary, records, {s.key: s for s in specs}, videos=report_videos,
+                      no_videos=None if plots else "run with --no-plots (no figures, no rendering)")
     return EvalResult(out, records, summary, skipped)

@@ -1,0 +1,155 @@
+"""``report.html``: the harness's results to look at, in one offline page.
+
+The summary table, the plots (embedded PNG), and short videos (MP4, 320x240, rendered with EGL from
+the trial's saved MuJoCo states, :mod:`lfd_sim.eval.replay`) of a sample of successes and of one trial
+per failure reason; every trial row gives its condition, its seed and the command that reruns it, and
+links its video and states file where it has them. No external script, style sheet or font: the page
+opens from the disk with the network off. Videos and states files go to ``report/`` beside it.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+from lfd_sim.core.cli import atomic_write_text
+from lfd_sim.core.errors import LfdSimError
+
+REPORT_FILE = "report.html"
+MEDIA_DIR = "report"
+DEFAULT_VIDEOS = 2  # successes with a video; every failure reason gets one more
+
+_STYLE = """
+body { font-family: sans-serif; margin: 1.5em; color: #222; max-width: 1200px; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
+th { background: #eee; }
+tr.ok td.verdict { color: #176117; } tr.fail td.verdict { color: #a11; }
+code { font-size: 0.85em; background: #f4f4f4; padding: 0 0.2em; }
+.videos { display: flex; flex-wrap: wrap; gap: 1em; }
+figure { margin: 0; } figcaption { font-size: 0.85em; max-width: 320px; }
+.note { color: #555; font-style: italic; }
+"""
+
+
+def _rerun(config: Any, record: dict[str, Any]) -> str:
+    """The command that runs this trial again (trials 0..i of one method; trial i is the same alone)."""
+    return (f"lfd-sim evaluate --task {config.task} --methods {record['method']} --trials {record['trial'] + 1} "
+            f"--seed {record['seed']} --demos {config.demos}")
+
+
+def choose(records: list[dict[str, Any]], n_successes: int) -> list[dict[str, Any]]:
+    """Up to ``n_successes`` successes (spread over the methods) and the first trial of each failure reason."""
+    by_method: dict[str, list[dict[str, Any]]] = {}
+    for r in records:
+        if r["success"]:
+            by_method.setdefault(r["method"], []).append(r)
+    picked: list[dict[str, Any]] = []
+    rounds = max((len(v) for v in by_method.values()), default=0)
+    for i in range(rounds):
+        for rs in by_method.values():
+            if i < len(rs) and len(picked) < n_successes:
+                picked.append(rs[i])
+    seen: set[str] = set()
+    for r in records:
+        if not r["success"] and r["failure"] not in seen:
+            seen.add(r["failure"])
+            picked.append(r)
+    return picked
+
+
+def render_videos(out: Path, chosen: list[dict[str, Any]], specs: dict[tuple[str, int], Any]) -> dict[tuple[str, int], dict[str, str]]:
+    """Re-run each chosen trial saving its states, render them; key -> {"video", "states"} or {"why"}."""
+    from lfd_sim.eval.replay import render_states
+    from lfd_sim.eval.trials import record_trial_states
+
+    media = out / MEDIA_DIR
+    media.mkdir(parents=True, exist_ok=True)
+    done: dict[tuple[str, int], dict[str, str]] = {}
+    for r in chosen:
+        key = (r["method"], r["trial"])
+        stem = f"{r['method'].replace(':', '_').replace('/', '_')}_trial{r['trial']:03d}"
+        states = media / f"{stem}.npz"
+        record_trial_states(specs[key], states)
+        if not states.exists():
+            done[key] = {"why": "the trial never reached the physics"}
+            continue
+        render_states(states, media / f"{stem}.mp4")
+        done[key] = {"video": f"{MEDIA_DIR}/{stem}.mp4", "states": f"{MEDIA_DIR}/{stem}.npz"}
+    return done
+
+
+def _png(path: Path) -> str:
+    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{base64.b64encode(path.read_bytes()).decode()}">'
+
+
+def _summary_table(summary: dict[str, Any]) -> str:
+    rows = ["<tr><th>method</th><th>trials</th><th>successes</th><th>rate</th><th>95% Wilson</th>"
+            "<th>vs full (pp, 95% CI)</th><th>McNemar p</th><th>failures</th></tr>"]
+    for name, s in summary["methods"].items():
+        cmp = summary["vs_full"].get(name)
+        pct = lambda x: "-" if x is None or x != x else f"{100 * x:.0f}%"  # noqa: E731
+        diff = (f"{100 * cmp['difference']:+.0f} [{100 * cmp['difference95'][0]:+.0f}, {100 * cmp['difference95'][1]:+.0f}]"
+                if cmp else "-")
+        fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
+        p_value = f"{cmp['mcnemar_exact_p']:.3g}" if cmp else "-"
+        rows.append(f"<tr><td>{html.escape(name)}</td><td>{s['n']}</td><td>{s['successes']}</td><td>{pct(s['rate'])}</td>"
+                    f"<td>{pct(s['wilson95'][0])}-{pct(s['wilson95'][1])}</td><td>{diff}</td>"
+                    f"<td>{p_value}</td><td>{html.escape(fails)}</td></tr>")
+    for name, why in summary["skipped"].items():
+        rows.append(f"<tr><td>{html.escape(name)}</td><td colspan=7>skipped: {html.escape(why)}</td></tr>")
+    return "<table>" + "".join(rows) + "</table>"
+
+
+def write_html_report(out: Path, config: Any, summary: dict[str, Any], records: list[dict[str, Any]],
+                      specs: dict[tuple[str, int], Any], videos: int = DEFAULT_VIDEOS, no_videos: str | None = None) -> Path:
+    """Write ``out/report.html`` (and its videos under ``out/report/``). ``videos``: successes to film
+    (each failure reason gets one too; 0: none); ``no_videos``: why there are none (said on the page)."""
+    out = Path(out)
+    media: dict[tuple[str, int], dict[str, str]] = {}
+    why = no_videos
+    if why is None and videos > 0:
+        try:
+            media = render_videos(out, choose(records, videos), specs)
+        except LfdSimError as exc:  # no OpenGL back end (RenderError), a video that cannot be written
+            why = f"videos not rendered: {exc}"
+    plots = [p for p in (out / "success.png", out / "failures.png") if p.exists()]
+    parts = [f"<!DOCTYPE html><html lang=en><head><meta charset=utf-8><title>lfd_sim evaluation: "
+             f"{html.escape(summary['task'])}</title><style>{_STYLE}</style></head><body>",
+             f"<h1>Evaluation of {html.escape(summary['task'])}</h1>",
+             f"<p>seed {summary['seed']}, demonstrations {html.escape(str(summary['demos']))}, "
+             f"{summary['trials_per_method']} trials per method. Rerun everything: "
+             f"<code>lfd-sim evaluate --task {html.escape(config.task)} --methods {' '.join(map(html.escape, config.methods))} "
+             f"--trials {config.trials} --seed {config.seed} --demos {html.escape(str(config.demos))}</code></p>",
+             "<h2>Summary</h2>", _summary_table(summary), "<h2>Plots</h2>"]
+    parts.append("".join(_png(p) for p in plots) if plots else '<p class=note>no plots (run without --no-plots)</p>')
+    parts.append("<h2>Videos</h2>")
+    if media:
+        figs = []
+        for key, m in media.items():
+            r = next(x for x in records if (x["method"], x["trial"]) == key)
+            label = "success" if r["success"] else f"failure: {r['failure']}"
+            body = (f'<video src="{m["video"]}" width=320 height=240 controls muted preload=metadata></video>'
+                    if "video" in m else f"<p class=note>{html.escape(m['why'])}</p>")
+            figs.append(f'<figure id="video-{html.escape(key[0])}-{key[1]}">{body}<figcaption>'
+                        f"{html.escape(key[0])} trial {key[1]}: {html.escape(label)}</figcaption></figure>")
+        parts.append(f"<div class=videos>{''.join(figs)}</div>")
+    else:
+        parts.append(f"<p class=note>no videos: {html.escape(why or 'none asked for (--report-videos 0)')}</p>")
+    parts.append("<h2>Trials</h2><table><tr><th>method</th><th>trial</th><th>result</th><th>detail</th>"
+                 "<th>condition</th><th>seed</th><th>video</th><th>rerun</th></tr>")
+    for r in records:
+        key = (r["method"], r["trial"])
+        spec = specs.get(key)
+        m = media.get(key, {})
+        link = (f'<a href="{m["video"]}">video</a> <a href="{m["states"]}">states</a>' if "video" in m else "-")
+        result = "success" if r["success"] else f"failure: {r['failure']}"
+        parts.append(f"<tr class={'ok' if r['success'] else 'fail'}><td>{html.escape(r['method'])}</td><td>{r['trial']}</td>"
+                     f"<td class=verdict>{html.escape(result)}</td><td>{html.escape(str(r.get('detail') or ''))[:200]}</td>"
+                     f"<td><code>{html.escape(json.dumps(spec.condition) if spec else '')}</code></td><td>{r['seed']}</td>"
+                     f"<td>{link}</td><td><code>{html.escape(_rerun(config, r))}</code></td></tr>")
+    parts.append("</table></body></html>\n")
+    return atomic_write_text(out / REPORT_FILE, "".join(parts))

@@ -1,0 +1,46 @@
+"""A trial's saved states (:mod:`lfd_sim.sim.states`) set back in its task's scene and rendered.
+
+The scene comes from the task object (:meth:`~lfd_sim.tasks.base.Task.prepare` sets the model's
+quantities of the trial's condition, as grasp-empty's bin position), so every registered task replays.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from lfd_sim import tasks
+
+VIDEO_FPS = 25.0
+VIDEO_SIZE = (320, 240)
+
+
+def scene_for(info: dict[str, Any]) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A private model and data of the trial's task, its condition's model quantities set."""
+    task = tasks.get(info["spec"]["task"])
+    model = copy.copy(task.model())
+    data = mujoco.MjData(model)
+    task.prepare(model, data, info["spec"]["condition"])
+    return model, data
+
+
+def render_states(path: str | Path, video: str | Path, camera: str = "front") -> tuple[Path, int]:
+    """Render the states file ``path`` into ``video`` (320x240, 25 fps); return the video's path and how
+    many states differed from the saved ones when set back (0: bit for bit)."""
+    from lfd_sim.sim.render import Camera, write_video
+    from lfd_sim.sim.states import get_state, load_states, replay
+
+    saved = load_states(path)
+    model, data = scene_for(saved.info)
+    every = max(1, int(round(saved.rate_hz / VIDEO_FPS)))
+    frames, differ = [], 0
+    with Camera(model, camera, *VIDEO_SIZE) as cam:
+        for i in replay(model, data, saved.states, saved.spec):
+            differ += not np.array_equal(get_state(model, data, saved.spec), saved.states[i])
+            if i % every == 0:
+                frames.append(cam.render(data))
+    return write_video(video, frames, VIDEO_FPS), differ
