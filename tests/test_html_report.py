@@ -15,6 +15,7 @@ from lfd_sim.eval import html_report
 from lfd_sim.eval.harness import EvalConfig, evaluate
 
 pytestmark = pytest.mark.filterwarnings("ignore:only 2 demonstrations")
+slow_setup = pytest.mark.slow  # the module's evaluation takes ~15 s on two cores
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                   "--disable-component-update", "--disable-sync", "--no-first-run")
 
@@ -48,6 +49,7 @@ def _chromium() -> str:
     return exe
 
 
+@slow_setup
 def test_report_is_offline_and_links_every_trial(run):
     result, config, plots = run
     text = (result.out / "report.html").read_text()
@@ -85,6 +87,7 @@ def test_report_renders_in_headless_chromium_without_console_errors(run, tmp_pat
         shutil.copy(shot, keep)
 
 
+@slow_setup
 def test_without_opengl_or_with_no_plots_the_report_says_why(run, monkeypatch, tmp_path):
     result, config, _ = run
     records = [json.loads(line) for line in (result.out / "trials.jsonl").read_text().splitlines()]

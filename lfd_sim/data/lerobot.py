@@ -7,7 +7,7 @@ DEFAULT_EPISODES_PATH; CODEBASE_VERSION "v3.0"):
   ``total_tasks``, ``chunks_size``, ``data_files_size_in_mb``, ``video_files_size_in_mb``, ``splits``,
   ``data_path``, ``video_path`` (null: no videos) and ``features`` (name -> dtype, shape, names);
 - ``meta/stats.json``: per feature ``min``, ``max``, ``mean``, ``std``, ``count``;
-- ``meta/tasks.parquet``: ``task_index`` and ``task`` (the task's description);
+- ``meta/tasks.parquet``: ``task_index``, indexed by ``task`` (the task's description), as pandas reads it;
 - ``meta/episodes/chunk-000/file-000.parquet``: ``episode_index``, ``tasks``, ``length``,
   ``data/chunk_index``, ``data/file_index``, ``dataset_from_index``, ``dataset_to_index``,
   ``meta/episodes/chunk_index``, ``meta/episodes/file_index``;
@@ -95,6 +95,20 @@ def _fixed_list(pa: Any, arr: np.ndarray) -> Any:
     return pa.FixedSizeListArray.from_arrays(pa.array(np.ascontiguousarray(arr, dtype=np.float64).ravel()), arr.shape[1])
 
 
+def _tasks_table(pa: Any, descriptions: list[str]) -> Any:
+    """``meta/tasks.parquet``: column ``task_index``, the task's text as the pandas index (LeRobot reads it
+    with ``pandas.read_parquet`` and looks tasks up by text), written by pyarrow alone: the pandas
+    metadata names the ``task`` column as the index."""
+    pandas_meta = {"index_columns": ["task"], "column_indexes": [], "pandas_version": "2.0.0",
+                   "creator": {"library": "pyarrow", "version": pa.__version__},
+                   "columns": [{"name": "task_index", "field_name": "task_index", "pandas_type": "int64",
+                                "numpy_type": "int64", "metadata": None},
+                               {"name": "task", "field_name": "task", "pandas_type": "unicode",
+                                "numpy_type": "object", "metadata": None}]}
+    table = pa.table({"task_index": pa.array(np.arange(len(descriptions))), "task": pa.array(descriptions)})
+    return table.replace_schema_metadata({b"pandas": json.dumps(pandas_meta).encode()})
+
+
 def export_lerobot(demos: DemonstrationSet, folder: str | os.PathLike[str]) -> Path:
     """Write ``demos`` (of a registered task) as the LeRobot v3.0 dataset ``folder`` (replaced whole)."""
     pa, pq = _pyarrow()
@@ -130,7 +144,7 @@ def export_lerobot(demos: DemonstrationSet, folder: str | os.PathLike[str]) -> P
             "meta/episodes/chunk_index": pa.array(np.zeros(n, dtype=np.int64)),
             "meta/episodes/file_index": pa.array(np.zeros(n, dtype=np.int64))}),
             tmp / EPISODES_PATH.format(chunk_index=0, file_index=0))
-        pq.write_table(pa.table({"task_index": pa.array([0]), "task": pa.array([description])}), tmp / "meta/tasks.parquet")
+        pq.write_table(_tasks_table(pa, [description]), tmp / "meta/tasks.parquet")
         feat_json: dict[str, Any] = {k: {"dtype": "float64", "shape": [w], "names": nm} for k, (w, nm) in features.items()}
         feat_json.update({"timestamp": {"dtype": "float32", "shape": [1], "names": None},
                           **{k: {"dtype": "int64", "shape": [1], "names": None} for k in INDEX_COLUMNS[1:]}})
