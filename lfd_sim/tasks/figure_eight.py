@@ -92,6 +92,10 @@ def verdict(path: np.ndarray, curve: FigureEight, diverged: str | None, best_dem
     only where the best demonstration's RMS is known (``best_demo_rms``; an environment has none)."""
     inf = float("inf")
     s = PathScore(inf, inf, inf) if diverged or len(path) < 2 else score_path(path, curve)
+    return _verdict(s, diverged, best_demo_rms)
+
+
+def _verdict(s: PathScore, diverged: str | None, best_demo_rms: float | None) -> dict[str, Any]:
     failure = None
     if diverged:
         failure = "diverged"
@@ -105,20 +109,36 @@ def verdict(path: np.ndarray, curve: FigureEight, diverged: str | None, best_dem
 
 class PathScorer:
     """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the TCP
-    path at every sample, :func:`verdict` on the path so far."""
+    path at every sample, :func:`verdict` on the path so far.
 
-    def __init__(self, model: Any, curve: FigureEight, best_demo_rms: float | None) -> None:
+    Incremental, for an environment's every step: each new sample's distance to the curve is one
+    KD-tree query (the tree built once), the curve's distances to the path a running minimum; the
+    numbers equal :func:`score_path`'s on the same path (the tests compare the records).
+    """
+
+    def __init__(self, model: Any, curve: FigureEight, best_demo_rms: float | None, n_curve: int = 4000) -> None:
         from lfd_sim.sim.model import arm_index
 
         self.tcp = arm_index(model).tcp
         self.curve, self.best = curve, best_demo_rms
-        self.path: list[np.ndarray] = []
+        self._points = curve.curve(n_curve)  # (m, 3)
+        self._tree = cKDTree(self._points)
+        self._d_path: list[float] = []  # each sample's distance to the curve
+        self._d_curve = np.full(len(self._points), np.inf)  # each curve point's distance to the path so far
 
     def observe(self, data: Any) -> None:
-        self.path.append(data.site_xpos[self.tcp].copy())
+        p = data.site_xpos[self.tcp].copy()
+        self._d_path.append(float(self._tree.query(p[None, :])[0][0]))
+        self._d_curve = np.minimum(self._d_curve, cKDTree(p[None, :]).query(self._points)[0])
 
     def result(self, model: Any, data: Any, diverged: str | None = None) -> dict[str, Any]:
-        return verdict(np.array(self.path).reshape(-1, 3), self.curve, diverged, self.best)
+        inf = float("inf")
+        d = np.array(self._d_path)
+        if diverged or len(d) < 2:
+            s = PathScore(inf, inf, inf)
+        else:
+            s = PathScore(float(np.sqrt(np.mean(d**2))), float(max(d.max(), self._d_curve.max())), float(d.max()))
+        return _verdict(s, diverged, self.best)
 
 
 class FigureEightTask(Task):
