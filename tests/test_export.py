@@ -36,6 +36,13 @@ def test_robomimic_round_trip_and_layout(demos, tmp_path):
         g = data["demo_0"]
         n = len(demos[0].time)
         assert g.attrs["num_samples"] == n and "<mujoco" in g.attrs["model_file"]
+        import mujoco
+
+        model = mujoco.MjModel.from_xml_string(g.attrs["model_file"])  # self-contained, the placement in it
+        assert mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION) == g["states"].shape[1]
+        for name, xyz in demos[0].objects.items():
+            if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) >= 0 and name == "trash":
+                assert np.allclose(model.body(name).pos[:2], xyz[:2], atol=1e-6)
         assert g["actions"].shape == (n, 6) and g["rewards"].shape == (n,) and g["dones"].shape == (n,)
         assert g["states"].shape[0] == n and g["dones"][-1] == 1
         assert set(g["obs"]) == set(g["next_obs"]) >= {"joints", "gripper", "tcp_pos", "tcp_quat"}

@@ -4,7 +4,8 @@ robomimic's layout (robomimic.readthedocs.io, "Dataset structure"; its ``FileUti
 
 - group ``data``, attributes ``total`` (samples in all demos) and ``env_args`` (JSON: ``env_name`` the
   Gymnasium id, ``type`` 2 = robomimic's EnvType.GYM_TYPE, ``env_type`` "gym", ``env_kwargs``);
-- ``data/demo_<i>`` (i from 0), attributes ``num_samples`` and ``model_file`` (the scene's MJCF text),
+- ``data/demo_<i>`` (i from 0), attributes ``num_samples`` and ``model_file`` (the scene's MJCF, one
+  self-contained file with the demonstration's placement, :func:`scene_xml`),
   datasets ``states`` (T, D) (``mj_getState(mjSTATE_INTEGRATION)`` of the replay, :mod:`lfd_sim.envs.rollout`),
   ``actions`` (T, 6), ``rewards`` (T,), ``dones`` (T,), groups ``obs`` and ``next_obs`` with
   ``joints`` (T, 5), ``gripper`` (T, 1), ``tcp_pos`` (T, 3), ``tcp_quat`` (T, 4), ``time`` (T, 1) and
@@ -46,6 +47,20 @@ def _column(a: np.ndarray) -> np.ndarray:
     return a.reshape(len(a), -1)  # (T,) -> (T, 1)
 
 
+def scene_xml(task: Any, scene: Path, condition: dict[str, Any]) -> str:
+    """The scene as one self-contained MJCF (includes resolved, ``MjSpec.to_xml``) with the model
+    quantities of ``condition`` set (grasp-empty's bin where the demonstration put it: the task's
+    ``prepare`` on the compiled model, copied back into the spec). Loaded elsewhere, its numbers agree
+    with lfd_sim's model to the XML's printed precision (body positions within 1e-6 m)."""
+    import mujoco
+
+    spec = mujoco.MjSpec.from_file(str(scene))
+    model = spec.compile()
+    task.prepare(model, mujoco.MjData(model), condition)
+    spec.copy_back(model)
+    return spec.to_xml()
+
+
 def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str]) -> Path:
     """Write ``demos`` (of a registered task) to the robomimic HDF5 file ``path``, atomically."""
     h5py = _h5py()
@@ -60,7 +75,8 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str]) -> P
     if demos.absent_fields:
         raise InputError(f"demonstrations lack {list(demos.absent_fields)}; export needs a robot's readings")
     task = get_task(demos.task)
-    model_xml = (ASSETS_DIR / MODELS[task.scene]).read_text() if task.scene in MODELS else Path(task.scene).read_text()
+    scene = ASSETS_DIR / MODELS[task.scene] if task.scene in MODELS else Path(task.scene)
+    conditions = task.demonstrated_conditions(demos) if task.objects else [task.nominal_condition()] * len(demos)
     env_args = {"env_name": gym_id(demos.task), "type": ROBOMIMIC_GYM_TYPE, "env_type": "gym",
                 "env_kwargs": {"task": demos.task, "condition": "demonstrated"}}
     path = Path(path)
@@ -75,7 +91,7 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str]) -> P
             g = data.create_group(f"demo_{i}")
             n = len(demo.time)
             g.attrs["num_samples"] = n
-            g.attrs["model_file"] = model_xml
+            g.attrs["model_file"] = scene_xml(task, scene, conditions[i])
             for name, arr in (("states", roll.states), ("actions", roll.actions), ("rewards", roll.rewards),
                               ("dones", roll.dones)):
                 g.create_dataset(name, data=arr)
