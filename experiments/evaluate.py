@@ -2,7 +2,7 @@
 
     python experiments/evaluate.py [--task grasp-empty|figure-eight] [--methods M ...] [--trials N]
                                    [--seed S] [--workers W] [--out DIR] [--resume]
-                                   [--scheduler local|tcp://host:port] [--demos N|FILE]
+                                   [--scheduler local|tcp://host:port] [--demos N|FILE] [--report-videos N]
 
 Options and outputs: ``--help``, or :mod:`lfd_sim.commands.evaluate`, where the command lives (also as
 ``lfd-sim evaluate``).

@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     if not args.no_plots and result.log is not None:
         from lfd_sim.viz.plots import plot_writing
 
-        held, train, plane = task._human(demos, condition)
+        held, train, plane = task.strokes(condition)
         r = result.record
         title = (f"{args.shape}: {r['rms_to_held_out_m'] * 1e3:.1f} mm from the held-out stroke "
                  f"(humans {r['human_rms_to_held_out_m'] * 1e3:.1f} mm)")

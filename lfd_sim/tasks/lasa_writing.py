@@ -37,6 +37,41 @@ def dtw_rms(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((ra[path[:, 0]] - rb[path[:, 1]]) ** 2, axis=1))))
 
 
+def verdict(executed: np.ndarray, held: np.ndarray, train: list[np.ndarray], diverged: str | None) -> dict[str, Any]:
+    """The trial's verdict on an executed path (n, 2) in the plane [m]: its DTW-RMS to the held-out stroke
+    against the median of the training strokes' (``train``), and to their mean."""
+    from lfd_sim.learn.align import align
+
+    human = float(np.median([dtw_rms(s, held) for s in train]))
+    if diverged or len(executed) < 2:
+        inf = float("inf")
+        return {"success": False, "failure": "diverged" if diverged else "no path", "detail": diverged,
+                "rms_to_held_out_m": inf, "rms_to_mean_m": inf, "human_rms_to_held_out_m": human}
+    mean = align(train, T=PATH_SAMPLES).aligned.mean(axis=0)  # (T, 2) the strokes' mean
+    err = dtw_rms(executed, held)
+    ok = err <= human
+    return {"success": bool(ok), "failure": None if ok else "farther than a human stroke", "detail": None,
+            "rms_to_held_out_m": err, "rms_to_mean_m": dtw_rms(executed, mean), "human_rms_to_held_out_m": human}
+
+
+class StrokeScorer:
+    """The trials' verdict as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the TCP in the
+    plane at every sample, :func:`verdict` on the path so far."""
+
+    def __init__(self, model: Any, plane: Any, held: np.ndarray, train: list[np.ndarray]) -> None:
+        from lfd_sim.sim.model import arm_index
+
+        self.tcp, self.plane, self.held, self.train = arm_index(model).tcp, plane, held, train
+        self._path: list[np.ndarray] = []
+
+    def observe(self, data: Any) -> None:
+        self._path.append(data.site_xpos[self.tcp].copy())
+
+    def result(self, model: Any, data: Any, diverged: str | None = None) -> dict[str, Any]:
+        executed = self.plane.to_plane(np.array(self._path)) if self._path else np.zeros((0, 2))
+        return verdict(executed, self.held, self.train, diverged)
+
+
 class LasaWritingTask(Task):
     """Trace a human handwriting shape learned from 6 of its 7 demonstrations; scored against the 7th."""
 
@@ -90,38 +125,53 @@ class LasaWritingTask(Task):
     def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
         return {}
 
-    def _human(self, demos: DemonstrationSet, condition: Condition) -> tuple[np.ndarray, list[np.ndarray], Any]:
-        """The held-out stroke and the training strokes in the plane [m], and the plane."""
+    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
+             on_step: StepHook | None = None) -> TrialResult:
+        log = self.play_from_rest(plan, on_sample, on_step)
+        held, train, plane = self.strokes(condition)
+        record = {"shape": condition["shape"], "held_out": int(condition["held_out"]),
+                  "demo_seed": condition.get("demo_seed"),
+                  **verdict(plane.to_plane(log.tcp_pos), held, train, log.diverged)}
+        return TrialResult({**record, **dict(plan.info)}, log)
+
+    # --- episodes (lfd_sim.envs) -----------------------------------------------------------------
+    episode_seconds = 10.0  # [s] the longest LASA stroke (about 6 s) with the holds and slack
+
+    def nominal_condition(self) -> Condition:
+        return {"shape": self.shapes[0], "held_out": 0, "n_demos": N_HUMAN - 1, "demo_seed": 0}
+
+    def draw_condition(self, rng: np.random.Generator) -> Condition:
+        return {"shape": self.shapes[int(rng.integers(len(self.shapes)))], "held_out": int(rng.integers(N_HUMAN)),
+                "n_demos": N_HUMAN - 1, "demo_seed": int(rng.integers(2**32))}
+
+    def strokes(self, condition: Condition) -> tuple[np.ndarray, list[np.ndarray], Any]:
+        """The held-out stroke, the six others (the bar a reproduction is held to, whatever number of them
+        the method learned from), in the plane [m], and the plane (fitted to all seven, as the teacher's)."""
         from lfd_sim.datasets.lasa import load_shape
         from lfd_sim.teach.lasa_writing import WritingPlane
 
-        plane = WritingPlane(**{k: tuple(v) if isinstance(v, list) else v
-                                for k, v in demos.task_params["plane"].items()})
         people = load_shape(condition["shape"])
+        plane = WritingPlane().fit([np.asarray(d.joints) for d in people.demos])
         strokes = [plane.to_plane(plane.to_world(np.asarray(d.joints))) for d in people.demos]
-        return strokes[int(condition["held_out"])], [strokes[k] for k in demos.task_params["human_demos"]], plane
+        k = int(condition["held_out"])
+        return strokes[k], [s for i, s in enumerate(strokes) if i != k], plane
 
-    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
-             on_step: StepHook | None = None) -> TrialResult:
-        from lfd_sim.learn.align import align
+    def start(self, condition: Condition) -> tuple[np.ndarray, float]:
+        """The arm at rest at the start of the held-out stroke, gripper horizontal, fingers open."""
+        from lfd_sim.datasets.lasa import load_shape
+        from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
+        from lfd_sim.sim.model import home_qpos
+        from lfd_sim.teach.lasa_writing import GRIPPER_GAP
 
+        _, _, plane = self.strokes(condition)
+        first = plane.to_world(np.asarray(load_shape(condition["shape"]).demos[int(condition["held_out"])].joints[:1]))[0]
+        kin = self.kinematics()
+        res = solve_ik(kin, first, home_qpos(kin.model), side_grasp_rotation(float(np.arctan2(first[1], first[0]))))
+        return res.q, GRIPPER_GAP
 
-        log = self.play_from_rest(plan, on_sample, on_step)
-        held, train, plane = self._human(demos, condition)
-        human = [dtw_rms(s, held) for s in train]
-        record = {"shape": condition["shape"], "held_out": int(condition["held_out"]),
-                  "demo_seed": condition.get("demo_seed"), "human_rms_to_held_out_m": float(np.median(human))}
-        if log.diverged:
-            record.update(success=False, failure="diverged", detail=log.diverged, rms_to_held_out_m=float("inf"),
-                          rms_to_mean_m=float("inf"))
-            return TrialResult({**record, **dict(plan.info)}, log)
-        executed = plane.to_plane(log.tcp_pos)
-        mean = align(train, T=PATH_SAMPLES).aligned.mean(axis=0)  # (T, 2) the strokes' mean
-        err = dtw_rms(executed, held)
-        ok = err <= record["human_rms_to_held_out_m"]
-        record.update(success=bool(ok), failure=None if ok else "farther than a human stroke", detail=None,
-                      rms_to_held_out_m=err, rms_to_mean_m=dtw_rms(executed, mean))
-        return TrialResult({**record, **dict(plan.info)}, log)
+    def scorer(self, model: Any, condition: Condition, demos: DemonstrationSet | None = None) -> StrokeScorer:
+        held, train, plane = self.strokes(condition)
+        return StrokeScorer(model, plane, held, train)
 
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
         inf = float("inf")

@@ -1,0 +1,47 @@
+"""Replay a trial's saved MuJoCo states: into a video (headless, EGL) or into MuJoCo's viewer.
+
+    lfd-sim replay trial.npz --video out.mp4     # 320x240 H.264 at 25 fps
+    lfd-sim replay trial.npz                     # mujoco.viewer, where a display exists
+
+Every state is set back (mj_setState + mj_forward) and checked against the saved one, bit for bit.
+A states file comes from ``lfd_sim.eval.trials.record_trial_states`` (the evaluation report writes
+one beside each of its videos).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+from lfd_sim.core.cli import CliError, add_debug_flag
+
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("states", type=Path, help="a trial's states file (.npz)")
+    parser.add_argument("--video", type=Path, default=None, help="write an MP4 (or .gif) instead of opening the viewer")
+    parser.add_argument("--camera", default="front", help="the model's camera for the video (default front)")
+    add_debug_flag(parser)
+    args = parser.parse_args(argv)
+    from lfd_sim.eval.replay import render_states, scene_for
+
+    if args.video is not None:
+        path, differ = render_states(args.states, args.video, args.camera)
+        print(f"wrote {path}; {'every state set back bit for bit' if not differ else f'{differ} states differed when set'}")
+        return 0 if not differ else 1
+    if not os.environ.get("DISPLAY"):
+        raise CliError("no display (DISPLAY is not set) for mujoco.viewer; pass --video OUT.mp4 to render headless")
+    import mujoco.viewer
+
+    from lfd_sim.sim.states import load_states, replay
+
+    saved = load_states(args.states)
+    model, data = scene_for(saved.info)
+    with mujoco.viewer.launch_passive(model, data) as viewer:
+        for _ in replay(model, data, saved.states, saved.spec):
+            if not viewer.is_running():
+                break
+            viewer.sync()
+            time.sleep(1.0 / saved.rate_hz)
+    return 0
