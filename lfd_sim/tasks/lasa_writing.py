@@ -14,7 +14,7 @@ and it did not diverge.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -37,39 +37,54 @@ def dtw_rms(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((ra[path[:, 0]] - rb[path[:, 1]]) ** 2, axis=1))))
 
 
-def verdict(executed: np.ndarray, held: np.ndarray, train: list[np.ndarray], diverged: str | None) -> dict[str, Any]:
-    """The trial's verdict on an executed path (n, 2) in the plane [m]: its DTW-RMS to the held-out stroke
-    against the median of the training strokes' (``train``), and to their mean."""
+class Bar(NamedTuple):
+    """What a reproduction is held to: the held-out stroke, the median DTW-RMS [m] of the other strokes to
+    it (``human``) and those strokes' aligned mean (PATH_SAMPLES, 2); computed once per condition."""
+
+    held: np.ndarray
+    human: float
+    mean: np.ndarray
+
+
+def bar(held: np.ndarray, train: list[np.ndarray]) -> Bar:
     from lfd_sim.learn.align import align
 
-    human = float(np.median([dtw_rms(s, held) for s in train]))
+    return Bar(held, float(np.median([dtw_rms(s, held) for s in train])), align(train, T=PATH_SAMPLES).aligned.mean(axis=0))
+
+
+def verdict(executed: np.ndarray, target: Bar, diverged: str | None) -> dict[str, Any]:
+    """The trial's verdict on an executed path (n, 2) in the plane [m]: its DTW-RMS to the held-out stroke
+    against the median of the other strokes' (:func:`bar`), and to their mean."""
     if diverged or len(executed) < 2:
         inf = float("inf")
         return {"success": False, "failure": "diverged" if diverged else "no path", "detail": diverged,
-                "rms_to_held_out_m": inf, "rms_to_mean_m": inf, "human_rms_to_held_out_m": human}
-    mean = align(train, T=PATH_SAMPLES).aligned.mean(axis=0)  # (T, 2) the strokes' mean
-    err = dtw_rms(executed, held)
-    ok = err <= human
+                "rms_to_held_out_m": inf, "rms_to_mean_m": inf, "human_rms_to_held_out_m": target.human}
+    err = dtw_rms(executed, target.held)
+    ok = err <= target.human
     return {"success": bool(ok), "failure": None if ok else "farther than a human stroke", "detail": None,
-            "rms_to_held_out_m": err, "rms_to_mean_m": dtw_rms(executed, mean), "human_rms_to_held_out_m": human}
+            "rms_to_held_out_m": err, "rms_to_mean_m": dtw_rms(executed, target.mean),
+            "human_rms_to_held_out_m": target.human}
 
 
 class StrokeScorer:
     """The trials' verdict as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the TCP in the
-    plane at every sample, :func:`verdict` on the path so far."""
+    plane at every sample, :func:`verdict` on the path so far (recomputed only when the path has grown)."""
 
-    def __init__(self, model: Any, plane: Any, held: np.ndarray, train: list[np.ndarray]) -> None:
+    def __init__(self, model: Any, plane: Any, target: Bar) -> None:
         from lfd_sim.sim.model import arm_index
 
-        self.tcp, self.plane, self.held, self.train = arm_index(model).tcp, plane, held, train
+        self.tcp, self.plane, self.target = arm_index(model).tcp, plane, target
         self._path: list[np.ndarray] = []
+        self._last: tuple[int, str | None, dict[str, Any]] | None = None
 
     def observe(self, data: Any) -> None:
         self._path.append(data.site_xpos[self.tcp].copy())
 
     def result(self, model: Any, data: Any, diverged: str | None = None) -> dict[str, Any]:
-        executed = self.plane.to_plane(np.array(self._path)) if self._path else np.zeros((0, 2))
-        return verdict(executed, self.held, self.train, diverged)
+        if self._last is None or self._last[:2] != (len(self._path), diverged):
+            executed = self.plane.to_plane(np.array(self._path)) if self._path else np.zeros((0, 2))
+            self._last = (len(self._path), diverged, verdict(executed, self.target, diverged))
+        return dict(self._last[2])
 
 
 class LasaWritingTask(Task):
@@ -131,7 +146,7 @@ class LasaWritingTask(Task):
         held, train, plane = self.strokes(condition)
         record = {"shape": condition["shape"], "held_out": int(condition["held_out"]),
                   "demo_seed": condition.get("demo_seed"),
-                  **verdict(plane.to_plane(log.tcp_pos), held, train, log.diverged)}
+                  **verdict(plane.to_plane(log.tcp_pos), bar(held, train), log.diverged)}
         return TrialResult({**record, **dict(plan.info)}, log)
 
     # --- episodes (lfd_sim.envs) -----------------------------------------------------------------
@@ -171,7 +186,7 @@ class LasaWritingTask(Task):
 
     def scorer(self, model: Any, condition: Condition, demos: DemonstrationSet | None = None) -> StrokeScorer:
         held, train, plane = self.strokes(condition)
-        return StrokeScorer(model, plane, held, train)
+        return StrokeScorer(model, plane, bar(held, train))
 
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
         inf = float("inf")
