@@ -3,6 +3,7 @@
     python experiments/evaluate.py [--task grasp-empty|figure-eight] [--methods M ...] [--trials N]
                                    [--seed S] [--workers W] [--out DIR] [--resume]
                                    [--scheduler local|tcp://host:port] [--demos N|FILE]
+                                   [--condition nominal|realistic|hard] [--set KNOB=VALUE ...]
 
 Writes DIR/trials.jsonl (one line per finished trial), DIR/summary.json, DIR/summary.md and
 DIR/success.png, DIR/failures.png. Built-in methods: full joint-only task-only homoscedastic
@@ -16,6 +17,7 @@ import argparse
 from pathlib import Path
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.commands.condition import add_condition_args, condition_from_args
 from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir
 
 RESULTS = Path("results")  # relative to the working folder; the experiments/ scripts pass the repository's
@@ -42,8 +44,10 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--demos", type=demos_arg, default=4,
                         help="number of demonstrations to record, or a .npz file (default 4; figure-eight: per trial)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    add_condition_args(parser)
     add_debug_flag(parser)
     args = parser.parse_args(argv)
+    condition = condition_from_args(args)
     methods = args.methods or list(tasks.get(args.task).default_methods)
     for m in methods:
         try:
@@ -60,7 +64,8 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     if isinstance(args.demos, str) and not Path(args.demos).is_file():
         raise CliError(f"--demos: {args.demos!r} is neither a number nor an existing .npz file")
     out = prepare_out_dir(args.out)
-    config = EvalConfig(args.task, tuple(methods), args.trials, args.seed, args.demos, args.workers, args.scheduler)
+    config = EvalConfig(args.task, tuple(methods), args.trials, args.seed, args.demos, args.workers, args.scheduler,
+                        condition)
     result = evaluate(config, out, resume=args.resume, plots=not args.no_plots)
     print((out / "summary.md").read_text(), end="")
     print(f"wrote {out}/summary.json, summary.md, trials.jsonl ({len(result.records)} trials)")

@@ -27,6 +27,7 @@ from lfd_sim.core.errors import InputError
 from lfd_sim import methods as method_registry
 from lfd_sim import tasks as task_registry
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
+from lfd_sim.tasks.conditions import NOMINAL, Level
 
 TRIALS_FILE, RUN_FILE, DEMOS_FILE = "trials.jsonl", "run.json", "demos.npz"
 
@@ -45,9 +46,12 @@ class EvalConfig:
     demos: int | str = 4
     workers: int = 2
     scheduler: str | None = None
+    condition: Level = NOMINAL
 
     def __post_init__(self) -> None:
         task = task_registry.get(self.task)
+        if not isinstance(self.condition, Level):
+            raise InputError(f"condition: expected a lfd_sim.tasks.conditions.Level, got {self.condition!r}")
         if self.methods is None:
             object.__setattr__(self, "methods", tuple(task.default_methods))
         object.__setattr__(self, "methods", tuple(self.methods))
@@ -65,7 +69,10 @@ class EvalConfig:
 
     def identity(self) -> dict[str, Any]:
         """What a resumed run must share with the one it continues."""
-        return {"task": self.task, "seed": self.seed, "demos": self.demos}
+        out: dict[str, Any] = {"task": self.task, "seed": self.seed, "demos": self.demos}
+        if self.condition != NOMINAL:  # a nominal run resumes one from before the levels existed
+            out["condition"] = self.condition.to_dict()
+        return out
 
 
 @dataclass(frozen=True)
@@ -162,14 +169,16 @@ def plan(config: EvalConfig, demos_path: str | None, demos: Any) -> tuple[list[T
     task = task_registry.get(config.task)
     specs: list[TrialSpec] = []
     skipped: dict[str, str] = {}
-    new = task.conditions(config.trials, config.seed, config.demos if task.trial_demonstrations else demos)
+    new = task.conditions(config.trials, config.seed, config.demos if task.trial_demonstrations else demos,
+                          config.condition)
     for name in config.methods:
         method = method_registry.get(name)
         why = method.available()
         if why is not None:
             skipped[name] = why
             continue
-        conditions = new if method.conditions == "new" else task.demonstrated_conditions(demos)
+        conditions = new if method.conditions == "new" else task.varied(task.demonstrated_conditions(demos),
+                                                                          config.seed, config.condition)
         specs += [TrialSpec(config.task, name, i, config.seed, demos_path, c) for i, c in enumerate(conditions)]
     return specs, skipped
 

@@ -60,6 +60,7 @@ def summarize(config: Any, records: list[dict[str, Any]], skipped: dict[str, str
     paired = {m for m in by_method if methods.get(m).conditions == "new"}
     return {
         "task": config.task, "seed": config.seed, "demos": config.demos, "trials_per_method": config.trials,
+        "condition": config.condition.to_dict(),
         "methods": {m: {"description": methods.get(m).description, **method_summary(rs)}
                     for m, rs in by_method.items()},
         "vs_full": pairwise(by_method, paired),
@@ -93,7 +94,8 @@ def markdown(summary: dict[str, Any]) -> str:
                     f"{_pct(s['wilson95'][0])}-{_pct(s['wilson95'][1])} | {diff} | {p} | {fails} | {wall} |")
     for name, why in summary["skipped"].items():
         rows.append(f"| {name} | 0 | skipped: {why} | | | | | |")
-    head = f"Task {summary['task']}, seed {summary['seed']}, demonstrations {summary['demos']}.\n\n"
+    level = summary.get("condition", {}).get("name", "nominal")
+    head = f"Task {summary['task']}, seed {summary['seed']}, demonstrations {summary['demos']}, condition {level}.\n\n"
     return head + "\n".join(rows) + "\n"
 
 

@@ -88,8 +88,33 @@ class Task(abc.ABC):
 
     # --- trials --------------------------------------------------------------------------------
     @abc.abstractmethod
-    def conditions(self, n: int, seed: int, demos: DemonstrationSet | None) -> list[Condition]:
-        """The conditions of ``n`` new trials, condition i from its own child of ``seed`` (reproducible alone)."""
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | None, level: Any = None) -> list[Condition]:
+        """The conditions of ``n`` new trials, condition i from its own child of ``seed`` (reproducible alone);
+        ``level``: a :class:`~lfd_sim.tasks.conditions.Level` whose realised values each carries (None: nominal)."""
+
+    def vary(self, condition: Condition, level: Any, rng: np.random.Generator) -> Condition:
+        """``condition`` with the realised values of ``level`` drawn from ``rng`` added (the arm's
+        calibration error and gravity compensation here; a task adds its own). Nominal: unchanged."""
+        from lfd_sim.tasks.conditions import draw_robot
+
+        return {**condition, **draw_robot(level, rng)} if level is not None else dict(condition)
+
+    def varied(self, conditions: list[Condition], seed: int, level: Any) -> list[Condition]:
+        """:meth:`vary` applied to each condition, trial i with its own child of SeedSequence([seed, 13])
+        (a stream apart from the placements', so a level never moves a placement)."""
+        if level is None:
+            return conditions
+        children = np.random.SeedSequence([seed, 13]).spawn(len(conditions))
+        return [self.vary(c, level, np.random.default_rng(ch)) for c, ch in zip(conditions, children)]
+
+    def play_model(self, condition: Condition) -> mujoco.MjModel:
+        """The model a trial is played in: the task's own at nominal, else a copy with the condition's
+        realised values written in (the task's model and the planner's are never changed)."""
+        from lfd_sim.tasks.conditions import ROBOT_KEYS, robot_model
+
+        if any(k in condition for k in ROBOT_KEYS):
+            return robot_model(self.model(), condition)
+        return self.model()
 
     def demonstrated_conditions(self, demos: DemonstrationSet) -> list[Condition]:
         """One condition per demonstration, as it was demonstrated (for the replay ceiling)."""

@@ -81,6 +81,29 @@ def score_path(path: np.ndarray, task: FigureEight, n_curve: int = 4000) -> Path
                      float(d_path.max()))
 
 
+class TimingScore(NamedTuple):
+    rms_m: float  # RMS of the time-indexed error after the best constant shift [m]
+    shift_s: float  # that shift [s] (positive: the path runs late)
+
+
+def timing_score(time: np.ndarray, path: np.ndarray, task: FigureEight, max_shift: float = 3.0,
+                 step: float = 0.01) -> TimingScore:
+    """The time-indexed error of an executed path against the ideal eight drawn at its nominal pace.
+
+    time (n,) [s] from the start, path (n, 3) [m]. The ideal point at t is the curve at phase
+    (t - shift) / duration (held at its ends outside [0, 1]); the shift is the best constant one on a
+    grid of ``step`` [s] in [-max_shift, max_shift]. The shape alone is scored by :func:`score_path`;
+    this sees a method that draws the right shape at the wrong pace.
+    """
+    time = np.asarray(time, dtype=float)
+    path = np.asarray(path, dtype=float)
+    shifts = np.arange(-max_shift, max_shift + step / 2, step)  # (k,)
+    phase = np.clip((time[None, :] - shifts[:, None]) / task.duration, 0.0, 1.0)  # (k, n)
+    err = np.sqrt(np.mean(np.sum((task.point(phase) - path[None]) ** 2, axis=-1), axis=1))  # (k,)
+    best = int(np.argmin(err))
+    return TimingScore(float(err[best]), float(shifts[best]))
+
+
 # --- the registered task ---------------------------------------------------------------------------
 
 HAUSDORFF_LIMIT = 0.02  # [m] success: the drawn eight within 2 cm of the ideal curve ...
@@ -95,7 +118,8 @@ class FigureEightTask(Task):
     scene = "figure_eight"
     objects = ()
     default_methods = ("full", "homoscedastic", "no-dtw")
-    record_fields = ("rms_error_m", "hausdorff_m", "max_error_m", "best_demo_rms_m", "demo_seed")
+    record_fields = ("rms_error_m", "hausdorff_m", "max_error_m", "best_demo_rms_m", "timing_rms_m", "timing_shift_s",
+                     "demo_seed")
     trial_demonstrations = True
 
     def __init__(self, curve: FigureEight = FigureEight()) -> None:
@@ -116,12 +140,13 @@ class FigureEightTask(Task):
 
         return demonstrations(n, seed=seed, task=self.curve, progress=progress, **teacher)
 
-    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None) -> list[Condition]:
-        """Trial i records ``demos`` (a number) demonstrations from child i of SeedSequence([seed, 2])."""
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None, level: Any = None) -> list[Condition]:
+        """Trial i records ``demos`` (a number) demonstrations from child i of SeedSequence([seed, 2]);
+        the level's calibration error and dynamics apply (no perception: there are no objects)."""
         if not isinstance(demos, int):
             raise InputError("demos: figure-eight records new demonstrations for every trial; give a number, not a file")
         children = np.random.SeedSequence([seed, 2]).spawn(n)
-        return [{"demo_seed": int(c.generate_state(1)[0]), "n_demos": demos} for c in children]
+        return self.varied([{"demo_seed": int(c.generate_state(1)[0]), "n_demos": demos} for c in children], seed, level)
 
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
         return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]))
@@ -135,12 +160,14 @@ class FigureEightTask(Task):
         from lfd_sim.sim.playback import at_rest, play
         from lfd_sim.teach.common import RATE_HZ
 
-        model = self.model()
+        model = self.play_model(condition)
         traj = servo_trajectory(plan)
         log = play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
                    on_sample=on_sample, on_step=on_step)
         s = PathScore(float("inf"), float("inf"), float("inf")) if log.diverged else score_path(log.tcp_pos, self.curve)
         best = min(score_path(d.tcp_pos, self.curve).rms_error_m for d in demos.demos)
+        inf = float("inf")
+        timing = TimingScore(inf, 0.0) if log.diverged else timing_score(log.time, log.tcp_pos, self.curve)
         failure = None
         if log.diverged:
             failure = "diverged"
@@ -151,13 +178,18 @@ class FigureEightTask(Task):
         record = {"success": failure is None, "failure": failure, "detail": log.diverged,
                   "rms_error_m": float(s.rms_error_m), "hausdorff_m": float(s.hausdorff_m),
                   "max_error_m": float(s.max_error_m), "best_demo_rms_m": float(best),
+                  "timing_rms_m": timing.rms_m, "timing_shift_s": timing.shift_s,
                   "demo_seed": condition.get("demo_seed")}
+        realised = {k: v for k, v in condition.items() if k not in ("demo_seed", "n_demos")}
+        if realised:
+            record["realised"] = realised
         return TrialResult({**record, **dict(plan.info)}, log)
 
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
         inf = float("inf")
         return {"success": False, "failure": failure, "detail": detail, "rms_error_m": inf, "hausdorff_m": inf,
-                "max_error_m": inf, "best_demo_rms_m": float("nan"), "demo_seed": condition.get("demo_seed")}
+                "max_error_m": inf, "best_demo_rms_m": float("nan"), "timing_rms_m": inf, "timing_shift_s": 0.0,
+                "demo_seed": condition.get("demo_seed")}
 
 
 TASK = FigureEightTask()

@@ -24,6 +24,17 @@ TRASH_WALL_HEIGHT = 0.07  # [m]
 LIFT_HEIGHT = 0.05  # [m] the cup's bottom must rise this far above the table while held
 SUCCESS_FRACTION = 0.8  # of the balls in the bin
 POUR_ROLL_START = np.deg2rad(3.0)  # [rad] joint 5 rolled this far from its start: the pour has begun
+# The stricter success (issue 13). A drop: the cup's grasp point (the tcp's place on the cup at the
+# lift) is this far from the tcp before the pour is over; a cup turning in the grip moves it little.
+DROP_DRIFT_M = 0.02  # [m]
+# A collision: the arm or the cup pushes the bin hard enough to slide it, or the arm strikes the table.
+# The bin, fixed in the model, is taken to be a 0.21 kg polypropylene box (0.19 m x 0.19 m x 7 cm,
+# 2.5 mm walls) with static friction 0.4 on the table: it starts to slide at mu m g = 0.82 N. It is
+# integrated as a sliding block under the horizontal contact force; a slide over 5 mm is a collision.
+BIN_MASS_KG = 0.21
+BIN_TABLE_FRICTION = 0.4
+BIN_SLIDE_LIMIT_M = 0.005
+TABLE_FORCE_N = 20.0  # [N] normal force of an arm link on the table (assumed: a strike, not a touch)
 
 
 @dataclass(frozen=True)
@@ -144,6 +155,24 @@ class GraspMonitor:
         self._lifted = False
         self._roll0: float | None = None
         self._q5 = int(arm_index(model).qpos[4])  # joint 5, the roll that pours
+        self._tcp = int(arm_index(model).tcp)
+        # the stricter success: a drop before the pour is over, a collision with the bin or the table
+        self.dropped: str | None = None
+        self.collision: str | None = None
+        self.max_bin_force_n = 0.0  # [N] largest horizontal push of the arm or cup on the bin
+        self.max_table_force_n = 0.0  # [N] largest normal force of an arm link on the table
+        self.bin_slide_m = 0.0  # [m] how far the bin would have slid
+        self._bin_v = 0.0
+        self._grasp_point: np.ndarray | None = None  # (3,) the tcp in the cup's frame at the lift
+        self._poured = False
+        self._pour_over = False
+        from lfd_sim.tasks.conditions import ARM_BODIES
+
+        arm = np.isin(model.geom_bodyid, [body_id(model, n) for n in ARM_BODIES])
+        self._pushes_bin = arm | self._is_cup  # geom id -> arm or cup
+        self._is_arm = arm
+        self._is_bin = model.geom_bodyid == self.ids.trash
+        self._table = geom_id(model, "table")
 
     def held(self, data: mujoco.MjData) -> bool:
         """Both finger pads touch the cup (any of its geoms) in this step's contacts."""
@@ -158,9 +187,21 @@ class GraspMonitor:
         bottom = float(data.geom_xpos[self.ids.cup_bottom][2]) - CUP_BOTTOM_HALF
         roll = float(data.qpos[self._q5])
         self._roll0 = roll if self._roll0 is None else self._roll0
+        turned = abs(roll - self._roll0) >= POUR_ROLL_START
+        self._poured = self._poured or turned
+        self._pour_over = self._pour_over or (self._poured and not turned)
+        if self._grasp_point is not None and not self._pour_over and self.dropped is None:
+            point = data.xpos[self.ids.cup] + data.xmat[self.ids.cup].reshape(3, 3) @ self._grasp_point
+            drift = float(np.linalg.norm(point - data.site_xpos[self._tcp]))
+            if drift > DROP_DRIFT_M:
+                self.dropped = (f"the cup left the grip at t = {data.time:.2f} s, before the pour was over "
+                                f"(its grasp point {100 * drift:.1f} cm from the tcp)")
         if self.held(data):
             self.held_samples += 1
             self.max_held_height = max(self.max_held_height, bottom)
+            if not self._lifted and bottom >= LIFT_HEIGHT:
+                rel = data.site_xpos[self._tcp] - data.xpos[self.ids.cup]
+                self._grasp_point = data.xmat[self.ids.cup].reshape(3, 3).T @ rel
             self._lifted = self._lifted or bottom >= LIFT_HEIGHT
             if abs(roll - self._roll0) < POUR_ROLL_START:
                 tilt = float(np.arccos(np.clip(data.xmat[self.ids.cup][8], -1.0, 1.0)))
@@ -168,12 +209,44 @@ class GraspMonitor:
         elif self._lifted and bottom > 0.01:
             self.released_after_lift = True  # let go of (or dropped) the cup in the air
 
+    def contacts(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Call before every physics step (the contacts of the step before): the arm's and the cup's
+        push on the bin, integrated as the bin's slide (:data:`BIN_MASS_KG`, :data:`BIN_TABLE_FRICTION`),
+        and the arm's force on the table."""
+        dt = model.opt.timestep
+        push = np.zeros(3)
+        if data.ncon:
+            g = data.contact.geom  # (ncon, 2)
+            on_bin = (self._pushes_bin[g[:, 0]] & self._is_bin[g[:, 1]]) | (self._pushes_bin[g[:, 1]] & self._is_bin[g[:, 0]])
+            on_table = (self._is_arm[g[:, 0]] & (g[:, 1] == self._table)) | (self._is_arm[g[:, 1]] & (g[:, 0] == self._table))
+            f = np.zeros(6)
+            for i in np.flatnonzero(on_bin | on_table):
+                mujoco.mj_contactForce(model, data, int(i), f)
+                if on_table[i]:
+                    self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
+                    if f[0] > TABLE_FORCE_N and self.collision is None:
+                        self.collision = f"an arm link struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
+                else:  # the contact frame's rows are the normal and the two tangents, in world coordinates
+                    world = data.contact.frame[i].reshape(3, 3).T @ f[:3]
+                    push += world if self._is_bin[g[i, 1]] else -world  # on geom 2 (the normal points 1 -> 2)
+        horizontal = float(np.hypot(push[0], push[1]))
+        self.max_bin_force_n = max(self.max_bin_force_n, horizontal)
+        grip = BIN_TABLE_FRICTION * BIN_MASS_KG * 9.81
+        self._bin_v = max(0.0, self._bin_v + (horizontal - grip) / BIN_MASS_KG * dt)
+        self.bin_slide_m += self._bin_v * dt
+        if self.bin_slide_m > BIN_SLIDE_LIMIT_M and self.collision is None:
+            self.collision = (f"the arm or cup pushed the bin {1e3 * self.bin_slide_m:.0f} mm along the table "
+                              f"(horizontal force up to {self.max_bin_force_n:.1f} N) by t = {data.time:.2f} s")
 
-def balls_in_trash(model: mujoco.MjModel, data: mujoco.MjData) -> int:
-    """Balls whose centres lie inside the bin (within its inner walls, below the rim)."""
+
+def balls_in_trash(model: mujoco.MjModel, data: mujoco.MjData, inner_half: float = TRASH_INNER_HALF) -> int:
+    """Balls whose centres lie inside the bin (within its inner walls of half width ``inner_half`` [m],
+    in the bin's own frame, below the rim)."""
     ids = SceneIds.of(model)
     rel = data.xpos[ids.balls] - model.body_pos[ids.trash]
-    inside = (np.abs(rel[:, 0]) < TRASH_INNER_HALF) & (np.abs(rel[:, 1]) < TRASH_INNER_HALF) & \
+    if np.any(model.body_quat[ids.trash] != [1.0, 0.0, 0.0, 0.0]):  # a turned bin: into its frame
+        rel = rel @ data.xmat[ids.trash].reshape(3, 3)
+    inside = (np.abs(rel[:, 0]) < inner_half) & (np.abs(rel[:, 1]) < inner_half) & \
              (rel[:, 2] > 0) & (rel[:, 2] < TRASH_WALL_HEIGHT)
     return int(inside.sum())
 
@@ -184,46 +257,60 @@ class GraspScore:
     balls_in_trash: int
     balls_total: int
     success: bool
-    failure: str | None  # missed grasp, slip, spill outside, unreachable, joint limit, diverged
+    failure: str | None  # missed grasp, collision, dropped, slip, spill outside, unreachable, joint limit, diverged
     cup_xy: tuple[float, float]
     trash_xy: tuple[float, float]
     max_lift_m: float
     detail: str | None = None  # the failure's circumstances, for people
     max_tilt_before_pour_deg: float = 0.0  # the cup's largest tilt while carried, before the pour
+    max_bin_force_n: float = 0.0  # [N] largest horizontal push of the arm or cup on the bin
+    max_table_force_n: float = 0.0  # [N] largest normal force of an arm link on the table
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
 def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, placement: Placement,
-          diverged: str | None = None, unreachable: str | None = None) -> GraspScore:
-    """Score a finished (and settled) trial from the physical state."""
+          diverged: str | None = None, unreachable: str | None = None,
+          inner_half: float = TRASH_INNER_HALF) -> GraspScore:
+    """Score a finished (and settled) trial from the physical state.
+
+    A success lifts the cup, holds it until the pour is over (else ``dropped``, whatever lands in the
+    bin), pushes neither the bin nor the table (else ``collision``) and leaves at least
+    :data:`SUCCESS_FRACTION` of the balls in the bin.
+    """
     cup_xy = (float(placement.cup_xy[0]), float(placement.cup_xy[1]))
     trash_xy = (float(placement.trash_xy[0]), float(placement.trash_xy[1]))
     if unreachable is not None:
         return GraspScore(False, 0, BALL_COUNT, False, "unreachable", cup_xy, trash_xy, 0.0, unreachable)
     lifted = monitor.max_held_height >= LIFT_HEIGHT
-    n_in = balls_in_trash(model, data) if diverged is None else 0
-    success = diverged is None and lifted and n_in >= SUCCESS_FRACTION * BALL_COUNT
-    failure = None
+    n_in = balls_in_trash(model, data, inner_half) if diverged is None else 0
+    success = (diverged is None and lifted and n_in >= SUCCESS_FRACTION * BALL_COUNT and monitor.dropped is None
+               and monitor.collision is None)
+    failure, detail = None, diverged
     if diverged is not None:
         failure = "diverged"
     elif not success:
         if not lifted:
             failure = "missed grasp"
+        elif monitor.collision is not None:
+            failure, detail = "collision", monitor.collision
+        elif monitor.dropped is not None:
+            failure, detail = "dropped", monitor.dropped
         elif monitor.released_after_lift and n_in < SUCCESS_FRACTION * BALL_COUNT:
             failure = "slip"
         else:
             failure = "spill outside"
-    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, diverged,
-                      float(np.rad2deg(monitor.max_tilt_before_pour)))
+    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, detail,
+                      float(np.rad2deg(monitor.max_tilt_before_pour)), monitor.max_bin_force_n,
+                      monitor.max_table_force_n)
 
 
 # --- new placements --------------------------------------------------------------------------------
 
 FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
                             np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
-NOVELTY = 0.01  # [m] a new placement differs from every demonstrated one by more than this (cup or bin)
+NOVELTY = 0.03  # [m] a new placement's cup and bin each lie at least this far from every demonstrated one
 
 
 def placement_of(demo: Any) -> Placement:
@@ -234,7 +321,8 @@ def placement_of(demo: Any) -> Placement:
 def trial_placements(n: int, seed: int, randomize: bool, demos: Any) -> list[Placement]:
     """New placements: drawn from the regions (each trial from its own child of ``seed``) or one fixed.
 
-    Never one used by a demonstration: a draw within 1 cm of a demonstrated cup and bin is redrawn.
+    Never near one used by a demonstration: a draw whose cup or bin lies within :data:`NOVELTY` of a
+    demonstrated cup or bin is redrawn.
     """
     used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in demos.demos]
     if not randomize:
@@ -244,7 +332,7 @@ def trial_placements(n: int, seed: int, randomize: bool, demos: Any) -> list[Pla
         rng = np.random.default_rng(child)
         while True:
             p = sample_placement(rng)
-            if all(np.linalg.norm(p.cup_xy - c) > NOVELTY or np.linalg.norm(p.trash_xy - t) > NOVELTY
+            if all(np.linalg.norm(p.cup_xy - c) >= NOVELTY and np.linalg.norm(p.trash_xy - t) >= NOVELTY
                    for c, t in used):
                 break
         out.append(p)
@@ -265,6 +353,7 @@ def score_record(score: GraspScore) -> dict[str, Any]:
             "balls_in_trash": int(score.balls_in_trash), "balls_total": int(score.balls_total),
             "lifted": bool(score.lifted), "max_lift_m": float(score.max_lift_m),
             "max_tilt_before_pour_deg": float(score.max_tilt_before_pour_deg),
+            "max_bin_force_n": float(score.max_bin_force_n), "max_table_force_n": float(score.max_table_force_n),
             "cup_xy": list(score.cup_xy), "trash_xy": list(score.trash_xy)}
 
 
@@ -282,7 +371,7 @@ class GraspEmptyTask(Task):
     objects = ("cup", "trash")
     default_methods = ("full", "joint-only", "task-only", "homoscedastic", "no-dtw", "nearest-demo")
     record_fields = ("balls_in_trash", "balls_total", "lifted", "max_lift_m", "max_tilt_before_pour_deg",
-                     "cup_xy", "trash_xy")
+                     "max_bin_force_n", "max_table_force_n", "cup_xy", "trash_xy")
     regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
 
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
@@ -310,15 +399,39 @@ class GraspEmptyTask(Task):
         ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
         return f"teacher success {ok}/{len(demos.demos)}"
 
-    def conditions(self, n: int, seed: int, demos: Any) -> list[dict[str, Any]]:
-        return [placement_condition(p) for p in trial_placements(n, seed, True, demos)]
+    def conditions(self, n: int, seed: int, demos: Any, level: Any = None) -> list[dict[str, Any]]:
+        return self.varied([placement_condition(p) for p in trial_placements(n, seed, True, demos)], seed, level)
+
+    def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
+        """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error and the
+        objects' yaw, sizes, mass and friction (:func:`lfd_sim.tasks.grasp_conditions.draw_objects`)."""
+        from lfd_sim.tasks.grasp_conditions import draw_objects
+
+        out = super().vary(condition, level, rng)
+        return {**out, **draw_objects(level, condition, rng)} if level is not None else out
+
+    def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
+        from lfd_sim.tasks.grasp_conditions import OBJECT_KEYS, apply_objects
+
+        model = super().play_model(condition)
+        if any(k in condition for k in OBJECT_KEYS):
+            if model is self.model():
+                import copy
+
+                model = copy.deepcopy(model)
+            apply_objects(model, condition)
+        return model
 
     def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
         return [placement_condition(placement_of(d)) for d in demos.demos]
 
     def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
+        """Where the method is told the objects stand: the perceived positions where the condition has a
+        perception error, else the true ones."""
         p = condition_placement(condition)
-        return {"cup": np.append(p.cup_xy, 0.0), "trash": np.append(p.trash_xy, 0.0)}
+        cup = condition.get("perceived_cup_xy", p.cup_xy)
+        trash = condition.get("perceived_trash_xy", p.trash_xy)
+        return {"cup": np.append(np.asarray(cup, dtype=float), 0.0), "trash": np.append(np.asarray(trash, dtype=float), 0.0)}
 
     def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
              on_step: Any = None) -> Any:
@@ -330,9 +443,12 @@ class GraspEmptyTask(Task):
         from lfd_sim.tasks.base import TrialResult
         from lfd_sim.teach.grasp_empty import run_trial
 
+        from lfd_sim.tasks.grasp_conditions import bin_inner_half
+
         traj = servo_trajectory(plan)
-        trial = run_trial(self.model(), condition_placement(condition), traj, plan.joints[0],
-                          gripper_start=float(traj.gripper[0]), on_sample=on_sample, on_step=on_step)
+        trial = run_trial(self.play_model(condition), condition_placement(condition), traj, plan.joints[0],
+                          gripper_start=float(traj.gripper[0]), on_sample=on_sample, on_step=on_step,
+                          inner_half=bin_inner_half(TRASH_INNER_HALF, condition))
         s = trial.score
         if not s.success and s.failure != "diverged":  # the physics decides; the method may know why
             if plan.unreachable is not None:
@@ -340,7 +456,9 @@ class GraspEmptyTask(Task):
             elif plan.clipped:
                 s = replace(s, failure="joint limit",
                             detail=f"{plan.clipped} reproduction steps clipped at a joint limit ({s.failure} followed)")
-        return TrialResult({**score_record(s), **dict(plan.info)}, trial.log)
+        realised = {k: v for k, v in condition.items() if k not in ("cup_xy", "trash_xy")}
+        extra = {"realised": realised} if realised else {}  # nominal: today's record
+        return TrialResult({**score_record(s), **dict(plan.info), **extra}, trial.log)
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = condition_placement(condition)

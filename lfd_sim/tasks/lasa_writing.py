@@ -71,7 +71,7 @@ class LasaWritingTask(Task):
             raise InputError(f"demonstrations: {shape} has {len(human)} human demonstrations to use; {n} asked for")
         return demonstrations(shape, human, seed=seed, task=self.name, progress=progress, **teacher)
 
-    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None) -> list[Condition]:
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None, level: Any = None) -> list[Condition]:
         """Trial i writes shape i (cycling through :attr:`shapes`) with a held-out demonstration drawn
         from child i of SeedSequence([seed, 3]); ``demos``: how many of the other 6 to learn from."""
         if not isinstance(demos, int) or not 2 <= demos <= N_HUMAN - 1:
@@ -81,7 +81,7 @@ class LasaWritingTask(Task):
             rng = np.random.default_rng(child)
             out.append({"shape": self.shapes[i % len(self.shapes)], "held_out": int(rng.integers(N_HUMAN)),
                         "n_demos": demos, "demo_seed": int(child.generate_state(1)[0])})
-        return out
+        return self.varied(out, seed, level)
 
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
         return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]),
@@ -107,7 +107,7 @@ class LasaWritingTask(Task):
         from lfd_sim.sim.playback import at_rest, play
         from lfd_sim.teach.common import RATE_HZ
 
-        model = self.model()
+        model = self.play_model(condition)
         traj = servo_trajectory(plan)
         log = play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
                    on_sample=on_sample, on_step=on_step)

@@ -19,7 +19,7 @@ from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_REGION, GraspMonitor, GraspScore, Placement,
+from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_INNER_HALF, TRASH_REGION, GraspMonitor, GraspScore, Placement,
                                        check_placement, place_objects, sample_placement, score)
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.core.parallel import call, parallel_map
@@ -128,7 +128,7 @@ class Trial(NamedTuple):
 
 def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory, q_start: np.ndarray,
               gripper_start: float = OPEN_GAP, on_sample: Callable[[mujoco.MjData], None] | None = None,
-              on_step: Callable[[mujoco.MjData], None] | None = None) -> Trial:
+              on_step: Callable[[mujoco.MjData], None] | None = None, inner_half: float = TRASH_INNER_HALF) -> Trial:
     """Place the objects, let the balls settle, play ``traj`` through the servos, settle, score.
 
     Used alike by the teacher and by reproduction: the same physics and the same scoring.
@@ -145,9 +145,14 @@ def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory
         if on_sample is not None:
             on_sample(d)
 
+    def step(d: mujoco.MjData) -> None:
+        monitor.contacts(model, d)
+        if on_step is not None:
+            on_step(d)
+
     log = play(model, data, traj, rate_hz=RATE_HZ, settle=FINAL_SETTLE, track_bodies=("cup",),
-               on_sample=sample, on_step=on_step)
-    return Trial(log, score(model, data, monitor, placement, diverged=log.diverged))
+               on_sample=sample, on_step=step)
+    return Trial(log, score(model, data, monitor, placement, diverged=log.diverged, inner_half=inner_half))
 
 
 def demonstrate(seed: int, placement: Placement | None = None, perturbation: Perturbation = Perturbation(),

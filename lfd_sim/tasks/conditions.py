@@ -1,0 +1,169 @@
+"""Named condition levels of a trial: perception, objects, calibration and arm dynamics, as data.
+
+A :class:`Level` is a frozen set of documented physical parameters (``NOTES_issue13.md`` argues each
+range). A task draws one trial's *realised* values from the level with the trial's own generator
+(:meth:`lfd_sim.tasks.base.Task.vary`) and puts them into the trial's JSON condition, so a worker
+reproduces the trial from its spec alone. At ``nominal`` nothing is drawn and nothing is added: the
+conditions, and every record, are today's.
+
+The played model is a copy of the task's compiled model with the realised values written into it
+(:func:`robot_model`); the planner's model (``task.kinematics()``) stays nominal, so a calibration
+error is an error between what a method plans with and the robot it drives.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from lfd_sim.core.errors import InputError
+
+CALIBRATED_LINKS = ("link2", "link3", "link4", "link5")  # bodies whose offset along the parent link is a length
+ARM_BODIES = ("link1", "link2", "link3", "link4", "link5", "finger_left", "finger_right")
+
+
+@dataclass(frozen=True)
+class Level:
+    """The conditions of a trial at reproduction time (all zero / 1.0: the nominal, ideal testbed).
+
+    perception_sigma_m: standard deviation [m] per horizontal axis of the error on each object position
+        a method is told (grasp-empty; the true positions are unchanged).
+    bin_yaw_max_deg: the bin is turned about its vertical axis by an angle drawn uniformly from
+        [-max, max] [deg].
+    cup_size_rel, bin_size_rel: the cup's diameter (bin's inner width) is scaled by 1 + U(-r, r).
+    cup_mass_rel: the cup's mass (and inertia) is scaled by 1 + U(-r, r).
+    friction_rel: the friction of the finger pads on the cup is scaled by 1 + U(-r, r).
+    link_length_sigma_m: each link length (shoulder height, L1, L2, wrist) of the simulated arm differs
+        from the planning model's by N(0, sigma^2) [m].
+    joint_zero_sigma_deg: each joint's zero of the simulated arm differs from the planning model's by
+        N(0, sigma^2) [deg] (an encoder calibration error).
+    gravcomp: fraction of the moving links' weight that is compensated (1: weightless, today's model;
+        0: the servos carry the arm's whole weight).
+    """
+
+    name: str = "nominal"
+    perception_sigma_m: float = 0.0
+    bin_yaw_max_deg: float = 0.0
+    cup_size_rel: float = 0.0
+    bin_size_rel: float = 0.0
+    cup_mass_rel: float = 0.0
+    friction_rel: float = 0.0
+    link_length_sigma_m: float = 0.0
+    joint_zero_sigma_deg: float = 0.0
+    gravcomp: float = 1.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name == "name":
+                continue
+            lo, hi = KNOBS[f.name]
+            value = getattr(self, f.name)
+            if not isinstance(value, (int, float)) or not lo <= value <= hi:
+                raise InputError(f"condition knob {f.name}: expected a number in [{lo}, {hi}], got {value!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @property
+    def varies_robot(self) -> bool:
+        return self.link_length_sigma_m > 0 or self.joint_zero_sigma_deg > 0 or self.gravcomp != 1.0
+
+
+# knob -> (lowest, highest) accepted value; the ranges keep the scene physically sensible
+KNOBS: dict[str, tuple[float, float]] = {
+    "perception_sigma_m": (0.0, 0.05),
+    "bin_yaw_max_deg": (0.0, 90.0),
+    "cup_size_rel": (0.0, 0.2),
+    "bin_size_rel": (0.0, 0.2),
+    "cup_mass_rel": (0.0, 0.9),
+    "friction_rel": (0.0, 0.8),
+    "link_length_sigma_m": (0.0, 0.01),
+    "joint_zero_sigma_deg": (0.0, 3.0),
+    "gravcomp": (0.0, 1.0),
+}
+
+NOMINAL = Level()
+# cup_size_rel is 0 in both levels: a cup 8.8% wider (hard, seed 0, trial 1) made the pads' contact with
+# the staves diverge in MuJoCo 4.1.0; the knob stays for a user who wants to try it (--set cup_size_rel=...)
+REALISTIC = Level("realistic", perception_sigma_m=0.002, bin_yaw_max_deg=15.0, cup_size_rel=0.0,
+                  bin_size_rel=0.05, cup_mass_rel=0.3, friction_rel=0.2, link_length_sigma_m=0.001,
+                  joint_zero_sigma_deg=0.2, gravcomp=0.5)
+HARD = Level("hard", perception_sigma_m=0.005, bin_yaw_max_deg=45.0, cup_size_rel=0.0, bin_size_rel=0.1,
+             cup_mass_rel=0.5, friction_rel=0.4, link_length_sigma_m=0.002, joint_zero_sigma_deg=0.5,
+             gravcomp=0.0)
+LEVELS: dict[str, Level] = {lv.name: lv for lv in (NOMINAL, REALISTIC, HARD)}
+
+
+def level(name: str | Level = "nominal", settings: list[str] | tuple[str, ...] = ()) -> Level:
+    """The level ``name`` with ``settings`` (``"knob=value"`` each) applied; a changed level is named
+    ``"<name>+knob=value..."`` so that a record never passes it off as the named one."""
+    if isinstance(name, Level):
+        base = name
+    elif name in LEVELS:
+        base = LEVELS[name]
+    else:
+        raise InputError(f"condition {name!r}: expected one of {list(LEVELS)}")
+    changes: dict[str, float] = {}
+    for item in settings:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep:
+            raise InputError(f"--set {item!r}: expected knob=value, knobs {list(KNOBS)}")
+        if key not in KNOBS:
+            raise InputError(f"--set {item!r}: unknown knob {key!r}; expected one of {list(KNOBS)}")
+        try:
+            value = float(text)
+        except ValueError:
+            lo, hi = KNOBS[key]
+            raise InputError(f"--set {item!r}: expected a number in [{lo}, {hi}] for {key}") from None
+        changes[key] = value
+    if not changes:
+        return base
+    label = base.name + "".join(f"+{k}={v:g}" for k, v in changes.items())
+    return replace(base, name=label, **changes)
+
+
+def from_dict(d: dict[str, Any]) -> Level:
+    """A level from its :meth:`Level.to_dict` (what run.json and summary.json hold)."""
+    names = {f.name for f in fields(Level)}
+    bad = sorted(set(d) - names)
+    if bad:
+        raise InputError(f"condition: unknown fields {bad}; expected {sorted(names)}")
+    return Level(**d)
+
+
+# --- drawing and applying the robot's part (every task) --------------------------------------------
+
+def draw_robot(lv: Level, rng: np.random.Generator) -> dict[str, Any]:
+    """The realised calibration and dynamics of one trial (JSON-ready; {} when the level varies neither)."""
+    if not lv.varies_robot:
+        return {}
+    return {"link_length_error_m": [float(v) for v in rng.normal(0.0, lv.link_length_sigma_m, len(CALIBRATED_LINKS))],
+            "joint_zero_error_rad": [float(v) for v in rng.normal(0.0, np.deg2rad(lv.joint_zero_sigma_deg), 5)],
+            "gravcomp": float(lv.gravcomp)}
+
+
+ROBOT_KEYS = ("link_length_error_m", "joint_zero_error_rad", "gravcomp")
+
+
+def robot_model(model: mujoco.MjModel, condition: dict[str, Any]) -> mujoco.MjModel:
+    """A copy of ``model`` with the condition's calibration error and gravity compensation written in
+    (``model`` itself is never changed). Link lengths: the body's offset along its parent link (its
+    local z); joint zeros: ``qpos0`` of the arm's hinges (MuJoCo turns a hinge by qpos - qpos0)."""
+    from lfd_sim.sim.model import arm_index, body_id
+
+    m = copy.deepcopy(model)
+    if "link_length_error_m" in condition:
+        for name, dl in zip(CALIBRATED_LINKS, condition["link_length_error_m"]):
+            m.body_pos[body_id(m, name), 2] += float(dl)
+    if "joint_zero_error_rad" in condition:
+        qadr = arm_index(m).qpos
+        m.qpos0[qadr] += np.asarray(condition["joint_zero_error_rad"], dtype=float)
+    if "gravcomp" in condition:
+        ids = [body_id(m, name) for name in ARM_BODIES]
+        m.body_gravcomp[ids] = model.body_gravcomp[ids] * float(condition["gravcomp"])  # today's 1 scaled
+    return m
