@@ -10,6 +10,7 @@ import contextlib
 from pathlib import Path
 
 from lfd_sim.core.gl import physics_only
+from lfd_sim.commands.condition import add_condition_args, condition_from_args
 from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir
 from lfd_sim.viz.figures import FigureServer
 
@@ -24,8 +25,10 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--no-video", action="store_true", help="skip the MP4 (no OpenGL needed)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     parser.add_argument("--gif", action="store_true", help="also write each video as a GIF")
+    add_condition_args(parser)
     add_debug_flag(parser)
     args = parser.parse_args(argv)
+    level = condition_from_args(args)
     if args.seed < 0:
         raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
     if isinstance(args.demos, int) and args.demos < 1:
@@ -39,7 +42,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
         from lfd_sim.eval.experiment import run_figure_eight
 
         m = run_figure_eight(tasks.get("figure-eight"), out, args.demos, args.seed, video=not args.no_video, plots=not args.no_plots,
-                             gif=args.gif, figures=figures)
+                             gif=args.gif, figures=figures, level=level)
     best = min(m["demo_rms_error_m"])
     print(f"figure eight: rms {m['rms_error_m'] * 1e3:.2f} mm (best demonstration {best * 1e3:.2f} mm), "
           f"Hausdorff {m['hausdorff_m'] * 1e3:.1f} mm, {m['wall_time_s']:.1f} s; wrote {out}/metrics.json")

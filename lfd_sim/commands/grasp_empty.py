@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from lfd_sim.core.gl import physics_only
+from lfd_sim.commands.condition import add_condition_args, condition_from_args
 from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir
 from lfd_sim.viz.figures import FigureServer
 
@@ -35,8 +36,10 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--cup", type=float, nargs=2, metavar=("X", "Y"), help="cup position [m] for every trial (with --trash)")
     parser.add_argument("--trash", type=float, nargs=2, metavar=("X", "Y"), help="bin position [m] for every trial (with --cup)")
     parser.add_argument("--allow-outside", action="store_true", help="accept placements outside the documented regions")
+    add_condition_args(parser)
     add_debug_flag(parser)
     args = parser.parse_args(argv)
+    level = condition_from_args(args)
     trials = args.trials if args.trials is not None else (10 if args.randomize_objects else 1)
     for name, value, low in (("--trials", trials, 1), ("--seed", args.seed, 0), ("--videos", args.videos, 0)):
         if value < low:
@@ -62,7 +65,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
 
         m = run_grasp_empty(task, out, args.demos, args.seed, trials, args.randomize_objects, video=not args.no_video,
                             n_videos=args.videos, mode=args.mode, plots=not args.no_plots, conditions=conditions,
-                            allow_outside=args.allow_outside, gif=args.gif, figures=figures,
+                            allow_outside=args.allow_outside, gif=args.gif, figures=figures, level=level,
                             log=lambda s: print(s, file=sys.stderr, flush=True))
     n_ok = sum(t["success"] for t in m["trials"])
     print(f"grasp and empty ({m['mode']}): success {n_ok}/{len(m['trials'])} = {m['success_rate']:.2f}, "

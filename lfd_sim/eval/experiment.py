@@ -18,6 +18,7 @@ import numpy as np
 
 from lfd_sim.core.cli import atomic_write_json
 from lfd_sim.core.errors import InputError
+from lfd_sim.tasks.conditions import NOMINAL
 from lfd_sim.core.parallel import shared_pool
 from lfd_sim.data.demofile import DemonstrationSet, load_demonstrations
 from lfd_sim.methods.gp_policy import Policy, learn
@@ -114,8 +115,11 @@ class VideoRecorder:
 
 def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, seed: int = 0, video: bool = True,
                      plots: bool = True, gif: bool = False, log: Callable[[str], None] = print,
-                     figures: FigureServer | None = None) -> dict[str, Any]:
+                     figures: FigureServer | None = None, level: Any = None) -> dict[str, Any]:
     """Experiment I: learn the figure eight in joint space and draw it; write metrics, plots, video.
+
+    ``level``: a :class:`~lfd_sim.tasks.conditions.Level` (None: nominal) whose calibration error and
+    arm dynamics the reproduction is played under (drawn from ``seed``).
 
     ``task``: the figure-eight task object (``lfd_sim.tasks.get("figure-eight")``).
 
@@ -140,7 +144,8 @@ def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, see
         with _timed(timings, "reproduce_and_play_s"):
             planner = GPPlanner(policy, "joint")
             reproduction = planner.reproduce({})
-            trial = task.play(planner.plan(reproduction), {}, demos, on_sample=recorder)
+            condition = task.varied([{}], seed, level)[0]
+            trial = task.play(planner.plan(reproduction), condition, demos, on_sample=recorder)
         result = FigureEightResult(reproduction, trial.log, trial.record)
         if figures is not None:  # Fig. 4.4, with the demonstrations of Fig. 4.3 in grey
             curve = shape.curve()
@@ -158,6 +163,8 @@ def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, see
         "task": task.name, "seed": seed, "n_demos": len(demos.demos),
         "rms_error_m": trial.record["rms_error_m"], "hausdorff_m": trial.record["hausdorff_m"],
         "max_error_m": trial.record["max_error_m"],
+        "timing_rms_m": trial.record["timing_rms_m"], "timing_shift_s": trial.record["timing_shift_s"],
+        "condition": (level or NOMINAL).to_dict(), "realised": trial.record.get("realised", {}),
         "demo_rms_error_m": [s.rms_error_m for s in demo_scores],
         "demo_hausdorff_m": [s.hausdorff_m for s in demo_scores],
         "diverged": result.log.diverged, "curve": shape.to_dict(), "files": files,
@@ -179,8 +186,10 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
                     randomize: bool = True, video: bool = True, n_videos: int = 1, mode: str = "joint+task",
                     plots: bool = True, conditions: list[Condition] | None = None, allow_outside: bool = False,
                     gif: bool = False, log: Callable[[str], None] = print,
-                    figures: FigureServer | None = None) -> dict[str, Any]:
+                    figures: FigureServer | None = None, level: Any = None) -> dict[str, Any]:
     """Experiment II: learn grasp-and-empty at four placements, reproduce at new ones, score each trial.
+
+    ``level``: a :class:`~lfd_sim.tasks.conditions.Level` (None: nominal), realised per trial from ``seed``.
 
     ``task``: the grasp-empty task object (any task with objects to place); ``conditions``: where to
     place them in each trial (None: ``trials`` new placements if ``randomize``, else the task's fixed one);
@@ -197,7 +206,10 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
     with _figure_server(plots, figures) as figures:
         demos, policy = demos_and_policy(demos_spec, task, seed, timings)
         if conditions is None:
-            conditions = task.conditions(trials, seed, demos) if randomize else [task.fixed_condition()] * trials
+            conditions = (task.conditions(trials, seed, demos, level) if randomize
+                          else task.varied([task.fixed_condition()] * trials, seed, level))
+        else:
+            conditions = task.varied(conditions, seed, level)
         for c in conditions:
             task.check_condition(c, allow_outside)
         if figures is not None:  # drawn while the trials run (Figs. 4.8a, 4.9, 4.10)
@@ -231,7 +243,7 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
         "trials": records, "demo_success": demo_ok, "demo_success_rate": float(np.mean(demo_ok)),
         "demo_placements": [{f"{k}_xy": d.objects[k][:2].tolist() for k in task.objects} for d in demos.demos],
         "regions": {k: r.describe() for k, r in task.regions.items()},
-        "files": files, "timings": timings, "wall_time_s": time.perf_counter() - start,
+        "condition": (level or NOMINAL).to_dict(), "files": files, "timings": timings, "wall_time_s": time.perf_counter() - start,
     }
     atomic_write_json(out / "metrics.json", metrics)
     return metrics

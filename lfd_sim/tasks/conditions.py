@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import copy
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+
+if TYPE_CHECKING:  # MuJoCo loads only when a model is changed (the commands choose OpenGL before)
+    import mujoco
 
 CALIBRATED_LINKS = ("link2", "link3", "link4", "link5")  # bodies whose offset along the parent link is a length
 ARM_BODIES = ("link1", "link2", "link3", "link4", "link5", "finger_left", "finger_right")
