@@ -49,15 +49,15 @@ def _timed(timings: dict[str, float], key: str) -> Iterator[None]:
         timings[key] = time.perf_counter() - t0
 
 
-def demos_and_policy(spec: int | str | Path, task: Task, seed: int, timings: dict[str, float]
-                     ) -> tuple[DemonstrationSet, Policy]:
+def demos_and_policy(spec: int | str | Path, task: Task, seed: int, timings: dict[str, float],
+                     level: Any = None) -> tuple[DemonstrationSet, Policy]:
     """The demonstrations (recorded or read, see :func:`get_demos`) and the policy learned from them, timed.
 
     Both stages run in one pool of two forked workers (recording, DTW pairs, GP columns).
     """
     with shared_pool():
         with _timed(timings, "demonstrations_s"):
-            demos = get_demos(spec, task, seed)
+            demos = get_demos(spec, task, seed, level=level)
         with _timed(timings, "learn_s"):
             policy = learn(demos, seed=seed)
     return demos, policy
@@ -67,11 +67,12 @@ VIDEO_FPS = 25.0
 VIDEO_SIZE = (320, 240)
 
 
-def get_demos(spec: int | str | Path, task: Task, seed: int, progress: Callable[[int, int], None] | None = None
-              ) -> DemonstrationSet:
-    """``spec`` is a number of demonstrations to record now (seeded by ``seed``) or a .npz file."""
+def get_demos(spec: int | str | Path, task: Task, seed: int, progress: Callable[[int, int], None] | None = None,
+              level: Any = None) -> DemonstrationSet:
+    """``spec`` is a number of demonstrations to record now (seeded by ``seed``, by ``level``'s teacher)
+    or a .npz file."""
     if isinstance(spec, int):
-        return task.demonstrations(spec, seed=seed, progress=progress)
+        return task.demonstrations(spec, seed=seed, progress=progress, **task.teacher_options(level))
     demos = load_demonstrations(spec)
     if demos.task != task.name:
         raise InputError(f"{spec}: holds {demos.task!r} demonstrations; this experiment needs {task.name!r}")
@@ -134,7 +135,7 @@ def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, see
     shape = task.curve
     timings: dict[str, float] = {}
     with _figure_server(plots, figures) as figures:
-        demos, policy = demos_and_policy(demos_spec, task, seed, timings)
+        demos, policy = demos_and_policy(demos_spec, task, seed, timings, level)
         if figures is not None:  # Fig. 4.5, drawn while the reproduction plays
             figures.draw("plot_joint_policy", policy, demos, out / "joint_policy.png")
         recorder = None
@@ -204,7 +205,7 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
         ensure_available()
     timings: dict[str, float] = {}
     with _figure_server(plots, figures) as figures:
-        demos, policy = demos_and_policy(demos_spec, task, seed, timings)
+        demos, policy = demos_and_policy(demos_spec, task, seed, timings, level)
         if conditions is None:
             conditions = (task.conditions(trials, seed, demos, level) if randomize
                           else task.varied([task.fixed_condition()] * trials, seed, level))
@@ -237,13 +238,15 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
             with _timed(timings, "plots_s"):  # the wait for the figures once the trials are done
                 files += [p.name for p in figures.results()]
     demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
+    teacher = dict(demos.task_params.get("teacher") or {})
     metrics = {
         "task": task.name, "seed": seed, "mode": mode, "randomize_objects": randomize,
         "n_demos": len(demos.demos), "success_rate": float(np.mean([r["success"] for r in records])),
         "trials": records, "demo_success": demo_ok, "demo_success_rate": float(np.mean(demo_ok)),
         "demo_placements": [{f"{k}_xy": d.objects[k][:2].tolist() for k in task.objects} for d in demos.demos],
         "regions": {k: r.describe() for k, r in task.regions.items()},
-        "condition": (level or NOMINAL).to_dict(), "files": files, "timings": timings, "wall_time_s": time.perf_counter() - start,
+        "condition": (level or NOMINAL).to_dict(), "files": files,
+        **({"teacher": teacher} if teacher else {}), "timings": timings, "wall_time_s": time.perf_counter() - start,
     }
     atomic_write_json(out / "metrics.json", metrics)
     return metrics

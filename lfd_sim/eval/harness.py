@@ -155,12 +155,15 @@ def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> 
             raise InputError(f"{path}: holds {demos.task!r} demonstrations; this evaluation needs {config.task!r}")
         return str(path), demos
     path = out / DEMOS_FILE
+    teacher = task.teacher_options(config.condition)
+    profile = teacher.get("profile", "proficient")
     if path.exists():
         demos = load_demonstrations(path)
-        if demos.seed == config.seed and len(demos.demos) == config.demos:
+        recorded = dict(demos.task_params.get("teacher") or {}).get("profile", "proficient")
+        if demos.seed == config.seed and len(demos.demos) == config.demos and recorded == profile:
             return str(path.resolve()), demos
-    log(f"[evaluate] recording {config.demos} demonstrations (seed {config.seed})")
-    demos = task.demonstrations(config.demos, seed=config.seed)
+    log(f"[evaluate] recording {config.demos} demonstrations (seed {config.seed}, teacher {profile})")
+    demos = task.demonstrations(config.demos, seed=config.seed, **teacher)
     return str(save_demonstrations(path, demos).resolve()), demos
 
 

@@ -82,6 +82,11 @@ class Task(abc.ABC):
                        **teacher: Any) -> DemonstrationSet:
         """``n`` scripted kinesthetic demonstrations, all randomness from ``seed``."""
 
+    def teacher_options(self, level: Any) -> dict[str, Any]:
+        """The keyword arguments of :meth:`demonstrations` that a level's teacher asks for ({} for
+        today's proficient teacher, or for a task whose teacher has no profiles)."""
+        return {}
+
     def teacher_summary(self, demos: DemonstrationSet) -> str:
         """A few words on how the teacher did (the teacher CLI prints them); "" if nothing to say."""
         return ""

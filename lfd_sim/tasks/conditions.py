@@ -45,6 +45,8 @@ class Level:
         N(0, sigma^2) [deg] (an encoder calibration error).
     gravcomp: fraction of the moving links' weight that is compensated (1: weightless, today's model;
         0: the servos carry the arm's whole weight).
+    teacher: the profile of the person who demonstrates (:mod:`lfd_sim.teach.profiles`: proficient,
+        okay, worse, mixed).
     """
 
     name: str = "nominal"
@@ -57,10 +59,13 @@ class Level:
     link_length_sigma_m: float = 0.0
     joint_zero_sigma_deg: float = 0.0
     gravcomp: float = 1.0
+    teacher: str = "proficient"
 
     def __post_init__(self) -> None:
+        if self.teacher not in TEACHERS:
+            raise InputError(f"condition knob teacher: expected one of {list(TEACHERS)}, got {self.teacher!r}")
         for f in fields(self):
-            if f.name == "name":
+            if f.name in ("name", "teacher"):
                 continue
             lo, hi = KNOBS[f.name]
             value = getattr(self, f.name)
@@ -88,15 +93,16 @@ KNOBS: dict[str, tuple[float, float]] = {
     "gravcomp": (0.0, 1.0),
 }
 
+TEACHERS = ("proficient", "okay", "worse", "mixed")  # lfd_sim.teach.profiles.NAMES (tasks do not import teach)
 NOMINAL = Level()
 # cup_size_rel is 0 in both levels: a cup 8.8% wider (hard, seed 0, trial 1) made the pads' contact with
 # the staves diverge in MuJoCo 4.1.0; the knob stays for a user who wants to try it (--set cup_size_rel=...)
 REALISTIC = Level("realistic", perception_sigma_m=0.002, bin_yaw_max_deg=15.0, cup_size_rel=0.0,
                   bin_size_rel=0.05, cup_mass_rel=0.3, friction_rel=0.2, link_length_sigma_m=0.001,
-                  joint_zero_sigma_deg=0.2, gravcomp=0.5)
+                  joint_zero_sigma_deg=0.2, gravcomp=0.5, teacher="okay")
 HARD = Level("hard", perception_sigma_m=0.005, bin_yaw_max_deg=45.0, cup_size_rel=0.0, bin_size_rel=0.1,
              cup_mass_rel=0.5, friction_rel=0.4, link_length_sigma_m=0.002, joint_zero_sigma_deg=0.5,
-             gravcomp=0.0)
+             gravcomp=0.0, teacher="worse")
 LEVELS: dict[str, Level] = {lv.name: lv for lv in (NOMINAL, REALISTIC, HARD)}
 
 
@@ -109,14 +115,19 @@ def level(name: str | Level = "nominal", settings: list[str] | tuple[str, ...] =
         base = LEVELS[name]
     else:
         raise InputError(f"condition {name!r}: expected one of {list(LEVELS)}")
-    changes: dict[str, float] = {}
+    changes: dict[str, Any] = {}
     for item in settings:
         key, sep, text = item.partition("=")
         key = key.strip()
         if not sep:
-            raise InputError(f"--set {item!r}: expected knob=value, knobs {list(KNOBS)}")
+            raise InputError(f"--set {item!r}: expected knob=value, knobs {[*KNOBS, 'teacher']}")
+        if key == "teacher":
+            if text not in TEACHERS:
+                raise InputError(f"--set {item!r}: expected teacher one of {list(TEACHERS)}")
+            changes[key] = text
+            continue
         if key not in KNOBS:
-            raise InputError(f"--set {item!r}: unknown knob {key!r}; expected one of {list(KNOBS)}")
+            raise InputError(f"--set {item!r}: unknown knob {key!r}; expected one of {[*KNOBS, 'teacher']}")
         try:
             value = float(text)
         except ValueError:
@@ -125,7 +136,7 @@ def level(name: str | Level = "nominal", settings: list[str] | tuple[str, ...] =
         changes[key] = value
     if not changes:
         return base
-    label = base.name + "".join(f"+{k}={v:g}" for k, v in changes.items())
+    label = base.name + "".join(f"+{k}={v:g}" if isinstance(v, float) else f"+{k}={v}" for k, v in changes.items())
     return replace(base, name=label, **changes)
 
 

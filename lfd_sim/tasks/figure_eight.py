@@ -148,8 +148,17 @@ class FigureEightTask(Task):
         children = np.random.SeedSequence([seed, 2]).spawn(n)
         return self.varied([{"demo_seed": int(c.generate_state(1)[0]), "n_demos": demos} for c in children], seed, level)
 
+    def teacher_options(self, level: Any) -> dict[str, Any]:
+        teacher = getattr(level, "teacher", "proficient")
+        return {} if teacher == "proficient" else {"profile": teacher}
+
+    def vary(self, condition: Condition, level: Any, rng: np.random.Generator) -> Condition:
+        """The arm's calibration and dynamics, and the teacher who records the trial's demonstrations."""
+        return {**super().vary(condition, level, rng), **self.teacher_options(level)}
+
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
-        return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]))
+        teacher = {"profile": condition["profile"]} if "profile" in condition else {}
+        return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]), **teacher)
 
     def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
         return {}
@@ -180,7 +189,7 @@ class FigureEightTask(Task):
                   "max_error_m": float(s.max_error_m), "best_demo_rms_m": float(best),
                   "timing_rms_m": timing.rms_m, "timing_shift_s": timing.shift_s,
                   "demo_seed": condition.get("demo_seed")}
-        realised = {k: v for k, v in condition.items() if k not in ("demo_seed", "n_demos")}
+        realised = {k: v for k, v in condition.items() if k not in ("demo_seed", "n_demos")}  # profile included
         if realised:
             record["realised"] = realised
         return TrialResult({**record, **dict(plan.info)}, log)

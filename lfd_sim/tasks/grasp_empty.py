@@ -226,7 +226,9 @@ class GraspMonitor:
                     self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
                     if f[0] > TABLE_FORCE_N and self.collision is None:
                         self.collision = f"an arm link struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
-                else:  # the contact frame's rows are the normal and the two tangents, in world coordinates
+                elif self.dropped is None or not (self._is_cup[g[i, 0]] or self._is_cup[g[i, 1]]):
+                    # a dropped cup that lands on the bin is the drop's consequence, not a collision;
+                    # the contact frame's rows are the normal and the two tangents, in world coordinates
                     world = data.contact.frame[i].reshape(3, 3).T @ f[:3]
                     push += world if self._is_bin[g[i, 1]] else -world  # on geom 2 (the normal points 1 -> 2)
         horizontal = float(np.hypot(push[0], push[1]))
@@ -293,10 +295,10 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, pla
     elif not success:
         if not lifted:
             failure = "missed grasp"
-        elif monitor.collision is not None:
-            failure, detail = "collision", monitor.collision
         elif monitor.dropped is not None:
             failure, detail = "dropped", monitor.dropped
+        elif monitor.collision is not None:
+            failure, detail = "collision", monitor.collision
         elif monitor.released_after_lift and n_in < SUCCESS_FRACTION * BALL_COUNT:
             failure = "slip"
         else:
@@ -382,6 +384,10 @@ class GraspEmptyTask(Task):
         placements = None if conditions is None else [condition_placement(c) for c in conditions]
         return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
 
+    def teacher_options(self, level: Any) -> dict[str, Any]:
+        teacher = getattr(level, "teacher", "proficient")
+        return {} if teacher == "proficient" else {"profile": teacher}
+
     def fixed_condition(self) -> dict[str, Any]:
         return placement_condition(FIXED_PLACEMENT)
 
@@ -397,6 +403,10 @@ class GraspEmptyTask(Task):
 
     def teacher_summary(self, demos: Any) -> str:
         ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
+        t = demos.task_params.get("teacher")
+        if t:  # a profiled teacher keeps its failures out of the set and counts them
+            return (f"teacher {t['profile']}: {len(demos.demos)} kept of {t['attempts']} tries "
+                    f"({len(t['discarded'])} discarded, success {100 * t['teacher_success_rate']:.0f}%)")
         return f"teacher success {ok}/{len(demos.demos)}"
 
     def conditions(self, n: int, seed: int, demos: Any, level: Any = None) -> list[dict[str, Any]]:

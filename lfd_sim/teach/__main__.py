@@ -2,6 +2,9 @@
 
     python -m lfd_sim.teach figure-eight --demos 4 --seed 0 --out demos.npz
     python -m lfd_sim.teach grasp-empty --demos 4 --seed 0 --out demos.npz --plot
+    python -m lfd_sim.teach grasp-empty --profile worse --out worse.npz   (or --condition hard)
+
+The teacher of a level is the only part of it that applies here; the rest acts at reproduction.
 """
 
 from __future__ import annotations
@@ -16,6 +19,9 @@ configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread
 from lfd_sim.core.cli import CliError, Progress, add_debug_flag, run  # noqa: E402
 from lfd_sim import tasks  # noqa: E402
 from lfd_sim.data.demofile import describe, save_demonstrations  # noqa: E402
+from lfd_sim.commands.condition import add_condition_args, condition_from_args  # noqa: E402
+from lfd_sim.teach.profiles import NAMES  # noqa: E402
+from dataclasses import replace  # noqa: E402
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -> int:
@@ -26,15 +32,21 @@ def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -
     parser.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
     parser.add_argument("--out", type=Path, default=Path("demos.npz"), help="output .npz (default demos.npz)")
     parser.add_argument("--plot", action="store_true", help="also write a plot of the demonstrations next to the file")
+    parser.add_argument("--profile", choices=NAMES, default=None,
+                        help="the teacher's skill (default: the --condition level's, nominal: proficient, today's)")
+    add_condition_args(parser)
     add_debug_flag(parser)
     args = parser.parse_args(argv)
+    level = condition_from_args(args)
+    if args.profile is not None:
+        level = replace(level, teacher=args.profile)
     if args.demos < 1:
         raise CliError(f"--demos: expected a positive number, got {args.demos}")
     if args.seed < 0:
         raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
     progress = Progress(f"teach {args.task}", args.demos)
     task = tasks.get(args.task)
-    demos = task.demonstrations(args.demos, seed=args.seed, progress=progress)
+    demos = task.demonstrations(args.demos, seed=args.seed, progress=progress, **task.teacher_options(level))
     path = save_demonstrations(args.out, demos)
     if args.plot:
         from lfd_sim.viz.plots import plot_demonstrations

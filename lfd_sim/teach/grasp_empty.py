@@ -9,7 +9,7 @@ and turned into joint angles by Jacobian IK; the simulated arm executes it throu
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import mujoco
 import numpy as np
@@ -25,6 +25,7 @@ from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joi
 from lfd_sim.core.parallel import call, parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
+from lfd_sim.teach.profiles import Profile, operator_bias, operators, strategy
 
 GRASP_HEIGHT = 0.05  # [m] tcp above the table when closing on the cup (cup is 9 cm tall)
 ABOVE_HEIGHT = 0.12  # [m] tcp above the cup before descending (finger edges 1.8 cm above the rim)
@@ -35,6 +36,8 @@ POUR_ROLL = -2.3  # [rad] roll of joint 5 to pour (about 132 degrees)
 SETTLE = 0.5  # [s] the balls settle in the cup before the demonstration starts
 FINAL_SETTLE = 1.5  # [s] after the motion, before the balls are counted
 START_RADIUS, START_HEIGHT = 0.53, 0.25  # [m] nominal start of the tcp
+CARRY_CLEARANCE = 0.11  # [m] an operator carries the tcp at least this far above the grasp (cup bottom 4 cm over the walls, as the script)
+MAX_ROUNDS = 4  # tries per demonstration slot of a profiled teacher
 
 
 class Waypoint(NamedTuple):
@@ -63,10 +66,52 @@ def waypoints(start: np.ndarray, placement: Placement) -> list[Waypoint]:
     ]
 
 
+def profiled_waypoints(start: np.ndarray, placement: Placement, profile: Profile, bias: dict[str, float],
+                       rng: np.random.Generator) -> tuple[list[Waypoint], dict[str, float]]:
+    """An operator's waypoints (:mod:`lfd_sim.teach.profiles`): the demonstration's own strategy, a hand
+    deviation never below ``profile.careful_hand`` in the careful phases, and pauses; the strategy drawn."""
+    st = strategy(profile, bias, rng)
+    grasp = GRASP_HEIGHT + st["grasp_m"]
+    carry = max(CARRY_HEIGHT + st["carry_m"], grasp + CARRY_CLEARANCE)  # a person sees the bin's walls
+    cup = np.append(placement.cup_xy, 0.0)
+    trash = np.append(placement.trash_xy, 0.0)
+    z = np.array([0.0, 0.0, 1.0])
+    across = np.array([-placement.cup_xy[1], placement.cup_xy[0], 0.0]) / np.linalg.norm(placement.cup_xy)
+    roll = POUR_ROLL + st["roll_rad"]
+    base = [
+        Waypoint(start, 0.0, OPEN_GAP, 0.0, 0.0),
+        Waypoint(cup + ABOVE_HEIGHT * z + st["approach_m"] * across, 0.0, OPEN_GAP, 2.2, 1.0),
+        Waypoint(cup + grasp * z, 0.0, OPEN_GAP, 1.4, 0.1),
+        Waypoint(cup + grasp * z, 0.0, CLOSED_GAP, 0.8, 0.0),
+        Waypoint(cup + carry * z, 0.0, CLOSED_GAP, 1.3, 0.15),
+        Waypoint(trash + carry * z, 0.0, CLOSED_GAP, 2.4, 1.0),
+        Waypoint(trash + carry * z, roll, CLOSED_GAP, 1.3, 0.1),
+        Waypoint(trash + carry * z, roll, CLOSED_GAP, 0.8, 0.0),
+        Waypoint(trash + carry * z, 0.0, CLOSED_GAP, 1.0, 0.1),
+        Waypoint(start, 0.0, CLOSED_GAP, 2.0, 1.0),
+    ]
+    wps = [base[0]]
+    for w in base[1:]:
+        speed = 1.0 + float(rng.uniform(-profile.segment_speed, profile.segment_speed))
+        wps.append(w._replace(duration=w.duration * speed, hand=max(w.hand, profile.careful_hand)))
+        if w is not base[-1] and rng.uniform() < profile.pause_prob:  # the hand stops, then goes on
+            wps.append(w._replace(duration=max(0.05, float(rng.uniform(0.0, profile.pause_s))),
+                                  hand=max(profile.careful_hand, 0.05)))
+    st.update(grasp_height_m=grasp, carry_height_m=carry, pour_roll_rad=roll, pauses=len(wps) - len(base))
+    return wps, st
+
+
 def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation,
-         rng: np.random.Generator) -> tuple[CartesianPlan, dict]:
-    """The teacher's intended motion with timing and hand imperfections, and the realised values."""
-    wps = waypoints(start, placement)
+         rng: np.random.Generator, profile: Profile | None = None,
+         bias: dict[str, float] | None = None) -> tuple[CartesianPlan, dict]:
+    """The teacher's intended motion with timing and hand imperfections, and the realised values.
+
+    ``profile``: an operator's skill (None: today's scripted teacher, drawn exactly as before)."""
+    strategy_drawn: dict[str, float] = {}
+    if profile is None:
+        wps = waypoints(start, placement)
+    else:
+        wps, strategy_drawn = profiled_waypoints(start, placement, profile, bias or {}, rng)
     delay = float(rng.uniform(0.0, perturbation.max_delay))
     scale = float(rng.uniform(1 - perturbation.duration_jitter, 1 + perturbation.duration_jitter))
     seg = np.array([w.duration for w in wps[1:]]) * scale * rng.uniform(0.9, 1.1, size=len(wps) - 1)
@@ -102,6 +147,7 @@ def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation,
     realised = {"delay_s": delay, "duration_s": duration,
                 "hand_rms_m": float(np.sqrt(np.mean(np.sum(hand**2, axis=1)))),
                 "max_warp_shift": float(np.abs(warp(np.linspace(0, 1, 201)) - np.linspace(0, 1, 201)).max())}
+    realised.update({k: float(v) for k, v in strategy_drawn.items()})
     return CartesianPlan(t, pos, rot, grip), realised
 
 
@@ -156,8 +202,10 @@ def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory
 
 
 def demonstrate(seed: int, placement: Placement | None = None, perturbation: Perturbation = Perturbation(),
-                model: mujoco.MjModel | None = None) -> Demonstration:
-    """One demonstration at ``placement`` (drawn from the regions with the demo's seed if None)."""
+                model: mujoco.MjModel | None = None, profile: Profile | None = None,
+                bias: dict[str, float] | None = None) -> Demonstration:
+    """One demonstration at ``placement`` (drawn from the regions with the demo's seed if None);
+    ``profile`` and ``bias``: the operator (None: today's teacher, whose ``perturbation`` applies)."""
     rng = np.random.default_rng(seed)
     model = model if model is not None else load_model("cup_trash")
     if placement is None:
@@ -165,7 +213,9 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
     check_placement(placement)
     kin = Kinematics(model)
     q0, p0 = start_posture(kin, rng)
-    cart, realised = plan(p0, placement, perturbation, rng)
+    if profile is not None:
+        perturbation = profile.perturbation
+    cart, realised = plan(p0, placement, perturbation, rng, profile, bias)
     traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
     trial = run_trial(model, placement, traj, q0)
     log = trial.log
@@ -176,26 +226,82 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
     sc = trial.score
     outcome = {"lifted": sc.lifted, "balls_in_trash": sc.balls_in_trash, "balls_total": sc.balls_total,
                "success": sc.success}
+    if profile is not None:  # why an operator's demonstration failed (today's outcome keeps its four keys)
+        outcome.update(collision=sc.failure == "collision", dropped=sc.failure == "dropped",
+                       max_bin_force_n=sc.max_bin_force_n, max_table_force_n=sc.max_table_force_n)
     return record(log, kin, rng, perturbation.encoder_noise, objects, outcome, seed, realised)
+
+
+def _try_demonstrate(seed: int, placement: Placement | None, **operator: Any) -> Demonstration | dict:
+    """:func:`demonstrate`, or what stopped it: an operator's motion the arm cannot follow (unreachable)."""
+    try:
+        return demonstrate(seed, placement, **operator)
+    except KinematicsError as exc:
+        return {"seed": int(seed), "unreachable": str(exc)}
+
+
+def _profiled(n: int, seed: int, profile: str, placements: list[Placement] | None,
+              progress: Callable[[int, int], None] | None, workers: int | None) -> tuple[list[Demonstration], dict]:
+    """``n`` successful demonstrations by the operators of ``profile``, in rounds: slot i is tried with
+    seed i, i + n, i + 2n, ... (at most :data:`MAX_ROUNDS`) until it succeeds; a failed demonstration is
+    kept out of the set, as a lab would, and listed. Slot i's operator is operator i mod k."""
+    ops = operators(profile)
+    biases = [operator_bias(op, seed, k) for k, op in enumerate(ops)]
+    seeds = demo_seeds(seed, n * MAX_ROUNDS)
+    kept: dict[int, Demonstration] = {}
+    discarded: list[dict] = []
+    for r in range(MAX_ROUNDS):
+        todo = [i for i in range(n) if i not in kept]
+        if not todo:
+            break
+        jobs = [(_try_demonstrate, (seeds[i + r * n], placements[i] if placements else None),
+                 {"profile": ops[i % len(ops)], "bias": biases[i % len(ops)]}) for i in todo]
+        for i, demo in zip(todo, parallel_map(call, jobs, workers, progress if r == 0 else None)):
+            if isinstance(demo, dict):
+                discarded.append({"slot": i, "operator": ops[i % len(ops)].name, **demo})
+            elif demo.outcome.get("success"):
+                kept[i] = demo
+            else:
+                discarded.append({"slot": i, "seed": int(demo.seed), "operator": ops[i % len(ops)].name,
+                                  "outcome": dict(demo.outcome)})
+    if len(kept) < n:
+        raise InputError(f"teacher profile {profile!r}: only {len(kept)} of {n} demonstrations succeeded in "
+                         f"{MAX_ROUNDS} tries each (seed {seed})")
+    attempts = n + len(discarded)
+    meta = {"profile": profile, "operators": [op.to_dict() for op in ops], "operator_bias": biases,
+            "operator_of_demo": [ops[i % len(ops)].name for i in range(n)],
+            "discarded": discarded, "attempts": attempts, "teacher_success_rate": n / attempts}
+    return [kept[i] for i in range(n)], meta
 
 
 def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbation(),
                    placements: list[Placement] | None = None,
-                   progress: Callable[[int, int], None] | None = None, workers: int | None = None) -> DemonstrationSet:
+                   progress: Callable[[int, int], None] | None = None, workers: int | None = None,
+                   profile: str = "proficient") -> DemonstrationSet:
     """``n`` demonstrations, each at its own placement drawn from the regions (or given).
 
-    Recorded in ``workers`` processes (default: up to 2); the result does not depend on it.
+    ``profile``: the teacher (:mod:`lfd_sim.teach.profiles`); ``proficient`` is today's, whose file is
+    byte for byte what it was; the others keep failed demonstrations out and record them in the
+    metadata (``task_params["teacher"]``). Recorded in ``workers`` processes (default: up to 2); the
+    result does not depend on it.
     """
     if n < 1:
         raise InputError(f"number of demonstrations: expected >= 1, got {n}")
     if placements is not None and len(placements) != n:
         raise InputError(f"placements: expected {n}, got {len(placements)}")
-    seeds = demo_seeds(seed, n)
-    jobs = [(demonstrate, (s, placements[i] if placements else None, perturbation), {}) for i, s in enumerate(seeds)]
-    demos = parallel_map(call, jobs, workers, progress)
+    teacher: dict = {}
+    if profile == "proficient":
+        seeds = demo_seeds(seed, n)
+        jobs = [(demonstrate, (s, placements[i] if placements else None, perturbation), {}) for i, s in enumerate(seeds)]
+        demos = parallel_map(call, jobs, workers, progress)
+    else:
+        demos, teacher = _profiled(n, seed, profile, placements, progress, workers)
+        perturbation = operators(profile)[-1].perturbation
     params = {"perturbation": perturbation.to_dict(), "model": "cup_trash",
               "cup_region": {"radius_m": list(CUP_REGION.radius), "azimuth_rad": list(CUP_REGION.azimuth)},
               "trash_region": {"radius_m": list(TRASH_REGION.radius), "azimuth_rad": list(TRASH_REGION.azimuth)},
               "grasp_height_m": GRASP_HEIGHT, "carry_height_m": CARRY_HEIGHT, "pour_roll_rad": POUR_ROLL}
+    if teacher:
+        params["teacher"] = teacher
     return DemonstrationSet(task="grasp-empty", seed=seed, rate_hz=RATE_HZ, joint_names=ARM_JOINTS,
                             gripper_name=GRIPPER_JOINTS[0], task_params=params, demos=tuple(demos))
