@@ -16,7 +16,7 @@ def test_the_levels_are_named_and_nominal_is_the_ideal_testbed():
     assert cond.NOMINAL == cond.Level() and not cond.NOMINAL.varies_robot
     for name, lv in cond.LEVELS.items():
         assert lv.name == name
-        assert set(lv.to_dict()) == {"name", *cond.KNOBS}
+        assert set(lv.to_dict()) == {"name", "teacher", *cond.KNOBS}
         assert cond.from_dict(lv.to_dict()) == lv
 
 
@@ -35,6 +35,15 @@ def test_bad_knobs_and_values_name_the_valid_ones(settings, words):
     assert words in str(exc.value)
     if "unknown" in words:
         assert "perception_sigma_m" in str(exc.value)
+
+
+def test_the_teacher_is_a_knob_of_the_level():
+    assert cond.REALISTIC.teacher == "okay" and cond.HARD.teacher == "worse" and cond.NOMINAL.teacher == "proficient"
+    assert cond.level("nominal", ["teacher=mixed"]).teacher == "mixed"
+    with pytest.raises(InputError, match="proficient"):
+        cond.level("nominal", ["teacher=sloppy"])
+    assert tasks.get("grasp-empty").teacher_options(cond.NOMINAL) == {}
+    assert tasks.get("grasp-empty").teacher_options(cond.HARD) == {"profile": "worse"}
 
 
 def test_unknown_level_names_the_levels():
@@ -110,7 +119,7 @@ def test_the_played_model_is_a_copy_and_the_planner_stays_nominal():
 def test_figure_eight_gets_calibration_and_dynamics_but_no_perception():
     f = tasks.get("figure-eight")
     (c,) = f.conditions(1, 0, 4, cond.HARD)
-    assert set(c) == {"demo_seed", "n_demos", *cond.ROBOT_KEYS}
+    assert set(c) == {"demo_seed", "n_demos", "profile", *cond.ROBOT_KEYS}
 
 
 def test_timing_score_finds_a_constant_shift():
@@ -123,3 +132,31 @@ def test_timing_score_finds_a_constant_shift():
     assert abs(s.shift_s - 0.4) < 0.011 and s.rms_m < 1e-3
     fast = curve.point(np.clip(t / (0.7 * curve.duration), 0, 1))  # right shape, wrong pace
     assert timing_score(t, fast, curve).rms_m > 0.02
+
+
+def test_profiles_are_seeded_data_and_proficient_is_todays_teacher():
+    from lfd_sim.teach import profiles
+
+    assert profiles.PROFICIENT.to_dict() == profiles.Profile("proficient").to_dict()
+    assert [op.name for op in profiles.operators("mixed")] == ["proficient", "okay", "worse"]
+    with pytest.raises(InputError, match="mixed"):
+        profiles.operators("sloppy")
+    for p in (profiles.OKAY, profiles.WORSE):
+        assert p.careful_hand > 0  # never zero in the careful phases
+        assert p.segment_speed <= 0.5
+        b = profiles.operator_bias(p, 0, 1)
+        assert b == profiles.operator_bias(p, 0, 1) != profiles.operator_bias(p, 1, 1)
+        st = profiles.strategy(p, b, np.random.default_rng(0))
+        assert abs(st["grasp_m"] - b["grasp_m"]) <= p.grasp_height_m and abs(st["approach_m"]) <= p.approach_m
+
+
+def test_a_figure_eight_operator_records_its_profile_and_bias():
+    f = tasks.get("figure-eight")
+    demos = f.demonstrations(2, seed=3, profile="mixed", workers=1)
+    t = demos.task_params["teacher"]
+    assert t["profile"] == "mixed" and t["operator_of_demo"] == ["proficient", "okay"]
+    today = f.demonstrations(2, seed=3, workers=1)
+    assert "teacher" not in today.task_params
+    assert today.demos[1].joints.shape != demos.demos[1].joints.shape  # the okay operator paces the eight their own way
+    (c,) = f.conditions(1, 0, 2, cond.HARD)
+    assert c["profile"] == "worse"
