@@ -17,23 +17,43 @@ from lfd_sim.sim.model import body_id, geom_id
 OBJECT_KEYS = ("perceived_cup_xy", "perceived_trash_xy", "trash_yaw_rad", "cup_size_scale", "bin_size_scale",
                "cup_mass_scale", "friction_scale")
 _THIN = 0.01  # [m] a box half size below this is a wall's thickness, which a size scale leaves alone
+BIN_OUTER_HALF = 0.095  # [m] half the bin's outer width (cup_trash.xml)
+CUP_RADIUS = 0.033  # [m]
+CLEARANCE = 0.01  # [m] a turned or larger bin keeps this far from the cup, or the scene starts in contact
 
 
 def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator) -> dict[str, Any]:
     """The realised object conditions of one trial (JSON-ready; {} at nominal)."""
     out: dict[str, Any] = {}
+    cup_xy = np.asarray(condition["cup_xy"], dtype=float)
+    trash_xy = np.asarray(condition["trash_xy"], dtype=float)
     if level.perception_sigma_m > 0:
         for name in ("cup", "trash"):
             told = np.asarray(condition[f"{name}_xy"], dtype=float) + rng.normal(0.0, level.perception_sigma_m, 2)
             out[f"perceived_{name}_xy"] = [float(v) for v in told]
-    if level.bin_yaw_max_deg > 0:
-        out["trash_yaw_rad"] = float(np.deg2rad(rng.uniform(-level.bin_yaw_max_deg, level.bin_yaw_max_deg)))
+    if level.bin_yaw_max_deg > 0:  # redrawn (at most 20 times, then square) while the largest bin the level
+        half = BIN_OUTER_HALF * (1.0 + level.bin_size_rel)  # allows would come within CLEARANCE of the cup
+        reach = CUP_RADIUS * (1.0 + level.cup_size_rel) + CLEARANCE
+        yaw = 0.0
+        for _ in range(20):
+            draw = float(np.deg2rad(rng.uniform(-level.bin_yaw_max_deg, level.bin_yaw_max_deg)))
+            if square_distance(cup_xy, trash_xy, half, draw) >= reach:
+                yaw = draw
+                break
+        out["trash_yaw_rad"] = yaw
     for knob, key in (("cup_size_rel", "cup_size_scale"), ("bin_size_rel", "bin_size_scale"),
                       ("cup_mass_rel", "cup_mass_scale"), ("friction_rel", "friction_scale")):
         r = getattr(level, knob)
         if r > 0:
             out[key] = float(1.0 + rng.uniform(-r, r))
     return out
+
+
+def square_distance(point: np.ndarray, centre: np.ndarray, half: float, yaw: float) -> float:
+    """Distance [m] from ``point`` (2,) to a square of half width ``half`` at ``centre`` turned by ``yaw``."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    rel = np.array([[c, s], [-s, c]]) @ (np.asarray(point) - np.asarray(centre))  # into the square's frame
+    return float(np.linalg.norm(np.maximum(np.abs(rel) - half, 0.0)))
 
 
 def _scale_geoms(model: mujoco.MjModel, geoms: np.ndarray, s: float) -> None:
