@@ -57,3 +57,31 @@ def test_joint_only_fails_when_objects_move(grasp):
     rates = {mode: np.mean([play_trial(task, GPPlanner(policy, mode), c, demos)["success"] for c in conditions])
              for mode in ("joint", "joint+task")}
     assert rates["joint+task"] > rates["joint"]
+
+
+# --- every condition level (issue 13) at 5 trials of the thesis method ------------------------------
+# Measured at 50 trials, seed 0 (NOTES_issue13.md): nominal 50/50, realistic 46/50, hard 26/50.
+# The 5 trials here are trials 0-4 of those runs (the same seed gives the same conditions). Asserted:
+# within LEVEL_MARGIN of the measured rate; the binomial SD of a rate on 5 trials is up to 22 points,
+# so a margin of 35 points fails on a broken level (or one that became trivial) rather than on chance.
+LEVEL_RATES = {"nominal": 1.0, "realistic": 0.92, "hard": 0.52}
+LEVEL_MARGIN = 0.35
+
+
+@pytest.mark.parametrize("name", sorted(LEVEL_RATES))
+def test_every_level_keeps_its_measured_rate(name, tmp_path):
+    from lfd_sim.eval.harness import EvalConfig, evaluate
+    from lfd_sim.tasks.conditions import level
+
+    lv = level(name)
+    result = evaluate(EvalConfig(methods=("full",), trials=5, workers=2, condition=lv), tmp_path, plots=False,
+                      log=lambda s: None)
+    s = result.summary
+    assert s["condition"] == lv.to_dict()
+    rate = s["methods"]["full"]["rate"]
+    assert abs(rate - LEVEL_RATES[name]) <= LEVEL_MARGIN, (name, rate, s["methods"]["full"]["failures"])
+    from lfd_sim.data.demofile import load_demonstrations
+
+    teacher = load_demonstrations(tmp_path / "demos.npz").task_params.get("teacher")
+    if name != "nominal":  # a profiled teacher keeps its failures out and records them
+        assert teacher["profile"] == lv.teacher and teacher["attempts"] >= 4
