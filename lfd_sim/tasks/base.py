@@ -95,14 +95,44 @@ class Task(abc.ABC):
                        **teacher: Any) -> DemonstrationSet:
         """``n`` scripted kinesthetic demonstrations, all randomness from ``seed``."""
 
+    def teacher_options(self, level: Any) -> dict[str, Any]:
+        """The keyword arguments of :meth:`demonstrations` that a level's teacher asks for ({} for
+        today's proficient teacher, or for a task whose teacher has no profiles)."""
+        return {}
+
     def teacher_summary(self, demos: DemonstrationSet) -> str:
         """A few words on how the teacher did (the teacher CLI prints them); "" if nothing to say."""
         return ""
 
     # --- trials --------------------------------------------------------------------------------
     @abc.abstractmethod
-    def conditions(self, n: int, seed: int, demos: DemonstrationSet | None) -> list[Condition]:
-        """The conditions of ``n`` new trials, condition i from its own child of ``seed`` (reproducible alone)."""
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | None, level: Any = None) -> list[Condition]:
+        """The conditions of ``n`` new trials, condition i from its own child of ``seed`` (reproducible alone);
+        ``level``: a :class:`~lfd_sim.tasks.conditions.Level` whose realised values each carries (None: nominal)."""
+
+    def vary(self, condition: Condition, level: Any, rng: np.random.Generator) -> Condition:
+        """``condition`` with the realised values of ``level`` drawn from ``rng`` added (the arm's
+        calibration error and gravity compensation here; a task adds its own). Nominal: unchanged."""
+        from lfd_sim.tasks.conditions import draw_robot
+
+        return {**condition, **draw_robot(level, rng)} if level is not None else dict(condition)
+
+    def varied(self, conditions: list[Condition], seed: int, level: Any) -> list[Condition]:
+        """:meth:`vary` applied to each condition, trial i with its own child of SeedSequence([seed, 13])
+        (a stream apart from the placements', so a level never moves a placement)."""
+        if level is None:
+            return conditions
+        children = np.random.SeedSequence([seed, 13]).spawn(len(conditions))
+        return [self.vary(c, level, np.random.default_rng(ch)) for c, ch in zip(conditions, children)]
+
+    def play_model(self, condition: Condition) -> mujoco.MjModel:
+        """The model a trial is played in: the task's own at nominal, else a copy with the condition's
+        realised values written in (the task's model and the planner's are never changed)."""
+        from lfd_sim.tasks.conditions import ROBOT_KEYS, robot_model
+
+        if any(k in condition for k in ROBOT_KEYS):
+            return robot_model(self.model(), condition)
+        return self.model()
 
     def demonstrated_conditions(self, demos: DemonstrationSet) -> list[Condition]:
         """One condition per demonstration, as it was demonstrated (for the replay ceiling)."""
@@ -142,15 +172,16 @@ class Task(abc.ABC):
              on_step: StepHook | None = None) -> TrialResult:
         """Play a checked ``plan`` under ``condition`` in the physics and score it."""
 
-    def play_from_rest(self, plan: Plan, on_sample: StepHook | None = None, on_step: StepHook | None = None
-                       ) -> PlaybackLog:
+    def play_from_rest(self, plan: Plan, on_sample: StepHook | None = None, on_step: StepHook | None = None,
+                       model: mujoco.MjModel | None = None) -> PlaybackLog:
         """Play ``plan``'s servo trajectory in the scene from rest at its first step (for a task with nothing
-        to place), sampled at the demonstrations' 100 Hz."""
+        to place), sampled at the demonstrations' 100 Hz; in ``model`` (default the task's own: say, a
+        trial's :meth:`play_model`)."""
         from lfd_sim.sim.plan import servo_trajectory
         from lfd_sim.sim.playback import at_rest, play
         from lfd_sim.teach.common import RATE_HZ
 
-        model = self.model()
+        model = self.model() if model is None else model
         traj = servo_trajectory(plan)
         return play(model, at_rest(model, plan.joints[0], float(traj.gripper[0])), traj, rate_hz=RATE_HZ,
                     on_sample=on_sample, on_step=on_step)

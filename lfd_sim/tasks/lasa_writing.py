@@ -121,7 +121,7 @@ class LasaWritingTask(Task):
             raise InputError(f"demonstrations: {shape} has {len(human)} human demonstrations to use; {n} asked for")
         return demonstrations(shape, human, seed=seed, task=self.name, progress=progress, **teacher)
 
-    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None) -> list[Condition]:
+    def conditions(self, n: int, seed: int, demos: DemonstrationSet | int | None, level: Any = None) -> list[Condition]:
         """Trial i writes shape i (cycling through :attr:`shapes`) with a held-out demonstration drawn
         from child i of SeedSequence([seed, 3]); ``demos``: how many of the other 6 to learn from."""
         if not isinstance(demos, int) or not 2 <= demos <= N_HUMAN - 1:
@@ -131,7 +131,7 @@ class LasaWritingTask(Task):
             rng = np.random.default_rng(child)
             out.append({"shape": self.shapes[i % len(self.shapes)], "held_out": int(rng.integers(N_HUMAN)),
                         "n_demos": demos, "demo_seed": int(child.generate_state(1)[0])})
-        return out
+        return self.varied(out, seed, level)
 
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
         return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]),
@@ -142,7 +142,7 @@ class LasaWritingTask(Task):
 
     def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
              on_step: StepHook | None = None) -> TrialResult:
-        log = self.play_from_rest(plan, on_sample, on_step)
+        log = self.play_from_rest(plan, on_sample, on_step, model=self.play_model(condition))
         held, train, plane = self.strokes(condition)
         record = {"shape": condition["shape"], "held_out": int(condition["held_out"]),
                   "demo_seed": condition.get("demo_seed"),
