@@ -126,6 +126,12 @@ def _normalise_json(value: Any, field: str) -> Any:
                          "lists, strings, bools and finite numbers") from None
 
 
+def _reduce_through_constructor(obj: Any) -> tuple:
+    """Pickle a frozen dataclass (for process pools) through its constructor: read-only mappings travel as dicts."""
+    return (type(obj), tuple(dict(v) if isinstance(v, types.MappingProxyType) else v
+                             for v in (getattr(obj, f.name) for f in dataclasses.fields(obj))))
+
+
 @dataclass(frozen=True, eq=False)
 class Demonstration:
     """One demonstration sampled at ``n >= 2`` instants; arrays are read-only float64 copies.
@@ -196,9 +202,7 @@ class Demonstration:
         return tuple(f for f in OPTIONAL_FIELDS if getattr(self, f) is None)
 
     def __reduce__(self) -> tuple:
-        """Pickle (for process pools) through the constructor: read-only mappings travel as dicts."""
-        return (type(self), tuple(dict(v) if isinstance(v, types.MappingProxyType) else v
-                                  for v in (getattr(self, f.name) for f in dataclasses.fields(self))))
+        return _reduce_through_constructor(self)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Demonstration):
@@ -301,9 +305,7 @@ class DemonstrationSet:
         return self.demos[index]
 
     def __reduce__(self) -> tuple:
-        """Pickle (for process pools) through the constructor: read-only mappings travel as dicts."""
-        return (type(self), tuple(dict(v) if isinstance(v, types.MappingProxyType) else v
-                                  for v in (getattr(self, f.name) for f in dataclasses.fields(self))))
+        return _reduce_through_constructor(self)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, DemonstrationSet):

@@ -48,20 +48,27 @@ class Waypoint(NamedTuple):
     hand: float  # scale of the hand deviation while getting here (0: careful, 1: free motion)
 
 
-def waypoints(start: np.ndarray, placement: Placement) -> list[Waypoint]:
+def waypoints(start: np.ndarray, placement: Placement, grasp_height: float = GRASP_HEIGHT,
+              carry_height: float = CARRY_HEIGHT, pour_roll: float = POUR_ROLL,
+              approach_offset: np.ndarray | None = None) -> list[Waypoint]:
+    """The task's waypoints with the given strategy (default: the proficient teacher's); ``approach_offset``
+    (3,) [m] shifts the point above the cup (an oblique descent)."""
     cup = np.append(placement.cup_xy, 0.0)
     trash = np.append(placement.trash_xy, 0.0)
     z = np.array([0.0, 0.0, 1.0])
+    above = cup + ABOVE_HEIGHT * z
+    if approach_offset is not None:
+        above = above + approach_offset
     return [
         Waypoint(start, 0.0, OPEN_GAP, 0.0, 0.0),
-        Waypoint(cup + ABOVE_HEIGHT * z, 0.0, OPEN_GAP, 2.2, 1.0),
-        Waypoint(cup + GRASP_HEIGHT * z, 0.0, OPEN_GAP, 1.4, 0.1),
-        Waypoint(cup + GRASP_HEIGHT * z, 0.0, CLOSED_GAP, 0.8, 0.0),
-        Waypoint(cup + CARRY_HEIGHT * z, 0.0, CLOSED_GAP, 1.3, 0.15),
-        Waypoint(trash + CARRY_HEIGHT * z, 0.0, CLOSED_GAP, 2.4, 1.0),
-        Waypoint(trash + CARRY_HEIGHT * z, POUR_ROLL, CLOSED_GAP, 1.3, 0.1),
-        Waypoint(trash + CARRY_HEIGHT * z, POUR_ROLL, CLOSED_GAP, 0.8, 0.0),
-        Waypoint(trash + CARRY_HEIGHT * z, 0.0, CLOSED_GAP, 1.0, 0.1),
+        Waypoint(above, 0.0, OPEN_GAP, 2.2, 1.0),
+        Waypoint(cup + grasp_height * z, 0.0, OPEN_GAP, 1.4, 0.1),
+        Waypoint(cup + grasp_height * z, 0.0, CLOSED_GAP, 0.8, 0.0),
+        Waypoint(cup + carry_height * z, 0.0, CLOSED_GAP, 1.3, 0.15),
+        Waypoint(trash + carry_height * z, 0.0, CLOSED_GAP, 2.4, 1.0),
+        Waypoint(trash + carry_height * z, pour_roll, CLOSED_GAP, 1.3, 0.1),
+        Waypoint(trash + carry_height * z, pour_roll, CLOSED_GAP, 0.8, 0.0),
+        Waypoint(trash + carry_height * z, 0.0, CLOSED_GAP, 1.0, 0.1),
         Waypoint(start, 0.0, CLOSED_GAP, 2.0, 1.0),
     ]
 
@@ -73,23 +80,9 @@ def profiled_waypoints(start: np.ndarray, placement: Placement, profile: Profile
     st = strategy(profile, bias, rng)
     grasp = GRASP_HEIGHT + st["grasp_m"]
     carry = max(CARRY_HEIGHT + st["carry_m"], grasp + CARRY_CLEARANCE)  # a person sees the bin's walls
-    cup = np.append(placement.cup_xy, 0.0)
-    trash = np.append(placement.trash_xy, 0.0)
-    z = np.array([0.0, 0.0, 1.0])
     across = np.array([-placement.cup_xy[1], placement.cup_xy[0], 0.0]) / np.linalg.norm(placement.cup_xy)
     roll = POUR_ROLL + st["roll_rad"]
-    base = [
-        Waypoint(start, 0.0, OPEN_GAP, 0.0, 0.0),
-        Waypoint(cup + ABOVE_HEIGHT * z + st["approach_m"] * across, 0.0, OPEN_GAP, 2.2, 1.0),
-        Waypoint(cup + grasp * z, 0.0, OPEN_GAP, 1.4, 0.1),
-        Waypoint(cup + grasp * z, 0.0, CLOSED_GAP, 0.8, 0.0),
-        Waypoint(cup + carry * z, 0.0, CLOSED_GAP, 1.3, 0.15),
-        Waypoint(trash + carry * z, 0.0, CLOSED_GAP, 2.4, 1.0),
-        Waypoint(trash + carry * z, roll, CLOSED_GAP, 1.3, 0.1),
-        Waypoint(trash + carry * z, roll, CLOSED_GAP, 0.8, 0.0),
-        Waypoint(trash + carry * z, 0.0, CLOSED_GAP, 1.0, 0.1),
-        Waypoint(start, 0.0, CLOSED_GAP, 2.0, 1.0),
-    ]
+    base = waypoints(start, placement, grasp, carry, roll, st["approach_m"] * across)
     wps = [base[0]]
     for w in base[1:]:
         speed = 1.0 + float(rng.uniform(-profile.segment_speed, profile.segment_speed))
