@@ -19,8 +19,9 @@ from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.grasp_empty import (CUP_REGION, TRASH_INNER_HALF, TRASH_REGION, GraspMonitor, GraspScore, Placement,
-                                       check_placement, place_objects, sample_placement, score)
+from lfd_sim.tasks.grasp_scene import (CUP_REGION, TRASH_INNER_HALF, TRASH_REGION, Placement, check_placement,
+                                       place_objects, sample_placement)
+from lfd_sim.tasks.grasp_score import GraspMonitor, GraspScore, score
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.core.parallel import call, parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet

@@ -1,0 +1,167 @@
+"""Experiment II's scene: the cup with its balls, the trash bin, where they may stand.
+
+The documented placement regions, a trial's placement and how it is set in the model, and the new
+placements a trial is played at (never near a demonstrated one). Scoring is in
+:mod:`lfd_sim.tasks.grasp_score`, the task in :mod:`lfd_sim.tasks.grasp_empty`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import mujoco
+import numpy as np
+
+from lfd_sim.core.errors import InputError
+from lfd_sim.sim.model import body_id, geom_id
+
+BALL_COUNT = 12
+CUP_BOTTOM_HALF = 0.002  # [m] half thickness of the cup's bottom plate
+TRASH_INNER_HALF = 0.09  # [m] half width of the bin's inside
+TRASH_WALL_HEIGHT = 0.07  # [m]
+
+
+@dataclass(frozen=True)
+class Region:
+    """An annular sector of the table around the base axis: radius [m] and azimuth [rad] ranges."""
+
+    radius: tuple[float, float]
+    azimuth: tuple[float, float]
+
+    def contains(self, xy: np.ndarray, tol: float = 1e-9) -> bool:
+        r = float(np.hypot(xy[0], xy[1]))
+        a = float(np.arctan2(xy[1], xy[0]))
+        return (self.radius[0] - tol <= r <= self.radius[1] + tol) and (self.azimuth[0] - tol <= a <= self.azimuth[1] + tol)
+
+    def sample(self, rng: np.random.Generator) -> np.ndarray:
+        """A point (2,) [m] drawn uniformly by area."""
+        r2 = rng.uniform(self.radius[0] ** 2, self.radius[1] ** 2)
+        a = rng.uniform(*self.azimuth)
+        return np.sqrt(r2) * np.array([np.cos(a), np.sin(a)])
+
+    def describe(self) -> str:
+        return (f"radius {self.radius[0]:.2f}-{self.radius[1]:.2f} m, azimuth "
+                f"{np.rad2deg(self.azimuth[0]):.0f} to {np.rad2deg(self.azimuth[1]):.0f} deg")
+
+
+# Documented regions. A horizontal side grasp reaches 0.44-0.59 m from the base axis at 5 cm above
+# the table (the grasp), 0.445-0.63 m at 12 cm (above the cup) and 0.465-0.635 m at 16 cm (carrying
+# and pouring); see assets/README.md. The cup region lies inside all three with 1 cm margins; its
+# arc is 21.8 cm long at its inner radius and it is 10 cm deep. The bin's region is 10 cm deep and at
+# least 22 cm long; the two are at least 17 cm apart centre to centre, so the arm must carry the cup.
+CUP_REGION = Region(radius=(0.48, 0.58), azimuth=(np.deg2rad(10.0), np.deg2rad(36.0)))
+TRASH_REGION = Region(radius=(0.49, 0.59), azimuth=(np.deg2rad(-38.0), np.deg2rad(-12.0)))
+
+
+class Placement(NamedTuple):
+    cup_xy: np.ndarray  # (2,) [m]
+    trash_xy: np.ndarray  # (2,) [m]
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {"cup_xy": [float(v) for v in self.cup_xy], "trash_xy": [float(v) for v in self.trash_xy]}
+
+
+def sample_placement(rng: np.random.Generator) -> Placement:
+    return Placement(CUP_REGION.sample(rng), TRASH_REGION.sample(rng))
+
+
+def check_placement(placement: Placement, allow_outside: bool = False) -> None:
+    """Refuse a placement outside the documented regions (unless ``allow_outside``)."""
+    if allow_outside:
+        return
+    for name, xy, region in (("cup", placement.cup_xy, CUP_REGION), ("trash", placement.trash_xy, TRASH_REGION)):
+        if not region.contains(np.asarray(xy)):
+            raise InputError(f"{name} position {np.round(xy, 3).tolist()} m is outside its region "
+                             f"({region.describe()}); pass allow_outside / --allow-outside to try it anyway")
+
+
+@dataclass(frozen=True)
+class SceneIds:
+    cup: int
+    cup_qpos: int
+    cup_bottom: int
+    trash: int
+    balls: np.ndarray  # (12,) body ids
+    ball_qpos: np.ndarray  # (12,) qpos addresses of the balls' free joints
+    pads: np.ndarray  # (2,) geom ids
+    cup_geoms: np.ndarray  # geom ids of the cup
+
+    @staticmethod
+    def of(model: mujoco.MjModel) -> "SceneIds":
+        cup = body_id(model, "cup")
+        balls = np.array([body_id(model, f"ball{i:02d}") for i in range(BALL_COUNT)])
+        jnt = lambda b: model.body_jntadr[b]  # noqa: E731
+        return SceneIds(cup=cup, cup_qpos=int(model.jnt_qposadr[jnt(cup)]),
+                        cup_bottom=geom_id(model, "cup_bottom"),
+                        trash=body_id(model, "trash"), balls=balls,
+                        ball_qpos=np.array([model.jnt_qposadr[jnt(b)] for b in balls]),
+                        pads=np.array([geom_id(model, n) for n in ("pad_left", "pad_right")]),
+                        cup_geoms=np.flatnonzero(model.geom_bodyid == cup))
+
+
+def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
+    """Put the cup (with its balls, in their arrangement of the MJCF) and the bin at ``placement``.
+
+    Done before a trial starts: the bin is fixed to the table, so its position is set in the model;
+    the cup and balls are free bodies, set through their free joints' qpos. The cup is turned to
+    face the base axis (a stave faces each finger pad).
+    """
+    ids = SceneIds.of(model)
+    cup0 = model.qpos0[ids.cup_qpos:ids.cup_qpos + 3].copy()
+    cup_xy = np.asarray(placement.cup_xy, dtype=float)
+    yaw = float(np.arctan2(cup_xy[1], cup_xy[0]))
+    quat = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+    data.qpos[ids.cup_qpos:ids.cup_qpos + 3] = [cup_xy[0], cup_xy[1], cup0[2]]
+    data.qpos[ids.cup_qpos + 3:ids.cup_qpos + 7] = quat
+    rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    for adr in ids.ball_qpos:
+        rel = model.qpos0[adr:adr + 3] - cup0
+        data.qpos[adr:adr + 2] = cup_xy + rot @ rel[:2]
+        data.qpos[adr + 2] = model.qpos0[adr + 2]
+        data.qpos[adr + 3:adr + 7] = [1, 0, 0, 0]
+    model.body_pos[ids.trash] = [placement.trash_xy[0], placement.trash_xy[1], 0.0]
+    data.qvel[:] = 0
+    mujoco.mj_forward(model, data)
+
+
+# --- new placements --------------------------------------------------------------------------------
+
+FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
+                            np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
+NOVELTY = 0.03  # [m] a new placement's cup and bin each lie at least this far from every demonstrated one
+
+
+def placement_of(demo: Any) -> Placement:
+    """Where the cup and bin stood (xy [m]) in a grasp-empty demonstration."""
+    return Placement(np.asarray(demo.objects["cup"][:2]), np.asarray(demo.objects["trash"][:2]))
+
+
+def trial_placements(n: int, seed: int, randomize: bool, demos: Any) -> list[Placement]:
+    """New placements: drawn from the regions (each trial from its own child of ``seed``) or one fixed.
+
+    Never near one used by a demonstration: a draw whose cup or bin lies within :data:`NOVELTY` of a
+    demonstrated cup or bin is redrawn.
+    """
+    used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in demos.demos]
+    if not randomize:
+        return [FIXED_PLACEMENT] * n
+    out = []
+    for child in np.random.SeedSequence([seed, 1]).spawn(n):
+        rng = np.random.default_rng(child)
+        while True:
+            p = sample_placement(rng)
+            if all(np.linalg.norm(p.cup_xy - c) >= NOVELTY and np.linalg.norm(p.trash_xy - t) >= NOVELTY
+                   for c, t in used):
+                break
+        out.append(p)
+    return out
+
+
+def placement_condition(p: Placement) -> dict[str, list[float]]:
+    return {"cup_xy": [float(v) for v in p.cup_xy], "trash_xy": [float(v) for v in p.trash_xy]}
+
+
+def condition_placement(condition: dict[str, Any]) -> Placement:
+    return Placement(np.array(condition["cup_xy"], dtype=float), np.array(condition["trash_xy"], dtype=float))
+

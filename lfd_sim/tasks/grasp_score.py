@@ -1,0 +1,226 @@
+"""Experiment II's score, from the simulated physical state only.
+
+:class:`GraspMonitor` watches a rollout (held by both pads, how high, a drop before the pour is over,
+the arm's or cup's push on the bin and the table); :func:`score` reads the settled state. The
+stricter success of issue 13 and its thresholds are documented with the constants below.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from lfd_sim.sim.model import arm_index, body_id, geom_id
+from lfd_sim.tasks.grasp_scene import (BALL_COUNT, CUP_BOTTOM_HALF, TRASH_INNER_HALF, TRASH_WALL_HEIGHT, Placement,
+                                       SceneIds)
+
+LIFT_HEIGHT = 0.05  # [m] the cup's bottom must rise this far above the table while held
+SUCCESS_FRACTION = 0.8  # of the balls in the bin
+POUR_ROLL_START = np.deg2rad(3.0)  # [rad] joint 5 rolled this far from its start: the pour has begun
+# The stricter success (issue 13). A drop: the cup's grasp point (the tcp's place on the cup at the
+# lift) is this far from the tcp before the pour is over; a cup turning in the grip moves it little.
+DROP_DRIFT_M = 0.02  # [m]
+# A collision: the arm or the cup pushes the bin hard enough to slide it, or the arm strikes the table.
+# The bin, fixed in the model, is taken to be a 0.21 kg polypropylene box (0.19 m x 0.19 m x 7 cm,
+# 2.5 mm walls) with static friction 0.4 on the table: it starts to slide at mu m g = 0.82 N. It is
+# integrated as a sliding block under the horizontal contact force; a slide over 5 mm is a collision.
+BIN_MASS_KG = 0.21
+BIN_TABLE_FRICTION = 0.4
+BIN_SLIDE_LIMIT_M = 0.005
+TABLE_FORCE_N = 20.0  # [N] normal force of an arm link on the table (assumed: a strike, not a touch)
+
+
+class GraspMonitor:
+    """Watches a rollout (call at every recorded sample): is the cup held by both pads, and how high."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
+        self.ids = SceneIds.of(model)
+        self._is_cup = np.zeros(model.ngeom, dtype=bool)  # geom id -> part of the cup
+        self._is_cup[self.ids.cup_geoms] = True
+        self.max_held_height = 0.0  # [m] highest bottom of the cup while held by both pads
+        self.held_samples = 0
+        self.released_after_lift = False
+        self.max_tilt_before_pour = 0.0  # [rad] of the cup's axis from vertical, while held, before joint 5 rolls
+        self._lifted = False
+        self._roll0: float | None = None
+        self._q5 = int(arm_index(model).qpos[4])  # joint 5, the roll that pours
+        self._tcp = int(arm_index(model).tcp)
+        # the stricter success: a drop before the pour is over, a collision with the bin or the table
+        self.dropped: str | None = None
+        self.collision: str | None = None
+        self.max_bin_force_n = 0.0  # [N] largest horizontal push of the arm or cup on the bin
+        self.max_table_force_n = 0.0  # [N] largest normal force of an arm link on the table
+        self.bin_slide_m = 0.0  # [m] how far the bin would have slid
+        self._bin_v = 0.0
+        self._grasp_point: np.ndarray | None = None  # (3,) the tcp in the cup's frame at the lift
+        self._poured = False
+        self._pour_over = False
+        from lfd_sim.tasks.conditions import ARM_BODIES
+
+        arm = np.isin(model.geom_bodyid, [body_id(model, n) for n in ARM_BODIES])
+        self._pushes_bin = arm | self._is_cup  # geom id -> arm or cup
+        self._is_arm = arm
+        self._is_bin = model.geom_bodyid == self.ids.trash
+        self._table = geom_id(model, "table")
+
+    def held(self, data: mujoco.MjData) -> bool:
+        """Both finger pads touch the cup (any of its geoms) in this step's contacts."""
+        if data.ncon == 0:
+            return False
+        g = data.contact.geom  # (ncon, 2) geom ids of the active contacts
+        # a contact counts for a pad when its other geom is the cup's, whichever side the pad is on
+        return all(bool(np.any(((g[:, 0] == pad) & self._is_cup[g[:, 1]]) | ((g[:, 1] == pad) & self._is_cup[g[:, 0]])))
+                   for pad in self.ids.pads)
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        bottom = float(data.geom_xpos[self.ids.cup_bottom][2]) - CUP_BOTTOM_HALF
+        roll = float(data.qpos[self._q5])
+        self._roll0 = roll if self._roll0 is None else self._roll0
+        turned = abs(roll - self._roll0) >= POUR_ROLL_START
+        self._poured = self._poured or turned
+        self._pour_over = self._pour_over or (self._poured and not turned)
+        if self._grasp_point is not None and not self._pour_over and self.dropped is None:
+            point = data.xpos[self.ids.cup] + data.xmat[self.ids.cup].reshape(3, 3) @ self._grasp_point
+            drift = float(np.linalg.norm(point - data.site_xpos[self._tcp]))
+            if drift > DROP_DRIFT_M:
+                self.dropped = (f"the cup left the grip at t = {data.time:.2f} s, before the pour was over "
+                                f"(its grasp point {100 * drift:.1f} cm from the tcp)")
+        if self.held(data):
+            self.held_samples += 1
+            self.max_held_height = max(self.max_held_height, bottom)
+            if not self._lifted and bottom >= LIFT_HEIGHT:
+                rel = data.site_xpos[self._tcp] - data.xpos[self.ids.cup]
+                self._grasp_point = data.xmat[self.ids.cup].reshape(3, 3).T @ rel
+            self._lifted = self._lifted or bottom >= LIFT_HEIGHT
+            if abs(roll - self._roll0) < POUR_ROLL_START:
+                tilt = float(np.arccos(np.clip(data.xmat[self.ids.cup][8], -1.0, 1.0)))
+                self.max_tilt_before_pour = max(self.max_tilt_before_pour, tilt)
+        elif self._lifted and bottom > 0.01:
+            self.released_after_lift = True  # let go of (or dropped) the cup in the air
+
+    def contacts(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Call before every physics step (the contacts of the step before): the arm's and the cup's
+        push on the bin, integrated as the bin's slide (:data:`BIN_MASS_KG`, :data:`BIN_TABLE_FRICTION`),
+        and the arm's force on the table."""
+        dt = model.opt.timestep
+        push = np.zeros(3)
+        if data.ncon:
+            g = data.contact.geom  # (ncon, 2)
+            on_bin = (self._pushes_bin[g[:, 0]] & self._is_bin[g[:, 1]]) | (self._pushes_bin[g[:, 1]] & self._is_bin[g[:, 0]])
+            on_table = (self._is_arm[g[:, 0]] & (g[:, 1] == self._table)) | (self._is_arm[g[:, 1]] & (g[:, 0] == self._table))
+            f = np.zeros(6)
+            for i in np.flatnonzero(on_bin | on_table):
+                mujoco.mj_contactForce(model, data, int(i), f)
+                if on_table[i]:
+                    self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
+                    if f[0] > TABLE_FORCE_N and self.collision is None:
+                        self.collision = f"an arm link struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
+                elif self.dropped is None or not (self._is_cup[g[i, 0]] or self._is_cup[g[i, 1]]):
+                    # a dropped cup that lands on the bin is the drop's consequence, not a collision;
+                    # the contact frame's rows are the normal and the two tangents, in world coordinates
+                    world = data.contact.frame[i].reshape(3, 3).T @ f[:3]
+                    push += world if self._is_bin[g[i, 1]] else -world  # on geom 2 (the normal points 1 -> 2)
+        horizontal = float(np.hypot(push[0], push[1]))
+        self.max_bin_force_n = max(self.max_bin_force_n, horizontal)
+        grip = BIN_TABLE_FRICTION * BIN_MASS_KG * 9.81
+        self._bin_v = max(0.0, self._bin_v + (horizontal - grip) / BIN_MASS_KG * dt)
+        self.bin_slide_m += self._bin_v * dt
+        if self.bin_slide_m > BIN_SLIDE_LIMIT_M and self.collision is None:
+            self.collision = (f"the arm or cup pushed the bin {1e3 * self.bin_slide_m:.0f} mm along the table "
+                              f"(horizontal force up to {self.max_bin_force_n:.1f} N) by t = {data.time:.2f} s")
+
+
+def balls_in_trash(model: mujoco.MjModel, data: mujoco.MjData, inner_half: float = TRASH_INNER_HALF) -> int:
+    """Balls whose centres lie inside the bin (within its inner walls of half width ``inner_half`` [m],
+    in the bin's own frame, below the rim)."""
+    ids = SceneIds.of(model)
+    rel = data.xpos[ids.balls] - model.body_pos[ids.trash]
+    if np.any(model.body_quat[ids.trash] != [1.0, 0.0, 0.0, 0.0]):  # a turned bin: into its frame
+        rel = rel @ data.xmat[ids.trash].reshape(3, 3)
+    inside = (np.abs(rel[:, 0]) < inner_half) & (np.abs(rel[:, 1]) < inner_half) & \
+             (rel[:, 2] > 0) & (rel[:, 2] < TRASH_WALL_HEIGHT)
+    return int(inside.sum())
+
+
+@dataclass(frozen=True)
+class GraspScore:
+    lifted: bool
+    balls_in_trash: int
+    balls_total: int
+    success: bool
+    failure: str | None  # missed grasp, collision, dropped, slip, spill outside, unreachable, joint limit, diverged
+    cup_xy: tuple[float, float]
+    trash_xy: tuple[float, float]
+    max_lift_m: float
+    detail: str | None = None  # the failure's circumstances, for people
+    max_tilt_before_pour_deg: float = 0.0  # the cup's largest tilt while carried, before the pour
+    max_bin_force_n: float = 0.0  # [N] largest horizontal push of the arm or cup on the bin
+    max_table_force_n: float = 0.0  # [N] largest normal force of an arm link on the table
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, placement: Placement,
+          diverged: str | None = None, unreachable: str | None = None,
+          inner_half: float = TRASH_INNER_HALF) -> GraspScore:
+    """Score a finished (and settled) trial from the physical state.
+
+    A success lifts the cup, holds it until the pour is over (else ``dropped``, whatever lands in the
+    bin), pushes neither the bin nor the table (else ``collision``) and leaves at least
+    :data:`SUCCESS_FRACTION` of the balls in the bin.
+    """
+    cup_xy = (float(placement.cup_xy[0]), float(placement.cup_xy[1]))
+    trash_xy = (float(placement.trash_xy[0]), float(placement.trash_xy[1]))
+    if unreachable is not None:
+        return GraspScore(False, 0, BALL_COUNT, False, "unreachable", cup_xy, trash_xy, 0.0, unreachable)
+    lifted = monitor.max_held_height >= LIFT_HEIGHT
+    n_in = balls_in_trash(model, data, inner_half) if diverged is None else 0
+    success = (diverged is None and lifted and n_in >= SUCCESS_FRACTION * BALL_COUNT and monitor.dropped is None
+               and monitor.collision is None)
+    failure, detail = None, diverged
+    if diverged is not None:
+        failure = "diverged"
+    elif not success:
+        if not lifted:
+            failure = "missed grasp"
+        elif monitor.dropped is not None:
+            failure, detail = "dropped", monitor.dropped
+        elif monitor.collision is not None:
+            failure, detail = "collision", monitor.collision
+        elif monitor.released_after_lift and n_in < SUCCESS_FRACTION * BALL_COUNT:
+            failure = "slip"
+        else:
+            failure = "spill outside"
+    return GraspScore(lifted, n_in, BALL_COUNT, success, failure, cup_xy, trash_xy, monitor.max_held_height, detail,
+                      float(np.rad2deg(monitor.max_tilt_before_pour)), monitor.max_bin_force_n,
+                      monitor.max_table_force_n)
+
+def score_record(score: GraspScore) -> dict[str, Any]:
+    """A trial record's task fields (JSON-ready) from its score."""
+    return {"success": bool(score.success), "failure": score.failure, "detail": score.detail,
+            "balls_in_trash": int(score.balls_in_trash), "balls_total": int(score.balls_total),
+            "lifted": bool(score.lifted), "max_lift_m": float(score.max_lift_m),
+            "max_tilt_before_pour_deg": float(score.max_tilt_before_pour_deg),
+            "max_bin_force_n": float(score.max_bin_force_n), "max_table_force_n": float(score.max_table_force_n),
+            "cup_xy": list(score.cup_xy), "trash_xy": list(score.trash_xy)}
+
+
+class GraspScorer:
+    """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the
+    :class:`GraspMonitor` at every sample, :func:`score` of the state at any moment."""
+
+    def __init__(self, model: mujoco.MjModel, placement: Placement) -> None:
+        self.monitor = GraspMonitor(model)
+        self.placement = placement
+
+    def observe(self, data: mujoco.MjData) -> None:
+        self.monitor(data)
+
+    def result(self, model: mujoco.MjModel, data: mujoco.MjData, diverged: str | None = None) -> dict[str, Any]:
+        return score_record(score(model, data, self.monitor, self.placement, diverged=diverged))
+
