@@ -72,3 +72,23 @@ def test_bad_states_file_names_the_file(tmp_path):
     np.savez(tmp_path / "other.npz", x=np.zeros(2))
     with pytest.raises(StatesFileError, match=r"other.npz: lacks the arrays \['states'"):
         load_states(tmp_path / "other.npz")
+
+
+def test_a_replay_draws_the_scene_as_the_trial_played_it():
+    """A level's resized and turned bin is rendered as it was simulated, not as the nominal one."""
+    from lfd_sim.eval.replay import scene_for
+    from lfd_sim.sim.model import body_id
+    from lfd_sim.tasks.grasp_empty import FIXED_PLACEMENT, placement_condition
+
+    task = tasks.get("grasp-empty")
+    nominal = task.model()
+    before = nominal.geom_size.copy()
+    condition = {**placement_condition(FIXED_PLACEMENT), "bin_size_scale": 1.1, "trash_yaw_rad": 0.3}
+    model, data = scene_for({"spec": {"task": "grasp-empty", "condition": condition}})
+    walls = np.flatnonzero(model.geom_bodyid == body_id(model, "trash"))
+    assert model is not nominal  # the walls stand 1.1 times as far out and the bottom is 1.1 times as wide
+    assert np.allclose(model.geom_pos[walls, :2], 1.1 * nominal.geom_pos[walls, :2])
+    assert np.allclose(model.geom_size[walls[0], :2], 1.1 * nominal.geom_size[walls[0], :2])
+    assert np.allclose(model.body_quat[body_id(model, "trash")], [np.cos(0.15), 0, 0, np.sin(0.15)])
+    assert np.array_equal(nominal.geom_size, before)  # the task's own model untouched
+    assert np.allclose(data.xpos[body_id(model, "trash")][:2], FIXED_PLACEMENT.trash_xy)

@@ -138,14 +138,14 @@ def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, see
         demos, policy = demos_and_policy(demos_spec, task, seed, timings, level)
         if figures is not None:  # Fig. 4.5, drawn while the reproduction plays
             figures.draw("plot_joint_policy", policy, demos, out / "joint_policy.png")
+        condition = task.varied([{}], seed, level)[0]
         recorder = None
-        if video:
+        if video:  # rendered from the model played (a level's calibration written in), not the nominal one
             marks = shape.curve(150)
-            recorder = VideoRecorder(task.model(), "front", lambda: [(marks, (0.1, 0.1, 0.1, 1.0), 2.0)])
+            recorder = VideoRecorder(task.play_model(condition), "front", lambda: [(marks, (0.1, 0.1, 0.1, 1.0), 2.0)])
         with _timed(timings, "reproduce_and_play_s"):
             planner = GPPlanner(policy, "joint")
             reproduction = planner.reproduce({})
-            condition = task.varied([{}], seed, level)[0]
             trial = task.play(planner.plan(reproduction), condition, demos, on_sample=recorder)
         result = FigureEightResult(reproduction, trial.log, trial.record)
         if figures is not None:  # Fig. 4.4, with the demonstrations of Fig. 4.3 in grey
@@ -221,7 +221,8 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
         records, files = [], []
         t0 = time.perf_counter()
         for i, condition in enumerate(conditions):
-            recorder = VideoRecorder(task.model(), "front") if video and i < n_videos else None
+            # rendered from a model like the one played: a level's turned or resized bin is drawn as it is
+            recorder = VideoRecorder(task.play_model(condition), "front") if video and i < n_videos else None
             tt = time.perf_counter()
             reproduction, rec = reproduce_and_play(task, planner, condition, demos, on_sample=recorder)
             rec = {"trial": i, **rec, "wall_time_s": time.perf_counter() - tt}

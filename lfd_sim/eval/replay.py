@@ -20,9 +20,11 @@ VIDEO_SIZE = (320, 240)
 
 
 def scene_for(info: dict[str, Any]) -> tuple[mujoco.MjModel, mujoco.MjData]:
-    """A private model and data of the trial's task, its condition's model quantities set."""
+    """A private model and data of the trial's task as the trial played it (a level's realised values
+    written in, :meth:`~lfd_sim.tasks.base.Task.play_model`), its condition's model quantities set."""
     task = tasks.get(info["spec"]["task"])
-    model = copy.copy(task.model())
+    model = task.play_model(info["spec"]["condition"])
+    model = copy.copy(model) if model is task.model() else model  # never the task's own
     data = mujoco.MjData(model)
     task.prepare(model, data, info["spec"]["condition"])
     return model, data
