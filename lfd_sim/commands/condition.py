@@ -10,12 +10,13 @@ from lfd_sim.core.errors import InputError
 
 
 def add_condition_args(parser: argparse.ArgumentParser) -> None:
-    from lfd_sim.tasks.conditions import KNOBS, LEVELS
+    from lfd_sim.tasks.conditions import KNOBS, LEVELS, TEACHERS
 
     parser.add_argument("--condition", choices=list(LEVELS), default="nominal",
-                        help="the trials' condition level (default nominal: today's testbed; NOTES_issue13.md)")
+                        help="the trials' condition level (default nominal: today's testbed; README, 'Conditions that discriminate')")
     parser.add_argument("--set", action="append", default=[], metavar="KNOB=VALUE", dest="settings",
-                        help=f"change one knob of the level (repeatable): {', '.join(KNOBS)}")
+                        help=f"change one knob of the level (repeatable): {', '.join(KNOBS)}, teacher "
+                             f"({'|'.join(TEACHERS)})")
 
 
 def condition_from_args(args: argparse.Namespace) -> Any:
