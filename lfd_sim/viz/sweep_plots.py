@@ -98,3 +98,40 @@ def plot_failures(summary: dict[str, Any], path: Path) -> Path:
     if reasons:
         ax.legend(fontsize=7)
     return save(fig, path)
+
+
+def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
+    """Success against each factor alone (:func:`lfd_sim.eval.factors.run_factors`): a panel per factor,
+    a line per method over the factor's points, Wilson 95% intervals as error bars."""
+    names = list(results)
+    cols = min(3, len(names))
+    rows = (len(names) + cols - 1) // cols
+    fig, axes = subplots(rows, cols, figsize=(4.4 * cols, 3.4 * rows), squeeze=False)
+    methods = list(dict.fromkeys(m for pts in results.values() for p in pts for m in p["methods"]))
+    for ax, factor in zip(axes.ravel(), names):
+        points = results[factor]
+        x = np.arange(len(points), dtype=float)
+        present = [m for m in methods if any(m in p["methods"] for p in points)]
+        for j, m in enumerate(present):
+            shift = 0.06 * (j - (len(present) - 1) / 2)  # side by side, so the bars do not hide each other
+            rows_m = [(i, p["methods"][m]) for i, p in enumerate(points) if m in p["methods"] and p["methods"][m]["n"]]
+            if not rows_m:
+                continue
+            xi = x[[i for i, _ in rows_m]] + shift
+            rate = np.array([s["rate"] for _, s in rows_m])
+            lo = np.array([s["wilson95"][0] for _, s in rows_m])
+            hi = np.array([s["wilson95"][1] for _, s in rows_m])
+            ax.errorbar(xi, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), fmt="o-", ms=3, lw=1.2,
+                        capsize=2, color=f"C{methods.index(m) % 10}", label=m.split(":")[0].split(".")[-1])
+        ax.set_xticks(x, [p["label"].replace(" (", "\n(") for p in points], fontsize=7)
+        n = max((s["n"] for p in points for s in p["methods"].values()), default=0)
+        ax.set(ylabel="success rate", ylim=(-0.05, 1.05), title=f"{factor} ({n} placements per point)")
+        ax.grid(axis="y", lw=0.3)
+    for ax in axes.ravel()[len(names):]:
+        ax.set_visible(False)
+    handles: dict[str, Any] = {}
+    for ax in axes.ravel()[:len(names)]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    axes.ravel()[0].legend(list(handles.values()), list(handles), fontsize=6, loc="lower left")
+    return save(fig, path)
