@@ -66,6 +66,28 @@ def test_replay_command_renders_a_video(saved, tmp_path):
     assert (tmp_path / "t.mp4").stat().st_size > 1000
 
 
+def test_replay_command_shows_chosen_moments_side_by_side(saved, tmp_path):
+    from lfd_sim.commands.replay import main
+    from lfd_sim.core.cli import CliError
+    from lfd_sim.core.errors import InputError
+    from lfd_sim.eval.replay import render_frames
+    from lfd_sim.sim import render
+
+    try:
+        render.ensure_available()
+    except Exception as exc:  # noqa: BLE001
+        pytest.skip(f"no OpenGL back end: {exc}")
+    frames = render_frames(saved[0], [0.0, 1.0])
+    assert [t for t, _ in frames] == [0.0, 1.0]
+    assert frames[0][1].shape == (240, 320, 3) and not np.array_equal(frames[0][1], frames[1][1])
+    assert main([str(saved[0]), "--frames", "0", "1", "--strip", str(tmp_path / "s.png")]) == 0
+    assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(InputError, match=r"times \[999.0\] s outside the trial's 0-"):
+        render_frames(saved[0], [999.0])
+    with pytest.raises(CliError, match="go together"):
+        main([str(saved[0]), "--frames", "1"])
+
+
 def test_bad_states_file_names_the_file(tmp_path):
     with pytest.raises(StatesFileError, match="missing.npz: no such file"):
         load_states(tmp_path / "missing.npz")

@@ -1,6 +1,7 @@
 """Replay a trial's saved MuJoCo states: into a video (headless, EGL) or into MuJoCo's viewer.
 
     lfd-sim replay trial.npz --video out.mp4     # 320x240 H.264 at 25 fps
+    lfd-sim replay trial.npz --frames 8 9 9.5 --strip out.png   # those moments side by side
     lfd-sim replay trial.npz                     # mujoco.viewer, where a display exists
 
 Every state is set back (mj_setState + mj_forward) and checked against the saved one, bit for bit.
@@ -22,9 +23,28 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     parser.add_argument("states", type=Path, help="a trial's states file (.npz)")
     parser.add_argument("--video", type=Path, default=None, help="write an MP4 (or .gif) instead of opening the viewer")
     parser.add_argument("--camera", default="front", help="the model's camera for the video (default front)")
+    parser.add_argument("--frames", type=float, nargs="+", default=None, metavar="T",
+                        help="with --strip: the moments [s from the trial's start] to show")
+    parser.add_argument("--strip", type=Path, default=None, help="write the --frames side by side into this PNG")
+    parser.add_argument("--title", default=None, help="the strip's title (default: the trial's method, trial and failure)")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
-    from lfd_sim.eval.replay import render_states, scene_for
+    from lfd_sim.eval.replay import render_frames, render_states, scene_for
+
+    if (args.frames is None) != (args.strip is None):
+        raise CliError("--frames and --strip go together: --frames T [T ...] --strip OUT.png")
+    if args.strip is not None:
+        if args.strip.suffix != ".png":
+            raise CliError(f"--strip {str(args.strip)!r}: expected a .png file")
+        from lfd_sim.sim.states import load_states
+        from lfd_sim.viz.plots import plot_frames
+
+        frames = render_frames(args.states, args.frames, args.camera)
+        info = load_states(args.states).info
+        title = args.title or (f"{info.get('spec', {}).get('method', '?')}, trial {info.get('spec', {}).get('trial', '?')}"
+                               f": {info.get('record', {}).get('failure') or 'success'}")
+        print(f"wrote {plot_frames(frames, title, args.strip)}")
+        return 0
 
     if args.video is not None:
         path, differ = render_states(args.states, args.video, args.camera)

@@ -46,3 +46,27 @@ def render_states(path: str | Path, video: str | Path, camera: str = "front") ->
             if i % every == 0:
                 frames.append(cam.render(data))
     return write_video(video, frames, VIDEO_FPS), differ
+
+
+def render_frames(path: str | Path, times: list[float], camera: str = "front") -> list[tuple[float, np.ndarray]]:
+    """The saved states nearest each of ``times`` [s from the first state] rendered (320x240): (time of
+    the state, image) each, in the order asked. A time past the trial's end is an error naming its length."""
+    from lfd_sim.core.errors import InputError
+    from lfd_sim.sim.render import Camera
+    from lfd_sim.sim.states import load_states
+
+    saved = load_states(path)
+    n = len(saved.states)
+    length = (n - 1) / saved.rate_hz
+    bad = [t for t in times if not 0.0 <= t <= length]
+    if bad:
+        raise InputError(f"{path}: times {bad} s outside the trial's 0-{length:.2f} s")
+    model, data = scene_for(saved.info)
+    out = []
+    with Camera(model, camera, *VIDEO_SIZE) as cam:
+        for t in times:
+            i = int(round(t * saved.rate_hz))
+            mujoco.mj_setState(model, data, saved.states[i], saved.spec)
+            mujoco.mj_forward(model, data)
+            out.append((i / saved.rate_hz, cam.render(data)))
+    return out

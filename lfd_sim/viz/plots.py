@@ -202,3 +202,14 @@ def plot_writing(executed: np.ndarray, train: list[np.ndarray], held: np.ndarray
     ax.set(xlabel="across [cm]", ylabel="up [cm]", aspect="equal", title=title)
     ax.legend(fontsize=7, loc="best")
     return save(fig, path)
+
+
+def plot_frames(frames: list[tuple[float, np.ndarray]], title: str, path: str | Path) -> Path:
+    """Rendered frames side by side, each under its time: a failure as a strip of moments."""
+    fig, axes = subplots(1, len(frames), figsize=(2.6 * len(frames), 2.4), squeeze=False)
+    for ax, (t, image) in zip(axes[0], frames):
+        ax.imshow(image)
+        ax.set_title(f"t = {t:.2f} s", fontsize=8)
+        ax.set_axis_off()
+    fig.suptitle(title, fontsize=9)
+    return save(fig, path)
