@@ -57,6 +57,10 @@ def test_injected_faults_end_the_rollout_as_diverged(fault):
     log = play(model, data, _hold(model), on_step=inject)
     assert log.diverged is not None and log.diverged.startswith("diverged at t =")
     assert log.time[-1] < 0.6
+    # the time of the step that diverged, not the clock MuJoCo reset to 0 when it restarted the state
+    t = float(log.diverged.split("t = ")[1].split(" s")[0])
+    start = 0.0 if fault == "absurd_gain" else 0.1  # the absurd gain acts from the first step
+    assert start < t <= start + 2 * model.opt.timestep
 
 
 def test_check_state_raises_on_a_warning_counter():

@@ -66,6 +66,7 @@ class EpisodeTask(control.Task):
         self.options: dict[str, Any] = {}  # for the next episode only: "condition", "joints", "gripper"
         self._scorer: Any = None
         self._index: Any = None
+        self._step_start = 0.0  # [s] data.time when the step began (a diverged step resets the clock)
 
     # --- episodes ------------------------------------------------------------------------------
     def episode_condition(self) -> Condition:
@@ -102,10 +103,12 @@ class EpisodeTask(control.Task):
         data = physics.data.ptr
         data.ctrl[self._index.actuators] = action[:5]
         data.ctrl[self._index.gripper_actuator] = action[5]
+        self._step_start = float(data.time)
 
     def after_step(self, physics: dm_mujoco.Physics) -> None:
         model, data = physics.model.ptr, physics.data.ptr
-        check_state(model, data)  # raises SimulationDiverged naming the reason
+        # raises SimulationDiverged naming the reason and the time (MuJoCo's reset has zeroed data.time)
+        check_state(model, data, self._step_start + model.opt.timestep)
         self._scorer.observe(data)
         self.result = self._scorer.result(model, data)
 

@@ -102,18 +102,20 @@ def servo_lead(model: mujoco.MjModel, index: ArmIndex | None = None) -> np.ndarr
 _FATAL_INDEX = np.array([int(w) for w in _FATAL_WARNINGS])
 
 
-def check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+def check_state(model: mujoco.MjModel, data: mujoco.MjData, time: float | None = None) -> None:
     """Raise SimulationDiverged if MuJoCo warned of instability or the state is not finite.
 
-    MuJoCo resets a diverged state to qpos0 and carries on; its warning counters are the only
-    trace, so :func:`play` reads them after every step and calls this when they move.
+    MuJoCo resets a diverged state (mj_resetData: qpos0, and the clock to 0) and carries on; its
+    warning counters are the only trace, so :func:`play` reads them after every step and calls this
+    when they move, passing ``time``, the end of the step [s] (``data.time`` has been reset by then).
     """
     counts = data.warning.number
+    t = data.time if time is None else time
     if counts[_FATAL_INDEX].any():
         first = _FATAL_INDEX[np.flatnonzero(counts[_FATAL_INDEX])[0]]
-        raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: {_FATAL_WARNINGS[mujoco.mjtWarning(first)]}")
+        raise SimulationDiverged(f"diverged at t = {t:.3f} s: {_FATAL_WARNINGS[mujoco.mjtWarning(first)]}")
     if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
-        raise SimulationDiverged(f"diverged at t = {data.time:.3f} s: non-finite state")
+        raise SimulationDiverged(f"diverged at t = {t:.3f} s: non-finite state")
 
 
 @dataclass(frozen=True)
@@ -189,11 +191,12 @@ def play(
         try:
             if on_step is not None:
                 on_step(data)
+            before = data.time
             mujoco.mj_step(model, data)
             # MuJoCo flags a non-finite state itself (and resets it), so its counters, read every step,
             # catch a divergence; the full check, which names the reason, runs when they move and at samples
             if step % every == 0 or counts.any():
-                check_state(model, data)
+                check_state(model, data, before + dt)
         except SimulationDiverged as exc:
             diverged = str(exc)
             break
