@@ -94,3 +94,10 @@ def test_bad_options_exit_1_with_one_line(args, words, tmp_path):
     assert run.returncode == 1
     assert words in run.stderr and "Traceback" not in run.stderr
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
+
+
+def test_the_methods_keep_the_order_asked_for_through_the_sorted_json():
+    res = {"perception": [F.point_result(p, _summary(["zeta", "full"], 1)) for p in F.factor_points("perception")]}
+    back = json.loads(json.dumps(res, sort_keys=True))  # as factors.json is written
+    rows = [line.split(" | ")[0] for line in F.markdown(back).splitlines() if line.startswith("| zeta") or line.startswith("| full")]
+    assert rows == ["| zeta", "| full"]

@@ -135,6 +135,7 @@ def point_result(point: Point, summary: dict[str, Any]) -> dict[str, Any]:
     keep = ("successes", "n", "rate", "wilson95", "failures")
     return {"label": point.label, "condition": point.condition.to_dict(),
             "methods": {m: {k: s[k] for k in keep} for m, s in summary["methods"].items()},
+            "method_order": list(summary["methods"]),  # as asked for (the JSON file sorts the keys above)
             "mcnemar_vs_full": {m: c["mcnemar_exact_p"] for m, c in summary["vs_full"].items()},
             "teacher": summary.get("teacher")}
 
@@ -144,7 +145,7 @@ def markdown(results: dict[str, Any]) -> str:
     interval; at the levels also McNemar's p against full)."""
     lines = []
     for factor, points in results.items():
-        methods = list(points[0]["methods"])
+        methods = list(points[0].get("method_order") or points[0]["methods"])
         lines += [f"### {factor}", "", "| method | " + " | ".join(p["label"] for p in points) + " |",
                   "|---" * (len(points) + 1) + "|"]
         for m in methods:

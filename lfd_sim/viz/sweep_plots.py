@@ -106,8 +106,9 @@ def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
     names = list(results)
     cols = min(3, len(names))
     rows = (len(names) + cols - 1) // cols
-    fig, axes = subplots(rows, cols, figsize=(4.4 * cols, 3.4 * rows), squeeze=False)
-    methods = list(dict.fromkeys(m for pts in results.values() for p in pts for m in p["methods"]))
+    fig, axes = subplots(rows, cols, figsize=(4.4 * cols, 3.9 * rows), squeeze=False)
+    fig.subplots_adjust(hspace=0.55)
+    methods = list(dict.fromkeys(m for pts in results.values() for p in pts for m in p.get("method_order") or p["methods"]))
     for ax, factor in zip(axes.ravel(), names):
         points = results[factor]
         x = np.arange(len(points), dtype=float)
@@ -133,5 +134,6 @@ def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
     for ax in axes.ravel()[:len(names)]:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
-    axes.ravel()[0].legend(list(handles.values()), list(handles), fontsize=6, loc="lower left")
+    fig.legend(list(handles.values()), list(handles), fontsize=7, loc="lower center", ncol=min(5, len(handles)),
+               bbox_to_anchor=(0.5, -0.02 - 0.025 * ((len(handles) - 1) // 5)), frameon=False)
     return save(fig, path)
