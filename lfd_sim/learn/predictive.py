@@ -38,7 +38,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-import scipy.stats
 from numpy.typing import ArrayLike, NDArray
 
 from lfd_sim.core.errors import InputError
@@ -94,6 +93,8 @@ def band_multiplier(level: float, dof: float | ArrayLike = math.inf) -> Array | 
     d = np.asarray(dof, dtype=float)
     if np.any(~(d > 0.0)):
         raise InputError(f"band_multiplier: dof must be > 0 (inf for Gaussian), got {dof!r}")
+    import scipy.stats  # here, not at the top: 0.3 s of import a command's critical path need not pay
+
     q = np.where(np.isinf(d), scipy.stats.norm.ppf(p), scipy.stats.t.ppf(p, np.where(np.isinf(d), 1.0, d)))
     return float(q) if q.ndim == 0 else q
 
@@ -150,6 +151,8 @@ class Prediction(_MeanVariance):
         m = np.asarray(self.mean)
         if ya.shape != m.shape:
             raise InputError(f"Prediction.log_density: y must have the mean's shape {m.shape}, got {ya.shape}")
+        import scipy.stats  # as in band_multiplier
+
         s = self.scale()
         d = np.broadcast_to(np.asarray(self.dof, dtype=float), m.shape)
         gauss = scipy.stats.norm.logpdf(ya, m, s)
