@@ -89,12 +89,14 @@ def plot_failures(summary: dict[str, Any], path: Path) -> Path:
     reasons = sorted({k for m in names for k in summary["methods"][m]["failures"]})
     fig, ax = subplots(figsize=(1.0 * len(names) + 2.5, 3.0))
     bottom = np.zeros(len(names))
+    labels = [f"{m.split(':')[0].split('.')[-1]}\n({summary['methods'][m]['n']} trials)" for m in names]
     for i, reason in enumerate(reasons):
         c = np.array([summary["methods"][m]["failures"].get(reason, 0) for m in names])
-        ax.bar(names, c, bottom=bottom, label=reason, color=f"C{i + 1}")
+        ax.bar(labels, c, bottom=bottom, label=reason, color=f"C{i + 1}")
         bottom += c
-    ax.set(ylabel="failed trials", title=f"failures by reason ({summary['methods'][names[0]]['n']} trials each)")
-    ax.tick_params(axis="x", rotation=30)
+    level = (summary.get("condition") or {}).get("name", "nominal")
+    ax.set(ylabel="failed trials", title=f"failures by reason, {summary.get('task', '')} at {level}")
+    ax.tick_params(axis="x", labelsize=7)
     if reasons:
         ax.legend(fontsize=7)
     return save(fig, path)
