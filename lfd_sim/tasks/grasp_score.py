@@ -66,6 +66,13 @@ class GraspMonitor:
         self._is_arm = arm
         self._is_bin = model.geom_bodyid == self.ids.trash
         self._table = geom_id(model, "table")
+        # geom pair -> 1: arm or cup on the bin, 2: arm on the table (either order), 0: neither; one
+        # lookup per step instead of eight masks (the same contacts, in the same order)
+        table = np.zeros(model.ngeom, dtype=bool)
+        table[self._table] = True
+        on_bin = np.outer(self._pushes_bin, self._is_bin)
+        on_table = np.outer(arm, table)
+        self._pair = (on_bin | on_bin.T).astype(np.int8) + 2 * (on_table | on_table.T).astype(np.int8)
 
     def held(self, data: mujoco.MjData) -> bool:
         """Both finger pads touch the cup (any of its geoms) in this step's contacts."""
@@ -110,10 +117,10 @@ class GraspMonitor:
         push = np.zeros(3)
         if data.ncon:
             g = data.contact.geom  # (ncon, 2)
-            on_bin = (self._pushes_bin[g[:, 0]] & self._is_bin[g[:, 1]]) | (self._pushes_bin[g[:, 1]] & self._is_bin[g[:, 0]])
-            on_table = (self._is_arm[g[:, 0]] & (g[:, 1] == self._table)) | (self._is_arm[g[:, 1]] & (g[:, 0] == self._table))
+            kind = self._pair[g[:, 0], g[:, 1]]  # (ncon,)
+            on_table = kind >= 2
             f = np.zeros(6)
-            for i in np.flatnonzero(on_bin | on_table):
+            for i in np.flatnonzero(kind):
                 mujoco.mj_contactForce(model, data, int(i), f)
                 if on_table[i]:
                     self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
