@@ -53,7 +53,7 @@ def render_frames(path: str | Path, times: list[float], camera: str = "front") -
     the state, image) each, in the order asked. A time past the trial's end is an error naming its length."""
     from lfd_sim.core.errors import InputError
     from lfd_sim.sim.render import Camera
-    from lfd_sim.sim.states import load_states
+    from lfd_sim.sim.states import load_states, replay
 
     saved = load_states(path)
     n = len(saved.states)
@@ -62,11 +62,6 @@ def render_frames(path: str | Path, times: list[float], camera: str = "front") -
     if bad:
         raise InputError(f"{path}: times {bad} s outside the trial's 0-{length:.2f} s")
     model, data = scene_for(saved.info)
-    out = []
-    with Camera(model, camera, *VIDEO_SIZE) as cam:
-        for t in times:
-            i = int(round(t * saved.rate_hz))
-            mujoco.mj_setState(model, data, saved.states[i], saved.spec)
-            mujoco.mj_forward(model, data)
-            out.append((i / saved.rate_hz, cam.render(data)))
-    return out
+    index = [int(round(t * saved.rate_hz)) for t in times]
+    with Camera(model, camera, *VIDEO_SIZE) as cam:  # replay checks the states fit this model
+        return [(index[k] / saved.rate_hz, cam.render(data)) for k in replay(model, data, saved.states[index], saved.spec)]

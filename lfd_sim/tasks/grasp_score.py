@@ -62,15 +62,12 @@ class GraspMonitor:
         from lfd_sim.tasks.conditions import ARM_BODIES
 
         arm = np.isin(model.geom_bodyid, [body_id(model, n) for n in ARM_BODIES])
-        self._pushes_bin = arm | self._is_cup  # geom id -> arm or cup
-        self._is_arm = arm
         self._is_bin = model.geom_bodyid == self.ids.trash
-        self._table = geom_id(model, "table")
         # geom pair -> 1: arm or cup on the bin, 2: arm on the table (either order), 0: neither; one
         # lookup per step instead of eight masks (the same contacts, in the same order)
         table = np.zeros(model.ngeom, dtype=bool)
-        table[self._table] = True
-        on_bin = np.outer(self._pushes_bin, self._is_bin)
+        table[geom_id(model, "table")] = True
+        on_bin = np.outer(arm | self._is_cup, self._is_bin)
         on_table = np.outer(arm, table)
         self._pair = (on_bin | on_bin.T).astype(np.int8) + 2 * (on_table | on_table.T).astype(np.int8)
 
@@ -118,11 +115,10 @@ class GraspMonitor:
         if data.ncon:
             g = data.contact.geom  # (ncon, 2)
             kind = self._pair[g[:, 0], g[:, 1]]  # (ncon,)
-            on_table = kind >= 2
             f = np.zeros(6)
             for i in np.flatnonzero(kind):
                 mujoco.mj_contactForce(model, data, int(i), f)
-                if on_table[i]:
+                if kind[i] == 2:
                     self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
                     if f[0] > TABLE_FORCE_N and self.collision is None:
                         self.collision = f"an arm link struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
