@@ -9,6 +9,8 @@ in the same run against an established library or raw MuJoCo doing the same work
 - DTW: dtaidistance's C ``dtw_ndim.distance`` on the same sequences (distance only, no path);
 - GP fitting: scikit-learn's ``GaussianProcessRegressor`` (ConstantKernel * RBF + WhiteKernel, no
   restarts) on the same aligned data, fitted on ``--sklearn-outputs`` of the 12 outputs and scaled;
+- the grasp playback's per-step contact check (the stricter success): the same playback with
+  ``GraspMonitor.contacts`` replaced by a no-op;
 - reproduction: the raw ``mj_kinematics`` + ``mj_comPos`` + ``mj_jacSite`` calls it needs;
 - rendering: a plain ``mujoco.Renderer`` at the same size.
 
@@ -178,6 +180,15 @@ def main(argv: list[str] | None = None) -> int:
     t_play, _ = best_time(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])), args.repeats)
     t_bare, _ = best_time(lambda: bare_steps(model, placement, n_play, rep.joints[0]), args.repeats)
     rows.append(row(f"playback + scoring ({traj.duration:.1f} s motion)", t_play, f"bare mj_step x {n_play}", t_bare))
+    from unittest import mock
+
+    from lfd_sim.tasks.grasp_score import GraspMonitor
+
+    with mock.patch.object(GraspMonitor, "contacts", lambda self, m, d: None):  # what the per-step check costs
+        t_unchecked, _ = best_time(lambda: run_trial(model, placement, traj, rep.joints[0], float(traj.gripper[0])),
+                                   args.repeats)
+    rows.append(row("playback + scoring: its per-step contact check (stricter success)", t_play,
+                    "the same playback without it", t_unchecked, "the check costs the difference"))
     condition = placement_condition(placement)
     t_trial, _ = best_time(lambda: task.play(planner(objects), condition, demos), args.repeats)
     rows.append(row("whole grasp trial (reproduce, play, score)", t_trial, f"bare mj_step x {n_play}", t_bare))
