@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import tempfile
 import zipfile
@@ -173,6 +174,15 @@ def test_describe_is_one_line() -> None:
     lo, hi = min(d.duration for d in ds), max(d.duration for d in ds)
     assert "\n" not in text
     assert text == f"grasp-empty: 3 demonstrations, duration {lo:.2f}-{hi:.2f} s, 100 Hz, seed 0"
+
+
+def test_the_teacher_record_is_read_from_the_task_params(tmp_path: Path) -> None:
+    plain = make_set()
+    assert plain.teacher == {} and plain.teacher_profile == "proficient"  # today's teacher records nothing
+    record = {"profile": "worse", "attempts": 5, "discarded": [3]}
+    profiled = dataclasses.replace(plain, task_params={**plain.task_params, "teacher": record})
+    back = load_demonstrations(save_demonstrations(tmp_path / "d.npz", profiled))
+    assert back.teacher == record and back.teacher_profile == "worse"
 
 
 def test_set_behaves_like_a_sequence() -> None:
@@ -577,8 +587,6 @@ def test_planar_set_inconsistencies_raise() -> None:
 
 
 def _fields(obj: Any) -> dict[str, Any]:
-    import dataclasses
-
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
 
 

@@ -291,6 +291,17 @@ class DemonstrationSet:
         return self.demos[0].absent_fields
 
     @property
+    def teacher(self) -> dict[str, Any]:
+        """What a profiled teacher recorded of itself (``task_params["teacher"]``: profile, operators,
+        attempts, discarded, ...); {} for today's proficient teacher, which records nothing."""
+        return dict(self.task_params.get("teacher") or {})
+
+    @property
+    def teacher_profile(self) -> str:
+        """The teacher's profile name (:mod:`lfd_sim.teach.profiles`): "proficient" unless recorded."""
+        return self.teacher.get("profile", "proficient")
+
+    @property
     def object_names(self) -> tuple[str, ...]:
         """Object names in file order (that of ``demos[0].objects``)."""
         return tuple(self.demos[0].objects)

@@ -239,7 +239,7 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
             with _timed(timings, "plots_s"):  # the wait for the figures once the trials are done
                 files += [p.name for p in figures.results()]
     demo_ok = [bool(d.outcome.get("success")) for d in demos.demos]
-    teacher = dict(demos.task_params.get("teacher") or {})
+    teacher = demos.teacher
     metrics = {
         "task": task.name, "seed": seed, "mode": mode, "randomize_objects": randomize,
         "n_demos": len(demos.demos), "success_rate": float(np.mean([r["success"] for r in records])),

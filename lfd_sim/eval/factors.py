@@ -124,7 +124,7 @@ def _teacher(folder: Path) -> dict[str, Any] | None:
     path = folder / DEMOS_FILE
     if not path.exists():
         return None
-    t = load_demonstrations(path).task_params.get("teacher")
+    t = load_demonstrations(path).teacher
     if not t:
         return None
     return {"profile": t["profile"], "attempts": int(t["attempts"]), "discarded": len(t["discarded"]),

@@ -158,8 +158,7 @@ def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> 
     profile = teacher.get("profile", "proficient")
     if path.exists():
         demos = load_demonstrations(path)
-        recorded = dict(demos.task_params.get("teacher") or {}).get("profile", "proficient")
-        if demos.seed == config.seed and len(demos.demos) == config.demos and recorded == profile:
+        if demos.seed == config.seed and len(demos.demos) == config.demos and demos.teacher_profile == profile:
             return str(path.resolve()), demos
     log(f"[evaluate] recording {config.demos} demonstrations (seed {config.seed}, teacher {profile})")
     demos = task.demonstrations(config.demos, seed=config.seed, **teacher)

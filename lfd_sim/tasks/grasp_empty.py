@@ -82,7 +82,7 @@ class GraspEmptyTask(Task):
 
     def teacher_summary(self, demos: Any) -> str:
         ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
-        t = demos.task_params.get("teacher")
+        t = demos.teacher
         if t:  # a profiled teacher keeps its failures out of the set and counts them
             return (f"teacher {t['profile']}: {len(demos.demos)} kept of {t['attempts']} tries "
                     f"({len(t['discarded'])} discarded, success {100 * t['teacher_success_rate']:.0f}%)")
