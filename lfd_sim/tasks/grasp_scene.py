@@ -8,7 +8,7 @@ placements a trial is played at (never near a demonstrated one). Scoring is in
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import mujoco
 import numpy as np
@@ -130,6 +130,19 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
 FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
                             np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
 NOVELTY = 0.03  # [m] a new placement's cup and bin each lie at least this far from every demonstrated one
+MAX_REDRAWS = 10_000  # draws of one new placement before the demonstrated ones count as covering the regions
+
+
+def novel_draw(draw: Callable[[], Any], is_novel: Callable[[Any], bool], used: int) -> Any:
+    """The first of ``draw()``'s results that ``is_novel``; an InputError after :data:`MAX_REDRAWS`
+    draws (``used`` demonstrated placements cover the regions: no new one is left to draw)."""
+    for _ in range(MAX_REDRAWS):
+        p = draw()
+        if is_novel(p):
+            return p
+    raise InputError(f"no new placement {100 * NOVELTY:.0f} cm from each of the {used} demonstrated ones in "
+                     f"{MAX_REDRAWS} draws: so many demonstrations cover the regions (evaluate with fewer, or on "
+                     f"placements of your own: Task.condition_at)")
 
 
 def placement_of(demo: Any) -> Placement:
@@ -149,12 +162,9 @@ def trial_placements(n: int, seed: int, randomize: bool, demos: Any) -> list[Pla
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
         rng = np.random.default_rng(child)
-        while True:
-            p = sample_placement(rng)
-            if all(np.linalg.norm(p.cup_xy - c) >= NOVELTY and np.linalg.norm(p.trash_xy - t) >= NOVELTY
-                   for c, t in used):
-                break
-        out.append(p)
+        out.append(novel_draw(lambda: sample_placement(rng),
+                              lambda p: all(np.linalg.norm(p.cup_xy - c) >= NOVELTY and np.linalg.norm(p.trash_xy - t) >= NOVELTY
+                                            for c, t in used), len(used)))
     return out
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id, geom_id
-from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region
+from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw
 
 SCENE = "cup_coaster"
 WALL_SCENE = "cup_coaster_wall"  # the same scene with a wall between the cup and the coaster
@@ -120,12 +120,10 @@ def trial_placements(n: int, seed: int, demos: Any, wall: bool = False) -> list[
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
         rng = np.random.default_rng(child)
-        while True:
-            p = sample_placement(rng, wall)
-            if all(np.linalg.norm(p.cup_xy - u.cup_xy) >= NOVELTY and np.linalg.norm(p.coaster_xy - u.coaster_xy) >= NOVELTY
-                   for u in used):
-                break
-        out.append(p)
+        out.append(novel_draw(lambda: sample_placement(rng, wall),
+                              lambda p: all(np.linalg.norm(p.cup_xy - u.cup_xy) >= NOVELTY
+                                            and np.linalg.norm(p.coaster_xy - u.coaster_xy) >= NOVELTY for u in used),
+                              len(used)))
     return out
 
 

@@ -221,3 +221,31 @@ def plot_placements(records: list[dict[str, Any]], objects: tuple[str, ...], pat
                frameon=False, title=what, title_fontsize=7, bbox_to_anchor=(0.5, 1.0))
     fig.subplots_adjust(top=1 - 0.55 / ((width * aspect + 0.55) * rows + 0.5), hspace=0.6)
     return save(fig, path)
+
+
+def plot_data_efficiency(found: dict[str, Any], path: Path) -> Path:
+    """Success against the number of demonstrations (log scale), a panel per level: each method's rate
+    with its 95% interval over demonstration sets (:mod:`lfd_sim.eval.data_efficiency`)."""
+    levels = list(found["results"])
+    methods = found["methods"]
+    fig, axes = subplots(1, len(levels), figsize=(4.8 * len(levels), 3.6), squeeze=False, sharey=True)
+    for ax, level in zip(axes[0], levels):
+        by_n = found["results"][level]
+        for j, m in enumerate(methods):
+            cells = [(n, by_n.get(str(n), {}).get(m)) for n in found["counts"]]
+            cells = [(n, c) for n, c in cells if c is not None and c.get("n")
+                     and c["failures"].get("learn error", 0) < c["n"]]  # a method that cannot learn from n: no point
+            if not cells:
+                continue
+            x = np.array([n for n, _ in cells]) * (1 + 0.04 * (j - (len(methods) - 1) / 2))  # side by side
+            rate = np.array([c["rate"] for _, c in cells])
+            lo = np.array([c["interval95"][0] for _, c in cells])
+            hi = np.array([c["interval95"][1] for _, c in cells])
+            ax.errorbar(x, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), marker="o", ms=4, capsize=2,
+                        label=m.split(":")[0])
+        ax.set_xscale("log")
+        ax.set(xlabel="demonstrations", title=f"{found['task']}, {level}", ylim=(-0.05, 1.05))
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("success (95% over sets)")
+    axes[0][-1].legend(fontsize=7, loc="best")
+    return save(fig, path)
