@@ -235,3 +235,13 @@ def test_cli_refuses_an_out_folder_with_results_unless_resume_or_fresh(capsys, t
     assert not (tmp_path / "summary.json").exists()
     assert run(script.main, [*args, "--fresh"]) == 0
     assert json.loads((tmp_path / "summary.json").read_text())["methods"]["nearest-demo"]["n"] == 1
+
+
+def test_a_fresh_run_with_fewer_sets_removes_the_files_of_the_sets_it_no_longer_has(tmp_path):
+    from lfd_sim.eval.harness import remove_stale_sets
+
+    for name in ("demos.npz", "demos_set01.npz", "demos_set02.npz", "demos_set10.npz", "demos_setx.npz"):
+        (tmp_path / name).write_bytes(b"")
+    gone = remove_stale_sets(tmp_path, keep=2)
+    assert sorted(p.name for p in gone) == ["demos_set02.npz", "demos_set10.npz"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demos.npz", "demos_set01.npz", "demos_setx.npz"]

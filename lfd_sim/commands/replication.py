@@ -23,6 +23,15 @@ RESULTS = Path("results")
 DOCS_FACTORS = Path("docs") / "figures" / "factors.json"
 
 
+def _shown(path: Path) -> str:
+    """``path`` as written into the JSON: relative to the working folder where it lies under it (a file
+    committed with the docs must not name the machine that wrote it)."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim.eval.replication import coverage_table, markdown, power_table, spread
 
@@ -62,7 +71,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     out = prepare_out_dir(args.out or args.factors.parent)
     text = markdown(rows, powers, ref, coverage)
     atomic_write_text(out / "replication.md", text)
-    atomic_write_json(out / "replication.json", {"source": str(args.factors), "reference": ref, "spread": rows,
+    atomic_write_json(out / "replication.json", {"source": _shown(args.factors), "reference": ref, "spread": rows,
                                                   "power": powers, "coverage": coverage, "seed": args.seed,
                                                   "studies": args.studies})
     print(text, end="")

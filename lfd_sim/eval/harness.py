@@ -185,6 +185,18 @@ class TrialStore:
             os.close(fd)
 
 
+def remove_stale_sets(out: Path, keep: int) -> list[Path]:
+    """Delete the demonstration files of sets ``keep`` and beyond that an earlier run left in ``out`` (a
+    fresh run with fewer sets would otherwise leave them beside its results); the files removed."""
+    gone = []
+    for path in sorted(Path(out).glob("demos_set*.npz")):
+        tail = path.stem[len("demos_set"):]
+        if tail.isdigit() and int(tail) >= keep:
+            path.unlink()
+            gone.append(path)
+    return gone
+
+
 def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> list[tuple[str | None, Any]]:
     """Record (or load) each demonstration set's demonstrations, which its trials share; return (file,
     set) per set, in set order ((None, None) for a task whose trials record their own)."""
@@ -332,6 +344,7 @@ def _evaluate(config: EvalConfig, out: Path, resume: bool, plots: bool, log: Cal
     done = store.load() if resume else {}
     if not resume:
         store.reset()
+        remove_stale_sets(out, config.demo_sets if isinstance(config.demos, int) else 0)
     config_json = {**asdict(config), "condition": config.condition.to_dict()}  # a level's own dict (Level.to_dict)
     atomic_write_json(run_file, {"identity": config.identity(), "config": config_json, "versions": versions()})
     demo_sets = prepare_demos(config, out, log)
