@@ -66,7 +66,8 @@ class _Hold:
         self.cups = []
 
     def act(self, observation):
-        self.cups.append((len(self.cups) * 0.01, np.array(observation["cup_pos"])))
+        if "cup_pos" in observation:
+            self.cups.append((len(self.cups) * 0.01, np.array(observation["cup_pos"])))
         return self.action
 
 
@@ -91,10 +92,12 @@ def _fake_demos():
     return demos
 
 
-def test_a_push_fires_at_its_drawn_time_with_its_size_in_a_plan_and_in_a_controller_episode(monkeypatch):
+@pytest.mark.parametrize("name", [n for n in tasks.names() if tasks.get(n).objects])  # scored without demonstrations
+def test_a_push_fires_at_its_drawn_time_with_its_size_in_a_plan_and_in_a_controller_episode(monkeypatch, name):
+    """On every task with objects: a plan's playback and a controller's episode apply the same push."""
     from lfd_sim.envs.controller import run_controller
 
-    task = tasks.get("grasp-empty")
+    task = tasks.get(name)
     monkeypatch.setattr(task, "push_window_s", (0.3, 0.8))  # early, to keep the test short
     lv = cond.level("nominal", ["push_force_n=10", "push_duration_s=0.2"])
     c = task.perturb(task.fixed_condition(), lv, np.random.default_rng(3))

@@ -40,6 +40,7 @@ class PickPlaceTask(Task):
     episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling (as grasp-empty)
     obstacles: tuple[str, ...] = ()  # bodies neither the arm nor the cup may touch
     wall = False  # a wall between the cup and the coaster
+    push_window_s = (0.5, 13.0)  # [s] grasp-empty's: the approach, grasp, carry and set-down of the shortest demonstration
 
     # --- the scene and the teacher ---------------------------------------------------------------
     def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
@@ -130,19 +131,25 @@ class PickPlaceTask(Task):
 
     def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
              on_step: Any = None) -> TrialResult:
-        """Place the objects, play the plan through the servos, settle, score (the physics' verdict; the
-        method's account of its plan beside it, :func:`lfd_sim.sim.plan.plan_fields`)."""
+        """Place the objects, play the plan through the servos with the condition's perturbations (the
+        push on the wrist, :meth:`Task.perturber`, as the environment applies it to a controller), settle,
+        score (the physics' verdict; the method's account of its plan beside it,
+        :func:`lfd_sim.sim.plan.plan_fields`)."""
         from lfd_sim.sim.plan import plan_fields, servo_trajectory
+        from lfd_sim.tasks.perturbations import with_perturber
         from lfd_sim.teach.pick_place import run_trial
 
         traj = servo_trajectory(plan)
-        trial = run_trial(self.play_model(condition), self.placement(condition), traj, plan.joints[0],
-                          gripper_start=float(traj.gripper[0]), on_sample=on_sample, on_step=on_step,
-                          obstacles=self.obstacles)
+        model = self.play_model(condition)
+        perturber = self.perturber(model, condition)
+        trial = run_trial(model, self.placement(condition), traj, plan.joints[0],
+                          gripper_start=float(traj.gripper[0]), on_sample=on_sample,
+                          on_step=with_perturber(on_step, model, perturber), obstacles=self.obstacles)
         placed = placement_condition(self.placement(condition))
         realised = {k: v for k, v in condition.items() if k not in placed}
         extra = {"realised": realised} if realised else {}
-        return TrialResult({**self._record(trial.score, placed), **plan_fields(plan), **extra}, trial.log)
+        report = perturber.report() if perturber is not None else {}
+        return TrialResult({**self._record(trial.score, placed), **plan_fields(plan), **extra, **report}, trial.log)
 
     def _record(self, s: PlaceScore, placed: dict[str, Any]) -> dict[str, Any]:
         """A record's task fields: the score's, and the wall's place and height where there is one."""
