@@ -51,6 +51,7 @@ nav:
       - The thesis's experiments: results/experiments.md
       - Methods compared: results/methods.md
       - Behaviour cloning (robomimic): results/behaviour-cloning.md
+      - How much data each method needs: results/data-efficiency.md
       - Which conditions tell methods apart: results/discrimination.md
       - Verdicts over demonstration sets: results/verdicts.md
       - Benchmarks: results/benchmarks.md
