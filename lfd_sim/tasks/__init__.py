@@ -18,6 +18,7 @@ REGISTRY: dict[str, str] = {
     "figure-eight": "lfd_sim.tasks.figure_eight:TASK",
     "grasp-empty": "lfd_sim.tasks.grasp_empty:TASK",
     "lasa-writing": "lfd_sim.tasks.lasa_writing:TASK",
+    "peg-in-hole": "lfd_sim.tasks.peg_in_hole:TASK",
     "pick-place": "lfd_sim.tasks.pick_place:TASK",
     "pick-place-wall": "lfd_sim.tasks.pick_place:WALL_TASK",
 }

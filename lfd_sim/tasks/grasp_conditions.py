@@ -29,11 +29,13 @@ CLEARANCE = 0.01  # [m] a turned or larger bin keeps this far from the cup, or t
 
 
 def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator,
-                 objects: tuple[str, ...] = ("cup", "trash"), bin_name: str | None = "trash") -> dict[str, Any]:
+                 objects: tuple[str, ...] = ("cup", "trash"), bin_name: str | None = "trash",
+                 held: str = "cup", scale_size: bool = True) -> dict[str, Any]:
     """The realised object conditions of one trial (JSON-ready; {} at nominal): the perception error of
     each of ``objects`` (in that order, each from ``condition["<name>_xy"]``), the yaw and size of the bin
-    ``bin_name`` (None: a scene without a bin, whose level knobs of the bin are not drawn), the cup's size
-    and mass and the pads' friction."""
+    ``bin_name`` (None: a scene without a bin, whose level knobs of the bin are not drawn), the size
+    (unless not ``scale_size``: an object made to a fit) and mass of the held object ``held`` (keys
+    ``<held>_size_scale``, ``<held>_mass_scale``) and the pads' friction."""
     out: dict[str, Any] = {}
     if level.perception_sigma_m > 0:
         for name in objects:
@@ -49,10 +51,10 @@ def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator
                 yaw = draw
                 break
         out["trash_yaw_rad"] = yaw
-    for knob, key in (("cup_size_rel", "cup_size_scale"), ("bin_size_rel", "bin_size_scale"),
-                      ("cup_mass_rel", "cup_mass_scale"), ("friction_rel", "friction_scale")):
+    for knob, key in (("cup_size_rel", f"{held}_size_scale"), ("bin_size_rel", "bin_size_scale"),
+                      ("cup_mass_rel", f"{held}_mass_scale"), ("friction_rel", "friction_scale")):
         r = getattr(level, knob)
-        if r > 0 and (bin_name is not None or knob != "bin_size_rel"):
+        if r > 0 and (bin_name is not None or knob != "bin_size_rel") and (scale_size or knob != "cup_size_rel"):
             out[key] = float(1.0 + rng.uniform(-r, r))
     return out
 
@@ -88,18 +90,24 @@ def _scale_geoms(model: mujoco.MjModel, geoms: np.ndarray, s: float) -> None:
             model.geom_rbound[g] = float(np.hypot(size[0], size[1]))
 
 
-def apply_objects(model: mujoco.MjModel, condition: dict[str, Any]) -> None:
-    """Write the condition's object values into ``model`` (a copy that belongs to one trial)."""
-    cup = body_id(model, "cup")
+def object_keys(held: str = "cup") -> tuple[str, ...]:
+    """The condition keys :func:`apply_objects` writes into a model, for the held object ``held``."""
+    return tuple(k.replace("cup_", f"{held}_", 1) if k.startswith("cup_") else k for k in OBJECT_KEYS)
+
+
+def apply_objects(model: mujoco.MjModel, condition: dict[str, Any], held: str = "cup") -> None:
+    """Write the condition's object values into ``model`` (a copy that belongs to one trial); ``held``:
+    the body the gripper holds (its size, mass and friction are the ``<held>_...`` keys)."""
+    cup = body_id(model, held)
     if "trash_yaw_rad" in condition:
         y = float(condition["trash_yaw_rad"])
         model.body_quat[body_id(model, "trash")] = [np.cos(y / 2), 0.0, 0.0, np.sin(y / 2)]
-    if "cup_size_scale" in condition:
-        _scale_geoms(model, np.flatnonzero(model.geom_bodyid == cup), float(condition["cup_size_scale"]))
+    if f"{held}_size_scale" in condition:
+        _scale_geoms(model, np.flatnonzero(model.geom_bodyid == cup), float(condition[f"{held}_size_scale"]))
     if "bin_size_scale" in condition:
         _scale_geoms(model, np.flatnonzero(model.geom_bodyid == body_id(model, "trash")), float(condition["bin_size_scale"]))
-    if "cup_mass_scale" in condition:
-        k = float(condition["cup_mass_scale"])
+    if f"{held}_mass_scale" in condition:
+        k = float(condition[f"{held}_mass_scale"])
         model.body_mass[cup] *= k
         model.body_inertia[cup] *= k
     if "friction_scale" in condition:

@@ -1,0 +1,161 @@
+"""Peg in hole: grasp the peg, carry it to the block, push it into the hole, let go and withdraw.
+
+:data:`TASK` is the registered task (``lfd_sim.tasks.get("peg-in-hole")``). The scene and its placements
+are in :mod:`lfd_sim.tasks.peg_scene`, the score from the physical state in :mod:`lfd_sim.tasks.peg_score`,
+the teacher in :mod:`lfd_sim.teach.peg_in_hole`. Its objects are the peg and the block; a method that
+learns the end effector relative to each object (the thesis's ``full``) gets the block's centre, the
+hole's axis, as the second frame, as pick-and-place's coaster. The hole is round: the block's yaw
+changes only its outline, which the fingers stay above, so a method is told positions only.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+
+from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.peg_scene import (FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
+                                     condition_placement, placement_condition, placement_of, prepare_scene,
+                                     trial_placements)
+from lfd_sim.tasks.peg_score import PegScore, PegScorer, score_record
+
+HELD = "peg"  # the body the gripper holds: the level's size, mass and friction knobs act on it
+
+
+class PegInHoleTask(Task):
+    """Grasp the peg from its placement, insert it into the hole of the block at another (placed and
+    turned), release, retreat. The trials share one set of demonstrations and are played at new
+    placements drawn from the regions; scored from the physical state (:func:`lfd_sim.tasks.peg_score.score`)."""
+
+    name = "peg-in-hole"
+    scene = SCENE
+    objects = ("peg", "block")
+    default_methods = ("full", "joint-only", "task-only", "nearest-demo", "gmr")
+    record_fields = ("lifted", "max_lift_m", "released", "depth_m", "offset_m", "tilt_deg", "max_table_force_n",
+                     "peg_xy", "block_xy", "block_yaw_rad")
+    regions = REGIONS
+    episode_seconds = 25.0  # a demonstration lasts 14-18 s, then 1.5 s of settling (as pick-place)
+
+    # --- the scene and the teacher ---------------------------------------------------------------
+    def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
+        """The teacher's nominal start posture (grasp-empty's), fingers open."""
+        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
+
+        return start_posture(self.kinematics(), None)[0], OPEN_GAP
+
+    def placement(self, condition: dict[str, Any]) -> Placement:
+        """The objects' true places in ``condition``."""
+        return condition_placement(condition)
+
+    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: dict[str, Any]) -> None:
+        prepare_scene(model, data, self.placement(condition))
+
+    def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> PegScorer:
+        p = self.placement(condition)
+        return PegScorer(model, p.peg_xy, p.block_xy, p.block_yaw)
+
+    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
+                       conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
+        """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
+        from lfd_sim.teach.peg_in_hole import demonstrations
+
+        placements = None if conditions is None else [self.placement(c) for c in conditions]
+        return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
+
+    def teacher_options(self, level: Any) -> dict[str, Any]:
+        teacher = getattr(level, "teacher", "proficient")
+        return {} if teacher == "proficient" else {"profile": teacher}
+
+    def teacher_summary(self, demos: Any) -> str:
+        from lfd_sim.tasks.grasp_empty import TASK as GRASP
+
+        return GRASP.teacher_summary(demos)  # the same teachers, counted alike
+
+    # --- trials ----------------------------------------------------------------------------------
+    def fixed_condition(self) -> dict[str, Any]:
+        return placement_condition(FIXED_PLACEMENT)
+
+    def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
+        """``objects_xy``: each object's (2,) place [m]; the block's may be (x, y, yaw) (3,) [m, m, rad]
+        (a (2,) gets yaw 0, the middle of its range)."""
+        b = np.asarray(objects_xy["block"], dtype=float)
+        return placement_condition(Placement(np.asarray(objects_xy["peg"], dtype=float), b[:2],
+                                             float(b[2]) if b.size == 3 else 0.0))
+
+    def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
+        check_placement(self.placement(condition), allow_outside)
+
+    def describe(self, record: dict[str, Any]) -> str:
+        if record.get("depth_m") is None:
+            return ""
+        return f" ({100 * record['depth_m']:.1f} cm deep, {1e3 * record['offset_m']:.0f} mm off the axis)"
+
+    def conditions(self, n: int, seed: int, demos: Any, level: Any = None) -> list[dict[str, Any]]:
+        return self.varied([placement_condition(p) for p in trial_placements(n, seed, demos)], seed, level)
+
+    def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
+        """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error of each object,
+        the peg's mass and the pads' friction (:func:`lfd_sim.tasks.grasp_conditions.draw_objects`). The
+        peg's diameter is not scaled: a peg is made to its hole's fit, and the level's 5-10% of a cup's
+        size would be 1.5-3 mm of a 2 mm clearance. There is no bin to turn or scale; the block's yaw
+        is drawn with its place at every level."""
+        from lfd_sim.tasks.grasp_conditions import draw_objects
+
+        out = super().vary(condition, level, rng)
+        if level is None:
+            return out
+        return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None, held=HELD, scale_size=False)}
+
+    def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
+        from lfd_sim.tasks.grasp_conditions import apply_objects, object_keys
+
+        model = super().play_model(condition)
+        if any(k in condition for k in object_keys(HELD)):
+            model = copy.deepcopy(model) if model is self.model() else model
+            apply_objects(model, condition, held=HELD)
+        return model
+
+    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
+        return [placement_condition(placement_of(d)) for d in demos.demos]
+
+    def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
+        """Where the method is told the objects stand: the perceived positions where the condition has a
+        perception error, else the true ones; on the table (z = 0): the peg's axis, the block's centre."""
+        return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float), 0.0)
+                for name in self.objects}
+
+    def perception_offsets(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
+        out = {}
+        for name in self.objects:
+            if f"perceived_{name}_xy" in condition:
+                off = np.asarray(condition[f"perceived_{name}_xy"], dtype=float) - np.asarray(condition[f"{name}_xy"], dtype=float)
+                out[name] = np.append(off, 0.0)
+        return out
+
+    def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
+             on_step: Any = None) -> TrialResult:
+        """Place the objects, play the plan through the servos, settle, score (the physics' verdict; the
+        method's account of its plan beside it, :func:`lfd_sim.sim.plan.plan_fields`)."""
+        from lfd_sim.sim.plan import plan_fields, servo_trajectory
+        from lfd_sim.teach.peg_in_hole import run_trial
+
+        traj = servo_trajectory(plan)
+        trial = run_trial(self.play_model(condition), self.placement(condition), traj, plan.joints[0],
+                          gripper_start=float(traj.gripper[0]), on_sample=on_sample, on_step=on_step)
+        placed = placement_condition(self.placement(condition))
+        realised = {k: v for k, v in condition.items() if k not in placed}
+        extra = {"realised": realised} if realised else {}
+        return TrialResult({**score_record(trial.score), **plan_fields(plan), **extra}, trial.log)
+
+    def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
+        p = self.placement(condition)
+        s = PegScore(False, failure, detail, False, 0.0, None, None, None, None, 0.0,
+                     (float(p.peg_xy[0]), float(p.peg_xy[1])), (float(p.block_xy[0]), float(p.block_xy[1])),
+                     float(p.block_yaw))
+        return score_record(s)
+
+
+TASK = PegInHoleTask()
