@@ -44,6 +44,7 @@ nav:
       - Export to LeRobot and robomimic: tutorials/export.md
   - Tasks:
       - Pick and place: tasks/pick-place.md
+      - Peg in hole: tasks/peg-in-hole.md
   - How-to:
       - Bring your own method: how-to/plug-in.md
       - Replay a trial, read the report: how-to/replay.md

@@ -89,6 +89,12 @@ def test_a_peg_that_leaves_the_grip_in_the_air_is_dropped(model):
     low._grasp_point = np.zeros(3)
     low.observe(_state(model, _in_block(0.0, 0.0, BLOCK_TOP - 0.005)))
     assert low.dropped is None
+    tipping = _lifted(model)  # set down on the top face, tipping off its edge: its centre 1.5 cm up, its rim not
+    tipping._grasp_point = np.zeros(3)
+    data = _state(model, _in_block(0.035, 0.0, BLOCK_TOP + 0.0148 + 0.002), 80.0)
+    assert not tipping.supported(data) and data.xpos[model.body("peg").id][2] > DROP_FLOOR
+    tipping.observe(data)
+    assert tipping.dropped is None
 
 
 def test_the_arm_on_the_block_is_a_collision_and_a_pad_on_the_peg_is_no_release():

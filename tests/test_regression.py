@@ -87,3 +87,24 @@ def test_every_level_keeps_its_measured_rate(name, tmp_path):
     teacher = load_demonstrations(tmp_path / "demos.npz").task_params.get("teacher")
     if name != "nominal":  # a profiled teacher keeps its failures out and records them
         assert teacher["profile"] == lv.teacher and teacher["attempts"] >= 4
+
+
+# --- peg in hole: the thesis method at nominal -----------------------------------------------------
+# Measured (docs/tasks/peg-in-hole.md): 13/15 over 3 sets of 5 (seed 0; 4/5, 4/5, 5/5), the failures
+# jammed; the 4 trials here are trials 0-3 of set 0 (3 of 4 succeeded there, trial 3 jammed). Asserted:
+# at least 2 of 4, a floor 37 points under the measured 87%: a rate of 87% gives 1 or fewer of 4 with
+# probability 0.8%, so a broken pipeline (0-1 of 4) fails it and chance does not.
+PEG_FLOOR = 0.5
+
+
+def test_peg_in_hole_full_keeps_its_measured_rate(tmp_path):
+    from lfd_sim.data.demofile import load_demonstrations
+    from lfd_sim.eval.harness import EvalConfig, evaluate
+
+    result = evaluate(EvalConfig(task="peg-in-hole", methods=("full",), trials=4, workers=1), tmp_path, plots=False,
+                      log=lambda s: None)
+    assert all(d.outcome["success"] for d in load_demonstrations(tmp_path / "demos.npz").demos)
+    records = result.records
+    assert not any(r["failure"] == "diverged" for r in records), [r["detail"] for r in records]
+    rate = np.mean([r["success"] for r in records])
+    assert rate >= PEG_FLOOR, [(r["failure"], r["detail"]) for r in records if not r["success"]]

@@ -6,9 +6,11 @@ success rule, argued from the task and written down before any method was measur
 
 * the peg was picked up (held by both pads, its bottom :data:`~lfd_sim.tasks.grasp_score.LIFT_HEIGHT`
   above the table) and never left the grip in the air (``dropped``: its grasp point
-  :data:`~lfd_sim.tasks.grasp_score.DROP_DRIFT_M` from the tcp while its bottom is more than
+  :data:`~lfd_sim.tasks.grasp_score.DROP_DRIFT_M` from the tcp while its lowest point is more than
   :data:`DROP_FLOOR` above the table and it touches neither the table nor the block: let go above
-  the block's top, a peg falls and is not inserted; a peg let go in the mouth drops into the hole);
+  the block's top, a peg falls and is not inserted; a peg let go in the mouth drops into the hole,
+  and one set down on the block's top that tips off it has not fallen from the grip: it is scored
+  by where it ends);
 * the arm never struck the table (:data:`~lfd_sim.tasks.grasp_score.TABLE_FORCE_N`) nor touched the
   block (``collision``): the fingers must stay above it; the peg itself may touch it, that is the task;
 * at the end the peg is released (no pad touches it): an assembly step leaves the part in place, and a
@@ -71,6 +73,12 @@ class PegMonitor:
         """The peg's bottom face's centre (3,) [m] (its body origin)."""
         return data.xpos[self.peg].copy()
 
+    def lowest(self, data: mujoco.MjData) -> float:
+        """The height [m] of the peg's lowest point: its bottom face's rim where it leans (the centre
+        rises by up to the radius as a peg tips over its edge)."""
+        nz = float(np.clip(data.xmat[self.peg].reshape(3, 3)[2, 2], -1.0, 1.0))
+        return float(data.xpos[self.peg][2]) - PEG_RADIUS * np.sqrt(max(0.0, 1.0 - nz * nz))
+
     def supported(self, data: mujoco.MjData) -> bool:
         """The peg touches the block or the table in this step's contacts."""
         g = data.contact.geom  # (ncon, 2)
@@ -85,7 +93,8 @@ class PegMonitor:
         held = pads_touch(data, self.pads, self.is_peg) == len(self.pads)
         tcp = data.site_xpos[self._tcp]
         rot = data.xmat[self.peg].reshape(3, 3)
-        if self._grasp_point is not None and self.dropped is None and bottom > DROP_FLOOR and not self.supported(data):
+        if (self._grasp_point is not None and self.dropped is None and self.lowest(data) > DROP_FLOOR
+                and not self.supported(data)):
             drift = float(np.linalg.norm(data.xpos[self.peg] + rot @ self._grasp_point - tcp))
             if drift > DROP_DRIFT_M:
                 self.dropped = (f"the peg left the grip at t = {data.time:.2f} s with its bottom "
@@ -136,7 +145,7 @@ def final_state(data: mujoco.MjData, monitor: PegMonitor, block_xy: np.ndarray,
     on the block's top face (its lowest point within :data:`REST_GAP` of it, over the block's outline)."""
     bottom = monitor.bottom_centre(data)
     nz = float(np.clip(data.xmat[monitor.peg].reshape(3, 3)[2, 2], -1.0, 1.0))
-    lowest = float(bottom[2]) - PEG_RADIUS * np.sqrt(max(0.0, 1.0 - nz * nz))  # [m] the rim's lowest point
+    lowest = monitor.lowest(data)
     rel = bottom[:2] - np.asarray(block_xy, dtype=float)
     c, s = np.cos(block_yaw), np.sin(block_yaw)
     local = np.array([[c, s], [-s, c]]) @ rel  # into the block's frame
