@@ -171,7 +171,9 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: PegMonitor, peg_x
         return PegScore(False, "diverged", diverged, released=None, depth_m=None, offset_m=None, tilt_deg=None, **common)
     end = final_state(data, monitor, block_xy, block_yaw)
     inserted = end["offset_m"] <= HOLE_RADIUS and end["depth_m"] >= INSERT_DEPTH
-    where = f"its bottom {100 * end['depth_m']:.1f} cm below the block's top, {1e3 * end['offset_m']:.0f} mm from the hole's axis"
+    depth = end["depth_m"]
+    where = (f"its bottom {100 * abs(depth):.1f} cm {'below' if depth >= 0 else 'above'} the block's top, "
+             f"{1e3 * end['offset_m']:.0f} mm from the hole's axis")
     failure, detail = None, None
     if not lifted:
         failure, detail = "missed grasp", f"the peg's bottom rose {100 * monitor.max_held_height:.1f} cm while held"
