@@ -11,26 +11,26 @@ from lfd_sim.tasks.conditions import HARD
 envs = pytest.importorskip("lfd_sim.envs")
 
 
-def _hard_grasp_condition(seed: int = 1) -> dict:
-    task = tasks.get("grasp-empty")
-    return task.vary(task.fixed_condition(), HARD, np.random.default_rng(seed))
-
-
-def test_under_perception_error_no_object_observation_is_the_true_position():
-    task = tasks.get("grasp-empty")
-    cond = _hard_grasp_condition()
+@pytest.mark.parametrize("name", [n for n in tasks.names() if tasks.get(n).objects])
+def test_under_perception_error_no_object_observation_is_the_true_position(name):
+    task = tasks.get(name)
+    cond = task.vary(task.fixed_condition(), HARD, np.random.default_rng(1))
     env = envs.load(task, condition=cond)
     model, data = env.physics.model.ptr, env.physics.data.ptr
     obs = [env.reset().observation]
     hold = np.append(obs[0]["joints"], obs[0]["gripper"])
     obs += [env.step(hold).observation for _ in range(5)]
-    told = task.objects_for(cond)
+    told = task.objects_for(cond)  # what a plan method is told: the same perceived places
     for name in task.objects:
         true = data.xpos[body_id(model, name)]
         assert all(not np.allclose(o[f"{name}_pos"][:2], true[:2], atol=1e-5) for o in obs)
+        np.testing.assert_allclose(obs[-1][f"{name}_pos"][:2], told[name][:2], rtol=0, atol=1e-5)  # the cup settles by um
         # the drawn error, exactly what a plan method is told, carried along with the object
-        np.testing.assert_allclose(obs[-1][f"{name}_pos"] - true, told[name] - np.append(cond[f"{name}_xy"], 0.0),
-                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(obs[-1][f"{name}_pos"][:2] - true[:2],
+                                   np.asarray(cond[f"perceived_{name}_xy"]) - cond[f"{name}_xy"][:2], rtol=0, atol=1e-12)
+        assert obs[-1][f"{name}_pos"][2] == true[2]  # perceived on the table: the error is horizontal
+    if "cup" not in task.objects:
+        return
     # the played model is the condition's (the cup's realised mass), not the nominal one
     cup = body_id(model, "cup")
     assert model.body_mass[cup] == pytest.approx(task.model().body_mass[cup] * cond["cup_mass_scale"])

@@ -276,8 +276,15 @@ class Task(abc.ABC):
     def perception_offsets(self, condition: Condition) -> dict[str, np.ndarray]:
         """Object name -> (3,) [m] the perceived minus the true position of each object whose position
         the condition perceives with an error (what :meth:`objects_for` tells a plan method, less the
-        truth); an environment adds it to every observation of the object. Default: none ({})."""
-        return {}
+        truth); an environment adds it to every observation of the object. Default: from the
+        condition's ``perceived_<name>_xy`` against its ``<name>_xy`` (horizontal: z 0), for every object
+        that has both; a task whose perception is of another kind overrides it."""
+        out = {}
+        for name in self.objects:
+            if f"perceived_{name}_xy" in condition and f"{name}_xy" in condition:
+                off = np.asarray(condition[f"perceived_{name}_xy"], dtype=float) - np.asarray(condition[f"{name}_xy"], dtype=float)
+                out[name] = np.append(off, 0.0)
+        return out
 
     def extra_observations(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
         """Observations of the task's own beyond the arm's and the objects' (float64 arrays); default none."""

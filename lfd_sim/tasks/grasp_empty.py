@@ -147,13 +147,6 @@ class GraspEmptyTask(Task):
         trash = condition.get("perceived_trash_xy", p.trash_xy)
         return {"cup": np.append(np.asarray(cup, dtype=float), 0.0), "trash": np.append(np.asarray(trash, dtype=float), 0.0)}
 
-    def perception_offsets(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
-        """The cup's and the bin's perceived minus true position (3,) [m], where the condition perceives them."""
-        p, told = condition_placement(condition), self.objects_for(condition)
-        true = {"cup": p.cup_xy, "trash": p.trash_xy}
-        return {name: told[name] - np.append(np.asarray(true[name], dtype=float), 0.0)
-                for name in self.objects if f"perceived_{name}_xy" in condition}
-
     def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
              on_step: Any = None) -> Any:
         """Place the objects, play the plan through the servos, settle, score. The failure is the

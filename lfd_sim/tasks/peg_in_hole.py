@@ -127,28 +127,26 @@ class PegInHoleTask(Task):
         return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float), 0.0)
                 for name in self.objects}
 
-    def perception_offsets(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
-        out = {}
-        for name in self.objects:
-            if f"perceived_{name}_xy" in condition:
-                off = np.asarray(condition[f"perceived_{name}_xy"], dtype=float) - np.asarray(condition[f"{name}_xy"], dtype=float)
-                out[name] = np.append(off, 0.0)
-        return out
-
     def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
              on_step: Any = None) -> TrialResult:
-        """Place the objects, play the plan through the servos, settle, score (the physics' verdict; the
-        method's account of its plan beside it, :func:`lfd_sim.sim.plan.plan_fields`)."""
+        """Place the objects, play the plan through the servos with the condition's perturbations (the
+        push on the wrist, :meth:`Task.perturber`, as the environment applies it to a controller), settle,
+        score (the physics' verdict; the method's account of its plan beside it,
+        :func:`lfd_sim.sim.plan.plan_fields`)."""
         from lfd_sim.sim.plan import plan_fields, servo_trajectory
+        from lfd_sim.tasks.perturbations import with_perturber
         from lfd_sim.teach.peg_in_hole import run_trial
 
         traj = servo_trajectory(plan)
-        trial = run_trial(self.play_model(condition), self.placement(condition), traj, plan.joints[0],
-                          gripper_start=float(traj.gripper[0]), on_sample=on_sample, on_step=on_step)
+        model = self.play_model(condition)
+        perturber = self.perturber(model, condition)
+        trial = run_trial(model, self.placement(condition), traj, plan.joints[0], gripper_start=float(traj.gripper[0]),
+                          on_sample=on_sample, on_step=with_perturber(on_step, model, perturber))
         placed = placement_condition(self.placement(condition))
         realised = {k: v for k, v in condition.items() if k not in placed}
         extra = {"realised": realised} if realised else {}
-        return TrialResult({**score_record(trial.score), **plan_fields(plan), **extra}, trial.log)
+        report = perturber.report() if perturber is not None else {}
+        return TrialResult({**score_record(trial.score), **plan_fields(plan), **extra, **report}, trial.log)
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = self.placement(condition)

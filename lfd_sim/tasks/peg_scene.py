@@ -16,7 +16,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region
+from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw
 from lfd_sim.tasks.pick_place_scene import COASTER_REGION
 
 SCENE = "peg_hole"
@@ -120,12 +120,10 @@ def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
         rng = np.random.default_rng(child)
-        while True:
-            p = sample_placement(rng)
-            if all(np.linalg.norm(p.peg_xy - u.peg_xy) >= NOVELTY and np.linalg.norm(p.block_xy - u.block_xy) >= NOVELTY
-                   for u in used):
-                break
-        out.append(p)
+        out.append(novel_draw(lambda: sample_placement(rng),
+                              lambda p: all(np.linalg.norm(p.peg_xy - u.peg_xy) >= NOVELTY
+                                            and np.linalg.norm(p.block_xy - u.block_xy) >= NOVELTY for u in used),
+                              len(used)))
     return out
 
 
