@@ -120,3 +120,23 @@ def test_worker_processes_give_the_same_alignment(reference: int | None) -> None
     assert one.reference == two.reference
     np.testing.assert_array_equal(one.aligned, two.aligned)
     np.testing.assert_array_equal(one.distances, two.distances)
+
+
+def test_many_demonstrations_choose_the_medoid_on_coarse_copies_and_agree_with_the_exact_one(monkeypatch) -> None:
+    """Beyond EXACT_MEDOID_MAX the medoid comes from DTWs on MEDOID_LENGTH-sample copies (k(k-1)/2 cheap
+    DTWs, then k - 1 at the working length); on delayed demonstrations it is the exact medoid."""
+    import lfd_sim.learn.align as A
+
+    demos, _ = delayed_demos(np.random.default_rng(8), n_demos=24, n=300)
+    coarse = align(demos, T=50)
+    assert 24 > A.EXACT_MEDOID_MAX
+    monkeypatch.setattr(A, "EXACT_MEDOID_MAX", 100)  # the exact medoid, as for few demonstrations
+    exact = align(demos, T=50)
+    assert coarse.reference == exact.reference
+    np.testing.assert_array_equal(coarse.aligned, exact.aligned)
+    monkeypatch.setattr(A, "MEDOID_LENGTH", 40)
+    calls = []
+    monkeypatch.setattr(A, "_dtw_pair", lambda job: calls.append(job.a.shape[0]) or dtw(job.a, job.b))
+    monkeypatch.setattr(A, "EXACT_MEDOID_MAX", 20)
+    align(demos, T=50)
+    assert calls.count(40) == 24 * 23 // 2 and len(calls) - calls.count(40) == 23

@@ -6,7 +6,12 @@ Method (:func:`align`):
    stamps to a common working length ``N`` of equally spaced samples (DTW needs equal
    time steps; this also removes the difference in overall duration).
 2. *Reference.* Either the given index or the medoid: the demonstration with the least
-   total DTW distance to all others (ties: the lowest index).
+   total DTW distance to all others (ties: the lowest index). The medoid costs k (k - 1) / 2
+   DTWs; beyond :data:`EXACT_MEDOID_MAX` demonstrations it is chosen on the ``by`` columns
+   resampled to :data:`MEDOID_LENGTH` samples (a DTW of 200 x 200 instead of, say, 1800 x 1800:
+   80 times cheaper), and only the k - 1 warps to it are computed at the working length. For 200
+   demonstrations that is 19 900 coarse DTWs (about a minute) instead of 19 900 fine ones (about an
+   hour on one core).
 3. *Warping.* DTW between the reference and each demonstration, on the ``by`` columns
    only. For every reference sample, the demonstration's samples matched to it by the
    warping path are averaged -- all columns, so joints, gripper and Cartesian data stay
@@ -28,6 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 from lfd_sim.core.errors import InputError
 from lfd_sim.learn.dtw import DTWResult, dtw
 from lfd_sim.learn.resample import as_time, as_trajectory, resample
+
+EXACT_MEDOID_MAX = 20  # demonstrations up to which the medoid is chosen by DTWs at the working length
+MEDOID_LENGTH = 200  # samples per demonstration for choosing the medoid of more than EXACT_MEDOID_MAX
 from lfd_sim.learn.mapping import MapFn, map_in_order
 
 __all__ = ["AlignResult", "align"]
@@ -112,6 +120,8 @@ def align(
     work = np.stack([resample(d, n_work, t).values for d, t in zip(demos, stamps)])  # (k, N, D)
     keys = work[:, :, cols]  # (k, N, len(by))
 
+    if reference is None and k > EXACT_MEDOID_MAX:  # the medoid on coarse copies, then warps to it alone
+        reference = _coarse_medoid(keys, window, slope_weight, step_pattern, map_fn)
     # every DTW needed, computed at once (through ``map_fn``): all pairs for the medoid, else reference-demo
     pairs = [(p, q) for p in range(k) for q in range(p + 1, k)] if reference is None else \
         [(reference, q) for q in range(k) if q != reference]
@@ -145,6 +155,23 @@ def align(
     if one_d:
         aligned = aligned[:, :, 0]  # (k, T)
     return AlignResult(aligned, time, r, tuple(paths), distances, n_work)
+
+
+def _coarse_medoid(keys: NDArray[np.float64], window: int | None, slope_weight: float, step_pattern: str,
+                   map_fn: MapFn | None) -> int:
+    """The medoid of ``keys`` (k, N, len(by)) by DTW on copies resampled to :data:`MEDOID_LENGTH` samples
+    (a ``window`` scaled alike, at least 1); ties: the lowest index."""
+    k, n = keys.shape[0], keys.shape[1]
+    m = min(MEDOID_LENGTH, n)
+    coarse = np.stack([resample(x, m).values for x in keys])  # (k, m, len(by))
+    w = None if window is None else max(1, int(np.ceil(window * m / n)))
+    pairs = [(p, q) for p in range(k) for q in range(p + 1, k)]
+    jobs = [_Pair(coarse[p], coarse[q], w, slope_weight, step_pattern) for p, q in pairs]
+    totals = np.zeros(k)
+    for (p, q), res in zip(pairs, map_in_order(map_fn, _dtw_pair, jobs)):
+        totals[p] += res.distance
+        totals[q] += res.distance
+    return int(np.argmin(totals))
 
 
 class _Pair(NamedTuple):
