@@ -11,7 +11,7 @@ from lfd_sim.core.errors import ModelError
 from lfd_sim.sim.model import ARM_JOINTS, arm_index, body_id, home_qpos, load_model
 
 
-@pytest.mark.parametrize("name", ["katana", "cup_trash", "cup_coaster", "cup_coaster_wall", "figure_eight"])
+@pytest.mark.parametrize("name", ["katana", "cup_trash", "cup_coaster", "cup_coaster_wall", "two_cups", "figure_eight"])
 def test_model_steps_with_random_controls_without_warnings(name):
     model = load_model(name)
     data = mujoco.MjData(model)

@@ -11,19 +11,23 @@ Names are kept too (``cup``, ``cup_bottom``, ``ball00``..``ball11``; the staves 
     python lfd_sim/assets/make_cup.py          # rewrite the blocks in place, in every scene of SCENES
     python lfd_sim/assets/make_cup.py --check  # exit 1 when a file differs from what it would write
 
-``cup_trash.xml`` holds the cup and the balls, ``cup_coaster.xml`` (pick and place) the same cup alone.
+``cup_trash.xml`` holds the cup and the balls, ``cup_coaster.xml`` (pick and place) the same cup alone,
+``two_cups.xml`` two such cups with their balls (``cup_a``, ``cup_a_bottom``, ``ball_a00``..``ball_a11``
+and the same with ``b``).
 Standard library only. tests/test_model.py checks that the committed files are this script's output.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
 from pathlib import Path
 
 SCENE = Path(__file__).with_name("cup_trash.xml")
-SCENES = {SCENE: ("cup", "balls"), SCENE.with_name("cup_coaster.xml"): ("cup",)}  # file -> the blocks it holds
+SCENES = {SCENE: ("cup", "balls"), SCENE.with_name("cup_coaster.xml"): ("cup",),
+          SCENE.with_name("two_cups.xml"): ("cup_a", "balls_a", "cup_b", "balls_b")}  # file -> the blocks it holds
 
 # The cup's default placement: 0.51 m from the base axis at azimuth 25 deg (inside the task's cup
 # region; lfd_sim.tasks.grasp_empty moves it before every trial).
@@ -41,14 +45,16 @@ def _f(x: float) -> str:
     return f"{x:.5f}"
 
 
-def cup_block(indent: str = "    ") -> list[str]:
-    """The cup body: bottom plate and ``STAVES`` staves at equal angles, the first on the cup's +x axis."""
-    cx = CUP_RADIUS_FROM_BASE * math.cos(CUP_AZIMUTH)
-    cy = CUP_RADIUS_FROM_BASE * math.sin(CUP_AZIMUTH)
-    lines = [f'<body name="cup" pos="{_f(cx)} {_f(cy)} 0" childclass="scene">',
-             '  <freejoint name="cup"/>',
+def cup_block(indent: str = "    ", name: str = "cup", radius: float = CUP_RADIUS_FROM_BASE,
+              azimuth: float = CUP_AZIMUTH) -> list[str]:
+    """The cup body ``name`` (its bottom plate ``<name>_bottom``) at ``radius`` [m] from the base axis and
+    ``azimuth`` [rad]: bottom plate and ``STAVES`` staves at equal angles, the first on the cup's +x axis."""
+    cx = radius * math.cos(azimuth)
+    cy = radius * math.sin(azimuth)
+    lines = [f'<body name="{name}" pos="{_f(cx)} {_f(cy)} 0" childclass="scene">',
+             f'  <freejoint name="{name}"/>',
              '  <inertial pos="0 0 0.04" mass="0.06" diaginertia="6.9e-5 6.9e-5 5.8e-5"/>',
-             '  <geom name="cup_bottom" type="cylinder" size="0.033 0.002" pos="0 0 0.002" material="cup"/>']
+             f'  <geom name="{name}_bottom" type="cylinder" size="0.033 0.002" pos="0 0 0.002" material="cup"/>']
     for i in range(STAVES):
         a = 2.0 * math.pi * i / STAVES
         lines.append(f'  <geom class="cup_wall" pos="{_f(STAVE_RADIUS * math.cos(a))} {_f(STAVE_RADIUS * math.sin(a))} '
@@ -57,10 +63,12 @@ def cup_block(indent: str = "    ") -> list[str]:
     return [indent + line for line in lines]
 
 
-def balls_block(indent: str = "    ") -> list[str]:
-    """12 free balls in three layers of four around the cup's axis, each layer turned 45 deg from the last."""
-    cx = CUP_RADIUS_FROM_BASE * math.cos(CUP_AZIMUTH)
-    cy = CUP_RADIUS_FROM_BASE * math.sin(CUP_AZIMUTH)
+def balls_block(indent: str = "    ", prefix: str = "ball", radius: float = CUP_RADIUS_FROM_BASE,
+                azimuth: float = CUP_AZIMUTH) -> list[str]:
+    """12 free balls ``<prefix>00``..``<prefix>11`` in three layers of four around the axis of a cup at
+    ``radius`` [m] and ``azimuth`` [rad], each layer turned 45 deg from the last."""
+    cx = radius * math.cos(azimuth)
+    cy = radius * math.sin(azimuth)
     lines = []
     for layer, z in enumerate(BALL_LAYERS):
         for j in range(BALLS_PER_LAYER):
@@ -68,12 +76,21 @@ def balls_block(indent: str = "    ") -> list[str]:
             a = math.pi / 4 * (1 + layer) + math.pi / 2 * j
             x = cx + BALL_RADIUS_FROM_AXIS * math.cos(a)
             y = cy + BALL_RADIUS_FROM_AXIS * math.sin(a)
-            lines.append(f'<body name="ball{n:02d}" pos="{_f(x)} {_f(y)} {_f(z)}">'
-                         f'<freejoint name="ball{n:02d}"/><geom class="ball"/></body>')
+            lines.append(f'<body name="{prefix}{n:02d}" pos="{_f(x)} {_f(y)} {_f(z)}">'
+                         f'<freejoint name="{prefix}{n:02d}"/><geom class="ball"/></body>')
     return [indent + line for line in lines]
 
 
-BLOCKS = {"cup": cup_block, "balls": balls_block}
+# two-cups (two_cups.xml): cup a and its balls at its default place, cup b and its balls at the mirror
+# image; the bin between them (lfd_sim.tasks.two_cups_scene moves all three before every trial)
+TWO_CUPS_RADIUS = 0.53  # [m]
+TWO_CUPS_AZIMUTH = math.radians(38.0)  # [rad] cup a at +38 deg, cup b at -38 deg
+
+BLOCKS = {"cup": cup_block, "balls": balls_block,
+          "cup_a": functools.partial(cup_block, name="cup_a", radius=TWO_CUPS_RADIUS, azimuth=TWO_CUPS_AZIMUTH),
+          "balls_a": functools.partial(balls_block, prefix="ball_a", radius=TWO_CUPS_RADIUS, azimuth=TWO_CUPS_AZIMUTH),
+          "cup_b": functools.partial(cup_block, name="cup_b", radius=TWO_CUPS_RADIUS, azimuth=-TWO_CUPS_AZIMUTH),
+          "balls_b": functools.partial(balls_block, prefix="ball_b", radius=TWO_CUPS_RADIUS, azimuth=-TWO_CUPS_AZIMUTH)}
 
 
 def render(text: str, blocks: tuple[str, ...] = ("cup", "balls"), where: str = SCENE.name) -> str:

@@ -13,7 +13,7 @@ from lfd_sim.core.errors import ModelError
 
 ASSETS_DIR = Path(str(resources.files("lfd_sim") / "assets"))  # package data: in a wheel as in a checkout
 MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml", "cup_coaster": "cup_coaster.xml",
-          "cup_coaster_wall": "cup_coaster_wall.xml",
+          "cup_coaster_wall": "cup_coaster_wall.xml", "two_cups": "two_cups.xml",
           "figure_eight": "figure_eight.xml"}
 ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5")
 GRIPPER_JOINTS = ("finger_left", "finger_right")
