@@ -29,11 +29,13 @@ CLEARANCE = 0.01  # [m] a turned or larger bin keeps this far from the cup, or t
 
 
 def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator,
-                 objects: tuple[str, ...] = ("cup", "trash"), bin_name: str | None = "trash") -> dict[str, Any]:
+                 objects: tuple[str, ...] = ("cup", "trash"), bin_name: str | None = "trash",
+                 cups: tuple[str, ...] = ("cup",)) -> dict[str, Any]:
     """The realised object conditions of one trial (JSON-ready; {} at nominal): the perception error of
     each of ``objects`` (in that order, each from ``condition["<name>_xy"]``), the yaw and size of the bin
     ``bin_name`` (None: a scene without a bin, whose level knobs of the bin are not drawn), the cup's size
-    and mass and the pads' friction."""
+    and mass and the pads' friction (one draw for all the ``cups``: a set of the same cups); the bin's
+    yaw keeps clear of every cup in ``cups``."""
     out: dict[str, Any] = {}
     if level.perception_sigma_m > 0:
         for name in objects:
@@ -45,7 +47,8 @@ def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator
         yaw = 0.0
         for _ in range(20):
             draw = float(np.deg2rad(rng.uniform(-level.bin_yaw_max_deg, level.bin_yaw_max_deg)))
-            if square_distance(condition["cup_xy"], condition[f"{bin_name}_xy"], half, draw) >= reach:
+            if min(square_distance(condition[f"{cup}_xy"], condition[f"{bin_name}_xy"], half, draw)
+                   for cup in cups) >= reach:
                 yaw = draw
                 break
         out["trash_yaw_rad"] = yaw
@@ -88,24 +91,28 @@ def _scale_geoms(model: mujoco.MjModel, geoms: np.ndarray, s: float) -> None:
             model.geom_rbound[g] = float(np.hypot(size[0], size[1]))
 
 
-def apply_objects(model: mujoco.MjModel, condition: dict[str, Any]) -> None:
-    """Write the condition's object values into ``model`` (a copy that belongs to one trial)."""
-    cup = body_id(model, "cup")
+def apply_objects(model: mujoco.MjModel, condition: dict[str, Any], cups: tuple[str, ...] = ("cup",)) -> None:
+    """Write the condition's object values into ``model`` (a copy that belongs to one trial); the cup's
+    size, mass and friction into each of the bodies ``cups``."""
+    ids = [body_id(model, name) for name in cups]
     if "trash_yaw_rad" in condition:
         y = float(condition["trash_yaw_rad"])
         model.body_quat[body_id(model, "trash")] = [np.cos(y / 2), 0.0, 0.0, np.sin(y / 2)]
     if "cup_size_scale" in condition:
-        _scale_geoms(model, np.flatnonzero(model.geom_bodyid == cup), float(condition["cup_size_scale"]))
+        for cup in ids:
+            _scale_geoms(model, np.flatnonzero(model.geom_bodyid == cup), float(condition["cup_size_scale"]))
     if "bin_size_scale" in condition:
         _scale_geoms(model, np.flatnonzero(model.geom_bodyid == body_id(model, "trash")), float(condition["bin_size_scale"]))
     if "cup_mass_scale" in condition:
         k = float(condition["cup_mass_scale"])
-        model.body_mass[cup] *= k
-        model.body_inertia[cup] *= k
+        for cup in ids:
+            model.body_mass[cup] *= k
+            model.body_inertia[cup] *= k
     if "friction_scale" in condition:
         pads = [geom_id(model, n) for n in ("pad_left", "pad_right")]
         model.geom_friction[pads, 0] *= float(condition["friction_scale"])
-        model.geom_friction[model.geom_bodyid == cup, 0] *= float(condition["friction_scale"])
+        for cup in ids:
+            model.geom_friction[model.geom_bodyid == cup, 0] *= float(condition["friction_scale"])
 
 
 def bin_inner_half(base: float, condition: dict[str, Any]) -> float:

@@ -88,16 +88,18 @@ class SceneIds:
     cup_geoms: np.ndarray  # geom ids of the cup
 
     @staticmethod
-    def of(model: mujoco.MjModel) -> "SceneIds":
-        cup = body_id(model, "cup")
-        balls = np.array([body_id(model, f"ball{i:02d}") for i in range(BALL_COUNT)])
+    def of(model: mujoco.MjModel, cup: str = "cup", balls: str = "ball") -> "SceneIds":
+        """The ids of the cup body ``cup`` (its bottom plate ``<cup>_bottom``), of its balls ``<balls>00``..
+        ``<balls>11``, of the bin and of the pads (a scene with two cups names each: ``cup_a``, ``ball_a``)."""
+        cup_body = body_id(model, cup)
+        ball_ids = np.array([body_id(model, f"{balls}{i:02d}") for i in range(BALL_COUNT)])
         jnt = lambda b: model.body_jntadr[b]  # noqa: E731
-        return SceneIds(cup=cup, cup_qpos=int(model.jnt_qposadr[jnt(cup)]),
-                        cup_bottom=geom_id(model, "cup_bottom"),
-                        trash=body_id(model, "trash"), balls=balls,
-                        ball_qpos=np.array([model.jnt_qposadr[jnt(b)] for b in balls]),
+        return SceneIds(cup=cup_body, cup_qpos=int(model.jnt_qposadr[jnt(cup_body)]),
+                        cup_bottom=geom_id(model, f"{cup}_bottom"),
+                        trash=body_id(model, "trash"), balls=ball_ids,
+                        ball_qpos=np.array([model.jnt_qposadr[jnt(b)] for b in ball_ids]),
                         pads=np.array([geom_id(model, n) for n in ("pad_left", "pad_right")]),
-                        cup_geoms=np.flatnonzero(model.geom_bodyid == cup))
+                        cup_geoms=np.flatnonzero(model.geom_bodyid == cup_body))
 
 
 def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
@@ -108,8 +110,17 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
     face the base axis (a stave faces each finger pad).
     """
     ids = SceneIds.of(model)
+    place_cup(model, data, ids, placement.cup_xy)
+    model.body_pos[ids.trash] = [placement.trash_xy[0], placement.trash_xy[1], 0.0]
+    data.qvel[:] = 0
+    mujoco.mj_forward(model, data)
+
+
+def place_cup(model: mujoco.MjModel, data: mujoco.MjData, ids: SceneIds, cup_xy: np.ndarray) -> None:
+    """Put the cup of ``ids`` and its balls (in their arrangement of the MJCF, where the cup is not
+    turned) at ``cup_xy`` (2,) [m], turned to face the base axis: their free joints' qpos only."""
     cup0 = model.qpos0[ids.cup_qpos:ids.cup_qpos + 3].copy()
-    cup_xy = np.asarray(placement.cup_xy, dtype=float)
+    cup_xy = np.asarray(cup_xy, dtype=float)
     yaw = float(np.arctan2(cup_xy[1], cup_xy[0]))
     quat = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
     data.qpos[ids.cup_qpos:ids.cup_qpos + 3] = [cup_xy[0], cup_xy[1], cup0[2]]
@@ -120,9 +131,6 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
         data.qpos[adr:adr + 2] = cup_xy + rot @ rel[:2]
         data.qpos[adr + 2] = model.qpos0[adr + 2]
         data.qpos[adr + 3:adr + 7] = [1, 0, 0, 0]
-    model.body_pos[ids.trash] = [placement.trash_xy[0], placement.trash_xy[1], 0.0]
-    data.qvel[:] = 0
-    mujoco.mj_forward(model, data)
 
 
 # --- new placements --------------------------------------------------------------------------------

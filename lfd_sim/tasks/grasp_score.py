@@ -47,11 +47,20 @@ def pads_touch(data: mujoco.MjData, pads: np.ndarray, is_object: np.ndarray) -> 
 
 
 class GraspMonitor:
-    """Watches a rollout (call at every recorded sample): is the cup held by both pads, and how high."""
+    """Watches a rollout (call at every recorded sample): is the cup held by both pads, and how high.
 
-    def __init__(self, model: mujoco.MjModel) -> None:
+    ``ids``: the cup it watches (default the scene's one cup, ``SceneIds.of(model)``). ``pour_while_held``:
+    joint 5's roll is this cup's pour only while the cup is held and lifted (a scene with several cups,
+    where the arm pours one cup while the other stands on the table; default False: any roll, as
+    grasp-empty has always counted it). ``pushers``: geoms other than the arm's and this cup's whose push
+    on the bin :meth:`contacts` weighs too ((ngeom,) bool; default none).
+    """
+
+    def __init__(self, model: mujoco.MjModel, ids: SceneIds | None = None, pour_while_held: bool = False,
+                 pushers: np.ndarray | None = None) -> None:
         self.model = model
-        self.ids = SceneIds.of(model)
+        self.ids = SceneIds.of(model) if ids is None else ids
+        self.pour_while_held = pour_while_held
         self._is_cup = np.zeros(model.ngeom, dtype=bool)  # geom id -> part of the cup
         self._is_cup[self.ids.cup_geoms] = True
         self.max_held_height = 0.0  # [m] highest bottom of the cup while held by both pads
@@ -87,7 +96,7 @@ class GraspMonitor:
         table = np.zeros(model.ngeom, dtype=bool)
         self._table = geom_id(model, "table")
         table[self._table] = True
-        on_bin = np.outer(arm | self._is_cup, self._is_bin)
+        on_bin = np.outer(arm | self._is_cup | (False if pushers is None else pushers), self._is_bin)
         on_table = np.outer(arm, table)
         self._pair = (on_bin | on_bin.T).astype(np.int8) + 2 * (on_table | on_table.T).astype(np.int8)
 
@@ -125,7 +134,7 @@ class GraspMonitor:
                     self.nearest_height_m = float(tcp_pos[2] - cup_pos[2])
         self._roll0 = roll if self._roll0 is None else self._roll0
         turned = abs(roll - self._roll0) >= POUR_ROLL_START
-        self._poured = self._poured or turned
+        self._poured = self._poured or (turned and (not self.pour_while_held or (held and self._lifted)))
         self._pour_over = self._pour_over or (self._poured and not turned)
         if self._grasp_point is not None and not self._pour_over and self.dropped is None:
             point = cup_pos + cup_mat.reshape(3, 3) @ self._grasp_point
@@ -266,10 +275,11 @@ def native_ready(model: mujoco.MjModel) -> bool:
     return sub == {body_id(model, name) for name in ARM_BODIES}
 
 
-def balls_in_trash(model: mujoco.MjModel, data: mujoco.MjData, inner_half: float = TRASH_INNER_HALF) -> int:
+def balls_in_trash(model: mujoco.MjModel, data: mujoco.MjData, inner_half: float = TRASH_INNER_HALF,
+                   ids: SceneIds | None = None) -> int:
     """Balls whose centres lie inside the bin (within its inner walls of half width ``inner_half`` [m],
-    in the bin's own frame, below the rim)."""
-    ids = SceneIds.of(model)
+    in the bin's own frame, below the rim); ``ids``: whose balls (default the scene's one cup's)."""
+    ids = SceneIds.of(model) if ids is None else ids
     rel = data.xpos[ids.balls] - model.body_pos[ids.trash]
     if np.any(model.body_quat[ids.trash] != [1.0, 0.0, 0.0, 0.0]):  # a turned bin: into its frame
         rel = rel @ data.xmat[ids.trash].reshape(3, 3)
@@ -311,7 +321,7 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: GraspMonitor, pla
     if unreachable is not None:
         return GraspScore(False, 0, BALL_COUNT, False, "unreachable", cup_xy, trash_xy, 0.0, unreachable)
     lifted = monitor.max_held_height >= LIFT_HEIGHT
-    n_in = balls_in_trash(model, data, inner_half) if diverged is None else 0
+    n_in = balls_in_trash(model, data, inner_half, monitor.ids) if diverged is None else 0
     success = (diverged is None and lifted and n_in >= SUCCESS_FRACTION * BALL_COUNT and monitor.dropped is None
                and monitor.collision is None)
     failure, detail = None, diverged
