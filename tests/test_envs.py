@@ -35,7 +35,7 @@ def test_gymnasium_id_registered_and_check_env_passes(name):
 def test_gym_ids_are_derived_from_every_task_name():
     assert envs.gym_ids() == {"figure-eight": "lfd_sim/FigureEight-v0", "grasp-empty": "lfd_sim/GraspEmpty-v0",
                               "lasa-writing": "lfd_sim/LasaWriting-v0", "pick-place": "lfd_sim/PickPlace-v0",
-                              "pick-place-wall": "lfd_sim/PickPlaceWall-v0"}
+                              "pick-place-wall": "lfd_sim/PickPlaceWall-v0", "two-cups": "lfd_sim/TwoCups-v0"}
 
 
 @pytest.mark.parametrize("name", TASKS)

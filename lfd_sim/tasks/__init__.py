@@ -20,6 +20,7 @@ REGISTRY: dict[str, str] = {
     "lasa-writing": "lfd_sim.tasks.lasa_writing:TASK",
     "pick-place": "lfd_sim.tasks.pick_place:TASK",
     "pick-place-wall": "lfd_sim.tasks.pick_place:WALL_TASK",
+    "two-cups": "lfd_sim.tasks.two_cups:TASK",
 }
 
 DEFAULT = "grasp-empty"  # what the harness evaluates when no task is named
