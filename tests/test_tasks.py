@@ -34,7 +34,8 @@ def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path):
         config = EvalConfig(task=name, methods=("full",), trials=1, seed=2, demos=2, workers=1)
         runs.append(evaluate(config, tmp_path / out, plots=False, log=lambda s: None).records)
     (first,), (second,) = runs
-    assert set(first) == COMMON | set(task.record_fields), sorted(set(first) ^ (COMMON | set(task.record_fields)))
+    keys = set(first) - {"method_note"}  # a played plan's, only where its method said something of it (plan_fields)
+    assert keys == COMMON | set(task.record_fields), sorted(keys ^ (COMMON | set(task.record_fields)))
     first.pop("wall_time_s"), second.pop("wall_time_s")
     assert first == second  # the same seed, the same record, bit for bit
     assert first["task"] == name and first["failure"] != "diverged", first

@@ -176,3 +176,23 @@ def test_a_level_draws_each_objects_perception_and_keeps_the_bin_clear_of_both_c
         assert model.body_mass[model.body(cup).id] == pytest.approx(0.06 * conds[0]["cup_mass_scale"])
     a, b = trial_placements(3, 1, Demos()), trial_placements(3, 1, Demos())
     assert all(np.array_equal(u, v) for p, q in zip(a, b) for u, v in zip(p, q))
+
+
+# --- one end-to-end regression row: the thesis method at nominal ------------------------------------
+# Measured (docs/tasks/two-cups.md): full at nominal 4/4 over 2 demonstration sets of 4 demonstrations
+# (2 trials each; task-only also 4/4, gmr and joint-only 0/4). Here: set 0 (seed 0) and its 2 trials, which
+# the measurement includes. Asserted: at least FULL_NOMINAL_FLOOR of them, a margin of 50 points under the
+# measured 100%: on 2 trials one unlucky placement must not fail CI, both failing is a broken pipeline (a
+# two-cups trial costs about 25 s of one core, so 2 trials and 4 demonstrations are the row's budget).
+FULL_NOMINAL_FLOOR = 0.5
+
+
+@pytest.mark.slow
+def test_full_at_nominal_keeps_its_measured_rate(tmp_path):
+    from lfd_sim.eval.harness import EvalConfig, evaluate
+
+    result = evaluate(EvalConfig(task="two-cups", methods=("full",), trials=2, seed=0, demos=4, workers=1),
+                      tmp_path, plots=False, log=lambda s: None)
+    full = result.summary["methods"]["full"]
+    assert full["rate"] >= FULL_NOMINAL_FLOOR, full["failures"]
+    assert all(r["cup_a_lifted"] and r["cup_b_lifted"] for r in result.records if r["success"])
