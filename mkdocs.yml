@@ -44,6 +44,7 @@ nav:
       - Export to LeRobot and robomimic: tutorials/export.md
   - Tasks:
       - Pick and place: tasks/pick-place.md
+      - Two cups: tasks/two-cups.md
   - How-to:
       - Bring your own method: how-to/plug-in.md
       - Replay a trial, read the report: how-to/replay.md
