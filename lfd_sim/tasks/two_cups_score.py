@@ -198,7 +198,9 @@ def score_record(s: CupsScore) -> dict[str, Any]:
         c, end = s.cups[name], s.ends[name]
         out.update({f"{name}_balls_in_trash": int(c.balls_in_trash), f"{name}_lifted": bool(c.lifted),
                     f"{name}_max_lift_m": float(c.max_lift_m), f"{name}_xy": list(c.cup_xy),
-                    f"{name}_tilt_deg": None if end is None else float(end.tilt_deg)})
+                    # to 0.01 deg: a cup at rest wavers by 1e-6 deg from sample to sample, and an environment
+                    # episode may end one 100 Hz sample after the playback of the same actions
+                    f"{name}_tilt_deg": None if end is None else round(float(end.tilt_deg), 2)})
     first = s.cups[CUPS[0]]
     out.update(balls_total=int(sum(c.balls_total for c in s.cups.values())),
                max_bin_force_n=float(first.max_bin_force_n), max_table_force_n=float(first.max_table_force_n),
