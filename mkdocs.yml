@@ -45,6 +45,7 @@ nav:
   - Tasks:
       - Pick and place: tasks/pick-place.md
       - Peg in hole: tasks/peg-in-hole.md
+      - Two cups: tasks/two-cups.md
   - How-to:
       - Bring your own method: how-to/plug-in.md
       - Replay a trial, read the report: how-to/replay.md

@@ -30,12 +30,15 @@ CLEARANCE = 0.01  # [m] a turned or larger bin keeps this far from the cup, or t
 
 def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator,
                  objects: tuple[str, ...] = ("cup", "trash"), bin_name: str | None = "trash",
-                 held: str = "cup", scale_size: bool = True) -> dict[str, Any]:
+                 held: str = "cup", scale_size: bool = True, cups: tuple[str, ...] | None = None) -> dict[str, Any]:
     """The realised object conditions of one trial (JSON-ready; {} at nominal): the perception error of
     each of ``objects`` (in that order, each from ``condition["<name>_xy"]``), the yaw and size of the bin
     ``bin_name`` (None: a scene without a bin, whose level knobs of the bin are not drawn), the size
-    (unless not ``scale_size``: an object made to a fit) and mass of the held object ``held`` (keys
-    ``<held>_size_scale``, ``<held>_mass_scale``) and the pads' friction."""
+    (unless not ``scale_size``: an object made to a fit) and mass of the held object (keys
+    ``<held>_size_scale``, ``<held>_mass_scale``; one draw for all the bodies ``cups``, default
+    ``(held,)``: a set of the same cups) and the pads' friction; the bin's yaw keeps clear of every one
+    of ``cups``."""
+    cups = (held,) if cups is None else tuple(cups)
     out: dict[str, Any] = {}
     if level.perception_sigma_m > 0:
         for name in objects:
@@ -47,7 +50,8 @@ def draw_objects(level: Any, condition: dict[str, Any], rng: np.random.Generator
         yaw = 0.0
         for _ in range(20):
             draw = float(np.deg2rad(rng.uniform(-level.bin_yaw_max_deg, level.bin_yaw_max_deg)))
-            if square_distance(condition["cup_xy"], condition[f"{bin_name}_xy"], half, draw) >= reach:
+            if min(square_distance(condition[f"{cup}_xy"], condition[f"{bin_name}_xy"], half, draw)
+                   for cup in cups) >= reach:
                 yaw = draw
                 break
         out["trash_yaw_rad"] = yaw
@@ -95,25 +99,30 @@ def object_keys(held: str = "cup") -> tuple[str, ...]:
     return tuple(k.replace("cup_", f"{held}_", 1) if k.startswith("cup_") else k for k in OBJECT_KEYS)
 
 
-def apply_objects(model: mujoco.MjModel, condition: dict[str, Any], held: str = "cup") -> None:
-    """Write the condition's object values into ``model`` (a copy that belongs to one trial); ``held``:
-    the body the gripper holds (its size, mass and friction are the ``<held>_...`` keys)."""
-    cup = body_id(model, held)
+def apply_objects(model: mujoco.MjModel, condition: dict[str, Any], held: str = "cup",
+                  cups: tuple[str, ...] | None = None) -> None:
+    """Write the condition's object values into ``model`` (a copy that belongs to one trial): the held
+    object's size, mass and friction (the ``<held>_...`` keys) into each of the bodies ``cups`` (default
+    ``(held,)``)."""
+    ids = [body_id(model, name) for name in ((held,) if cups is None else cups)]
     if "trash_yaw_rad" in condition:
         y = float(condition["trash_yaw_rad"])
         model.body_quat[body_id(model, "trash")] = [np.cos(y / 2), 0.0, 0.0, np.sin(y / 2)]
     if f"{held}_size_scale" in condition:
-        _scale_geoms(model, np.flatnonzero(model.geom_bodyid == cup), float(condition[f"{held}_size_scale"]))
+        for cup in ids:
+            _scale_geoms(model, np.flatnonzero(model.geom_bodyid == cup), float(condition[f"{held}_size_scale"]))
     if "bin_size_scale" in condition:
         _scale_geoms(model, np.flatnonzero(model.geom_bodyid == body_id(model, "trash")), float(condition["bin_size_scale"]))
     if f"{held}_mass_scale" in condition:
         k = float(condition[f"{held}_mass_scale"])
-        model.body_mass[cup] *= k
-        model.body_inertia[cup] *= k
+        for cup in ids:
+            model.body_mass[cup] *= k
+            model.body_inertia[cup] *= k
     if "friction_scale" in condition:
         pads = [geom_id(model, n) for n in ("pad_left", "pad_right")]
         model.geom_friction[pads, 0] *= float(condition["friction_scale"])
-        model.geom_friction[model.geom_bodyid == cup, 0] *= float(condition["friction_scale"])
+        for cup in ids:
+            model.geom_friction[model.geom_bodyid == cup, 0] *= float(condition["friction_scale"])
 
 
 def bin_inner_half(base: float, condition: dict[str, Any]) -> float:
