@@ -30,3 +30,33 @@ def pytest_collection_modifyitems(config, items):
                      for fixturedefs in defs.values() for d in fixturedefs)
         if shared:
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+
+
+def _shared_root(tmp_path_factory):
+    """A folder every xdist worker of this test run sees (the workers' base temporaries' parent)."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def recorded(tmp_path_factory):
+    """``recorded(task, n, seed)``: the path of ``task.demonstrations(n, seed=seed)`` saved, recorded once
+    per test run and shared by the workers (the registry's tests over every task read the same sets
+    instead of each recording its own: a two-cups demonstration is a 45 s rollout). Two workers that ask
+    at once both record and rename the same bytes over the file (the teacher is deterministic)."""
+    from lfd_sim import tasks
+    from lfd_sim.data.demofile import save_demonstrations
+
+    cache = _shared_root(tmp_path_factory) / "recorded_demonstrations"
+    cache.mkdir(exist_ok=True)
+
+    def get(name: str, n: int, seed: int):
+        path = cache / f"{name}_n{n}_seed{seed}.npz"
+        if not path.exists():
+            save_demonstrations(path, tasks.get(name).demonstrations(n, seed=seed, workers=1))
+        return path
+
+    return get

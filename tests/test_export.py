@@ -7,7 +7,7 @@ import pytest
 
 from lfd_sim import InputError, tasks
 from lfd_sim.core.errors import DatasetFormatError
-from lfd_sim.data.demofile import ARRAY_FIELDS, demo_arrays, save_demonstrations
+from lfd_sim.data.demofile import ARRAY_FIELDS, demo_arrays, load_demonstrations, save_demonstrations
 
 h5py = pytest.importorskip("h5py")
 pq = pytest.importorskip("pyarrow.parquet")
@@ -15,8 +15,13 @@ from lfd_sim.data.export import FORMATS, export, import_  # noqa: E402
 
 
 @pytest.fixture(scope="module", params=tasks.names())
-def demos(request):
-    return tasks.get(request.param).demonstrations(1, seed=2, workers=1)
+def demos(request, recorded):
+    """The first of the registry tests' two demonstrations of the task (seed 2; the teacher draws each
+    demonstration from its own seed, so it is ``demonstrations(1, seed=2)``)."""
+    from dataclasses import replace
+
+    both = load_demonstrations(recorded(request.param, 2, 2))
+    return replace(both, demos=both.demos[:1])
 
 
 @pytest.fixture(scope="module")

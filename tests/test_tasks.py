@@ -8,6 +8,7 @@ import pytest
 
 from lfd_sim import methods, tasks
 from lfd_sim.core.errors import InputError
+from lfd_sim.data.demofile import load_demonstrations
 from lfd_sim.eval.harness import EvalConfig, evaluate
 from lfd_sim.tasks.base import Task
 
@@ -25,13 +26,15 @@ def test_the_registry_lists_and_gets_every_task():
 
 
 @pytest.mark.parametrize("name", tasks.names())
-def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path):
+def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path, recorded):
     task = tasks.get(name)
     for m in task.default_methods:
         methods.get(m)  # every default method resolves
+    demos_file = None if task.trial_demonstrations else recorded(name, 2, 2)  # the harness records it alike
     runs = []
     for out in ("a", "b"):
-        config = EvalConfig(task=name, methods=("full",), trials=1, seed=2, demos=2, workers=1)
+        config = EvalConfig(task=name, methods=("full",), trials=1, seed=2, demos=str(demos_file) if demos_file else 2,
+                            workers=1)
         runs.append(evaluate(config, tmp_path / out, plots=False, log=lambda s: None).records)
     (first,), (second,) = runs
     keys = set(first) - {"method_note"}  # present when the method said something of its plan (plan_fields)
@@ -44,7 +47,7 @@ def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path):
             continue
         values = np.ravel(first[key])
         assert all(isinstance(v, (bool, np.bool_)) or math.isfinite(float(v)) for v in values), (key, first[key])
-    demos = None if task.trial_demonstrations else task.demonstrations(2, seed=2, workers=1)
+    demos = None if task.trial_demonstrations else load_demonstrations(demos_file)
     condition = task.conditions(1, 2, 2 if task.trial_demonstrations else demos)[0]
     assert sorted(task.objects_for(condition)) == sorted(task.objects)
     assert task.conditions(2, 2, 2 if task.trial_demonstrations else demos) != task.conditions(2, 3, 2 if
@@ -52,14 +55,14 @@ def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path):
 
 
 @pytest.mark.parametrize("name", tasks.names())
-def test_a_played_plan_keeps_the_scorers_verdict_and_the_methods_note_beside_it(name):
+def test_a_played_plan_keeps_the_scorers_verdict_and_the_methods_note_beside_it(name, recorded):
     """A plan that says it misses a target and was clipped is played and scored like any other: the
     record's failure and detail are the scorer's (what the physics did), the method's account is
     ``method_note`` beside them, never in their place."""
     from lfd_sim import Plan
 
     task = tasks.get(name)
-    demos = None if task.trial_demonstrations else task.demonstrations(2, seed=2, workers=1)
+    demos = None if task.trial_demonstrations else load_demonstrations(recorded(name, 2, 2))
     condition = task.conditions(1, 2, 2 if task.trial_demonstrations else demos)[0]
     demos = task.trial_demos(condition) if task.trial_demonstrations else demos
     d = demos.demos[0]  # replayed as it was recorded: at a new placement the grasp fails
