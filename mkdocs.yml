@@ -43,6 +43,7 @@ nav:
       - Add a task: tutorials/add-a-task.md
       - Export to LeRobot and robomimic: tutorials/export.md
   - Tasks:
+      - The task suite: tasks/index.md
       - Pick and place: tasks/pick-place.md
       - Peg in hole: tasks/peg-in-hole.md
       - Two cups: tasks/two-cups.md
