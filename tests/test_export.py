@@ -169,14 +169,31 @@ def test_lerobot_round_trip_and_layout(demos, tmp_path):
     assert all(len(stats[k]["mean"]) == ft["shape"][0] for k, ft in info["features"].items())
     assert "lfd_sim_metadata" in json.loads((out / "meta/lfd_sim.json").read_text())
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folder left
-    export(demos, "lerobot", out)  # replaced whole
-    _assert_same_arrays(import_("lerobot", out), demos)
 
 
-def test_cli_round_trip_gives_the_same_file_bytes(demos, tmp_path):
+# The command line and a folder exported over are the generic code, whatever the task: checked on a task
+# without objects and one with (every task's own export is checked above; a two-cups export replays a
+# 45 s rollout, so these do not run over the registry).
+@pytest.mark.parametrize("name", ["figure-eight", "pick-place"])
+def test_an_export_over_a_folder_replaces_it_whole(name, recorded, tmp_path):
+    from dataclasses import replace
+
+    both = load_demonstrations(recorded(name, 2, 2))
+    out = export(both, "lerobot", tmp_path / "ds")
+    one = replace(both, demos=both.demos[:1])
+    export(one, "lerobot", out)  # replaced whole: nothing of the two-demonstration set is left
+    _assert_same_arrays(import_("lerobot", out), one)
+    assert json.loads((out / "meta/info.json").read_text())["total_episodes"] == 1
+
+
+@pytest.mark.parametrize("name", ["figure-eight", "pick-place"])
+def test_cli_round_trip_gives_the_same_file_bytes(name, recorded, tmp_path):
+    from dataclasses import replace
+
     from lfd_sim.commands import export as cmd
 
-    src = save_demonstrations(tmp_path / "demos.npz", demos)
+    both = load_demonstrations(recorded(name, 2, 2))
+    src = save_demonstrations(tmp_path / "demos.npz", replace(both, demos=both.demos[:1]))
     for fmt, out in (("robomimic", tmp_path / "d.hdf5"), ("lerobot", tmp_path / "d")):
         assert cmd.main([str(src), "--format", fmt, str(out)]) == 0
         assert cmd.main_import([str(out), "--format", fmt, str(tmp_path / f"back_{fmt}.npz")]) == 0

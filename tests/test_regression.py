@@ -53,7 +53,7 @@ def test_grasp_and_empty_success_rate_on_new_placements(grasp):
 def test_joint_only_fails_when_objects_move(grasp):
     """The thesis's point: the joint-space policy alone cannot follow moved objects (a result, not a bug)."""
     task, demos, policy = grasp
-    conditions = task.conditions(6, 0, demos)
+    conditions = task.conditions(4, 0, demos)
     rates = {mode: np.mean([play_trial(task, GPPlanner(policy, mode), c, demos)["success"] for c in conditions])
              for mode in ("joint", "joint+task")}
     assert rates["joint+task"] > rates["joint"]

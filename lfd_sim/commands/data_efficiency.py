@@ -27,11 +27,12 @@ RESULTS = Path("results")
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim import methods as method_registry
+    from lfd_sim import tasks
     from lfd_sim.eval.data_efficiency import COUNTS, METHODS, Study, markdown, plot, run_study
     from lfd_sim.tasks.conditions import LEVELS, level
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--task", default="grasp-empty", help="a registered task whose trials share a set (default grasp-empty)")
+    parser.add_argument("--task", default=tasks.DEFAULT, help=f"a registered task whose trials share a set (default {tasks.DEFAULT})")
     parser.add_argument("--methods", nargs="+", default=list(METHODS),
                         help=f"methods (default {' '.join(METHODS)}; any of {' '.join(method_registry.names())} "
                              "or package.module:function)")

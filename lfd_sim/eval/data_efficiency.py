@@ -44,7 +44,7 @@ class Study:
     (registered names or ``module:function``), ``counts`` (numbers of demonstrations, increasing),
     ``levels``, ``demo_sets`` K, ``trials`` placements per set, the master ``seed``."""
 
-    task: str = "grasp-empty"
+    task: str = task_registry.DEFAULT
     methods: tuple[str, ...] = METHODS
     counts: tuple[int, ...] = COUNTS
     levels: tuple[Level, ...] = ()
