@@ -8,6 +8,12 @@
   <include file="katana.xml"/>
   <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
+  <!-- The full implicit integrator in this scene (katana.xml's implicitfast elsewhere): it also takes the
+       velocity derivative of the Coriolis and gyroscopic forces, which implicitfast leaves explicit. The
+       peg is a light cylinder whose inertia about its axis is an eighth of that about a diameter; tumbling
+       (dropped, or rocking on an edge in the hole's mouth) the explicit gyroscopic term fed its spin until
+       the state blew up (16 of 60 trials at hard). See assets/README.md, "Peg in hole". -->
+  <option integrator="implicit"/>
 
   <visual>
     <global azimuth="200" elevation="-25"/>
