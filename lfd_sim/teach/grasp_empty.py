@@ -251,10 +251,7 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
     cart, realised = plan(p0, placement, perturbation, rng, profile, bias)
     traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
     trial = run_trial(model, placement, traj, q0)
-    log = trial.log
-    n = int(round((traj.duration) * RATE_HZ)) + 1  # the demonstration ends with the motion, not the settling
-    log = PlaybackLog(log.time[:n], log.joints[:n], log.gripper[:n], log.tcp_pos[:n], log.tcp_quat[:n],
-                      {k: v[:n] for k, v in log.bodies.items()}, log.diverged)
+    log = motion_only(trial.log, traj)  # the demonstration ends with the motion, not the settling
     objects = {"cup": np.append(placement.cup_xy, 0.0), "trash": np.append(placement.trash_xy, 0.0)}
     sc = trial.score
     outcome = {"lifted": sc.lifted, "balls_in_trash": sc.balls_in_trash, "balls_total": sc.balls_total,
@@ -313,6 +310,35 @@ def profiled(n: int, seed: int, profile: str, placements: list[Any] | None,
     return [kept[i] for i in range(n)], meta
 
 
+def record_set(n: int, seed: int, perturbation: Perturbation, placements: list[Any] | None,
+               progress: Callable[[int, int], None] | None, workers: int | None, profile: str,
+               demonstrate_one: Callable[..., Demonstration] | None = None
+               ) -> tuple[list[Demonstration], dict, Perturbation]:
+    """A task's ``n`` demonstrations: by the scripted teacher (``profile`` proficient: demonstration i from
+    seed i of :func:`~lfd_sim.teach.common.demo_seeds`, with ``perturbation``) or by the profile's
+    operators (:func:`profiled`); ``demonstrate_one(seed, placement, perturbation)``: the task's one
+    demonstration (default this task's, :func:`demonstrate`). Returns the demonstrations, the teacher's
+    metadata ({} for the scripted one) and the perturbation to record."""
+    demonstrate_one = demonstrate if demonstrate_one is None else demonstrate_one
+    if n < 1:
+        raise InputError(f"number of demonstrations: expected >= 1, got {n}")
+    if placements is not None and len(placements) != n:
+        raise InputError(f"placements: expected {n}, got {len(placements)}")
+    if profile == "proficient":
+        jobs = [(demonstrate_one, (s, placements[i] if placements else None, perturbation), {})
+                for i, s in enumerate(demo_seeds(seed, n))]
+        return parallel_map(call, jobs, workers, progress), {}, perturbation
+    demos, teacher = profiled(n, seed, profile, placements, progress, workers, demonstrate_one=demonstrate_one)
+    return demos, teacher, operators(profile)[-1].perturbation
+
+
+def motion_only(log: PlaybackLog, traj: JointTrajectory) -> PlaybackLog:
+    """``log`` cut where ``traj``'s motion ends: a demonstration ends with the motion, not the settling."""
+    n = int(round(traj.duration * RATE_HZ)) + 1
+    return PlaybackLog(log.time[:n], log.joints[:n], log.gripper[:n], log.tcp_pos[:n], log.tcp_quat[:n],
+                       {k: v[:n] for k, v in log.bodies.items()}, log.diverged)
+
+
 def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbation(),
                    placements: list[Placement] | None = None,
                    progress: Callable[[int, int], None] | None = None, workers: int | None = None,
@@ -324,18 +350,7 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
     metadata (``task_params["teacher"]``). Recorded in ``workers`` processes (default: up to 2); the
     result does not depend on it.
     """
-    if n < 1:
-        raise InputError(f"number of demonstrations: expected >= 1, got {n}")
-    if placements is not None and len(placements) != n:
-        raise InputError(f"placements: expected {n}, got {len(placements)}")
-    teacher: dict = {}
-    if profile == "proficient":
-        seeds = demo_seeds(seed, n)
-        jobs = [(demonstrate, (s, placements[i] if placements else None, perturbation), {}) for i, s in enumerate(seeds)]
-        demos = parallel_map(call, jobs, workers, progress)
-    else:
-        demos, teacher = profiled(n, seed, profile, placements, progress, workers)
-        perturbation = operators(profile)[-1].perturbation
+    demos, teacher, perturbation = record_set(n, seed, perturbation, placements, progress, workers, profile)
     params = {"perturbation": perturbation.to_dict(), "model": "cup_trash",
               "cup_region": {"radius_m": list(CUP_REGION.radius), "azimuth_rad": list(CUP_REGION.azimuth)},
               "trash_region": {"radius_m": list(TRASH_REGION.radius), "azimuth_rad": list(TRASH_REGION.azimuth)},

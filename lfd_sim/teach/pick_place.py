@@ -18,8 +18,6 @@ from typing import Any, Callable, NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.core.errors import InputError
-from lfd_sim.core.parallel import call, parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, load_model
@@ -28,11 +26,12 @@ from lfd_sim.tasks.pick_place_scene import (COASTER_REGION, COASTER_TOP, CUP_REG
                                             WALL_REGION, WALL_SCENE, Placement, check_placement, prepare_scene,
                                             sample_placement)
 from lfd_sim.tasks.pick_place_score import PlaceMonitor, PlaceScore, score
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.teach.grasp_empty import (ABOVE_HEIGHT, CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT,
-                                       OPEN_GAP, Waypoint, follow, operator_pace, profiled, start_posture)
+                                       OPEN_GAP, Waypoint, follow, motion_only, operator_pace, record_set,
+                                       start_posture)
 from lfd_sim.teach.perturb import Perturbation
-from lfd_sim.teach.profiles import Profile, operators, strategy
+from lfd_sim.teach.profiles import Profile, strategy
 
 PLACE_CLEARANCE = 0.002  # [m] the cup's bottom above the coaster's top when the fingers open
 FINAL_SETTLE = 1.5  # [s] after the motion, before the cup is scored (grasp-empty's settling)
@@ -138,10 +137,7 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
     cart, realised = plan(p0, placement, perturbation, rng, profile, bias)
     traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
     trial = run_trial(model, placement, traj, q0, obstacles=("wall",) if placement.wall is not None else ())
-    log = trial.log
-    n = int(round(traj.duration * RATE_HZ)) + 1  # the demonstration ends with the motion, not the settling
-    log = PlaybackLog(log.time[:n], log.joints[:n], log.gripper[:n], log.tcp_pos[:n], log.tcp_quat[:n],
-                      {k: v[:n] for k, v in log.bodies.items()}, log.diverged)
+    log = motion_only(trial.log, traj)  # the demonstration ends with the motion, not the settling
     objects = {"cup": np.append(placement.cup_xy, 0.0), "coaster": np.append(placement.coaster_xy, 0.0)}
     if placement.wall is not None:
         objects["wall"] = np.asarray(placement.wall, dtype=float)  # its top centre
@@ -167,18 +163,8 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
     lists them in ``task_params["teacher"]``, as grasp-empty's); ``wall``: over a wall. Recorded in
     ``workers`` processes."""
     one = demonstrate_over_wall if wall else demonstrate
-    if n < 1:
-        raise InputError(f"number of demonstrations: expected >= 1, got {n}")
-    if placements is not None and len(placements) != n:
-        raise InputError(f"placements: expected {n}, got {len(placements)}")
-    teacher: dict = {}
-    if profile == "proficient":
-        jobs = [(one, (s, placements[i] if placements else None, perturbation), {})
-                for i, s in enumerate(demo_seeds(seed, n))]
-        demos = parallel_map(call, jobs, workers, progress)
-    else:
-        demos, teacher = profiled(n, seed, profile, placements, progress, workers, demonstrate_one=one)
-        perturbation = operators(profile)[-1].perturbation
+    demos, teacher, perturbation = record_set(n, seed, perturbation, placements, progress, workers, profile,
+                                              demonstrate_one=one)
     params: dict[str, Any] = {
         "perturbation": perturbation.to_dict(), "model": WALL_SCENE if wall else SCENE,
         "cup_region": {"radius_m": list(CUP_REGION.radius), "azimuth_rad": list(CUP_REGION.azimuth)},

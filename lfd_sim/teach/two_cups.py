@@ -21,8 +21,6 @@ from typing import Any, Callable, NamedTuple
 import mujoco
 import numpy as np
 
-from lfd_sim.core.errors import InputError
-from lfd_sim.core.parallel import call, parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, load_model
@@ -31,13 +29,13 @@ from lfd_sim.tasks.grasp_scene import TRASH_INNER_HALF
 from lfd_sim.tasks.two_cups_scene import (CUPS, REGIONS, SCENE, Placement, check_placement, prepare_scene,
                                           sample_placement)
 from lfd_sim.tasks.two_cups_score import CupsMonitor, CupsScore, score
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.teach import grasp_empty
 from lfd_sim.teach.grasp_empty import (CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT, OPEN_GAP, POUR_ROLL,
-                                       Waypoint, follow, operator_pace, profiled, start_posture)
+                                       Waypoint, follow, motion_only, operator_pace, record_set, start_posture)
 from lfd_sim.teach.perturb import Perturbation
 from lfd_sim.teach.pick_place import PLACE_CLEARANCE
-from lfd_sim.teach.profiles import Profile, operators, strategy
+from lfd_sim.teach.profiles import Profile, strategy
 
 FINAL_SETTLE = 1.5  # [s] after the motion, before the balls and the cups are scored (grasp-empty's)
 POUR_END = 9  # grasp-empty's waypoints up to the roll back over the bin (then it returns to the start)
@@ -140,10 +138,7 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
     cart, realised = plan(p0, placement, perturbation, rng, profile, bias)
     traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
     trial = run_trial(model, placement, traj, q0)
-    log = trial.log
-    n = int(round(traj.duration * RATE_HZ)) + 1  # the demonstration ends with the motion, not the settling
-    log = PlaybackLog(log.time[:n], log.joints[:n], log.gripper[:n], log.tcp_pos[:n], log.tcp_quat[:n],
-                      {k: v[:n] for k, v in log.bodies.items()}, log.diverged)
+    log = motion_only(trial.log, traj)  # the demonstration ends with the motion, not the settling
     objects = {name: np.append(getattr(placement, f"{name}_xy"), 0.0) for name in REGIONS}
     sc = trial.score
     # the failure as booleans (a demonstration's outcome holds numbers and booleans only)
@@ -161,18 +156,8 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
     """``n`` demonstrations, each at its own placement drawn from the regions (or given); ``profile``: the
     teacher (:mod:`lfd_sim.teach.profiles`; any but ``proficient`` keeps its failures out of the set and
     lists them in ``task_params["teacher"]``, as grasp-empty's). Recorded in ``workers`` processes."""
-    if n < 1:
-        raise InputError(f"number of demonstrations: expected >= 1, got {n}")
-    if placements is not None and len(placements) != n:
-        raise InputError(f"placements: expected {n}, got {len(placements)}")
-    teacher: dict = {}
-    if profile == "proficient":
-        jobs = [(demonstrate, (s, placements[i] if placements else None, perturbation), {})
-                for i, s in enumerate(demo_seeds(seed, n))]
-        demos = parallel_map(call, jobs, workers, progress)
-    else:
-        demos, teacher = profiled(n, seed, profile, placements, progress, workers, demonstrate_one=demonstrate)
-        perturbation = operators(profile)[-1].perturbation
+    demos, teacher, perturbation = record_set(n, seed, perturbation, placements, progress, workers, profile,
+                                              demonstrate_one=demonstrate)
     params: dict[str, Any] = {
         "perturbation": perturbation.to_dict(), "model": SCENE,
         **{f"{name}_region": {"radius_m": list(r.radius), "azimuth_rad": list(r.azimuth)} for name, r in REGIONS.items()},
