@@ -1,6 +1,6 @@
 """Peg in hole's score, from the simulated physical state only.
 
-:class:`PegMonitor` watches a rollout at every recorded sample (the peg held by both pads, how high, a
+:class:`PegMonitor` (:class:`~lfd_sim.tasks.carry_monitor.CarryMonitor`) watches a rollout at every recorded sample (the peg held by both pads, how high, a
 drop in the air, the arm on the table or on the block); :func:`score` reads the settled state. The
 success rule, argued from the task and written down before any method was measured:
 
@@ -33,9 +33,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.sim.model import arm_index, body_id, geom_id
-from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_score import DROP_DRIFT_M, LIFT_HEIGHT, TABLE_FORCE_N, pads_touch
+from lfd_sim.tasks.carry_monitor import CarryMonitor
+from lfd_sim.tasks.grasp_score import LIFT_HEIGHT, pads_touch
 from lfd_sim.tasks.peg_scene import BLOCK_HALF, BLOCK_TOP, HOLE_RADIUS, MOUTH_RADIUS, PEG_RADIUS
 
 INSERT_DEPTH = 0.02  # [m] the peg's bottom below the block's top face: inserted
@@ -43,31 +42,14 @@ DROP_FLOOR = BLOCK_TOP + 0.01  # [m] a peg that leaves the grip with its bottom 
 REST_GAP = 0.005  # [m] the peg's lowest point within this of the block's top face: resting on it
 
 
-class PegMonitor:
-    """Watches a rollout (call at every recorded sample): the lift, a drop and collisions."""
+class PegMonitor(CarryMonitor):
+    """Watches a rollout (call at every recorded sample) of the peg: :class:`CarryMonitor` with the peg's
+    bottom face (its body origin), a drop told by its lowest point, the block off limits to the arm."""
 
     def __init__(self, model: mujoco.MjModel) -> None:
-        self.model = model
-        self.peg = body_id(model, "peg")
-        self.pads = np.array([geom_id(model, n) for n in ("pad_left", "pad_right")])
-        self.is_peg = model.geom_bodyid == self.peg  # (ngeom,)
-        self._tcp = int(arm_index(model).tcp)
-        arm = np.isin(model.geom_bodyid, [body_id(model, n) for n in ARM_BODIES])
-        table = np.zeros(model.ngeom, dtype=bool)
-        table[geom_id(model, "table")] = True
-        block = model.geom_bodyid == body_id(model, "block")
-        support = np.outer(self.is_peg, block | table)
-        self._support = support | support.T  # geom pair -> the peg stands on (or in) the block or the table
-        touch = np.outer(arm, block)
-        strike = np.outer(arm, table)
-        # geom pair -> 1: the arm on the block (a collision), 2: an arm link on the table, 0: neither
-        self._pair = (touch | touch.T).astype(np.int8) + 2 * (strike | strike.T).astype(np.int8)
-        self._names = {b: model.body(b).name for b in range(model.nbody)}
-        self.max_held_height = 0.0  # [m] highest bottom of the peg while held by both pads
-        self.max_table_force_n = 0.0  # [N]
-        self.dropped: str | None = None
-        self.collision: str | None = None
-        self._grasp_point: np.ndarray | None = None  # (3,) the tcp in the peg's frame at the lift
+        super().__init__(model, "peg", untouchable=("block",), drop_floor=DROP_FLOOR)
+        self.peg = self.body
+        self.is_peg = self.is_object
 
     def bottom_centre(self, data: mujoco.MjData) -> np.ndarray:
         """The peg's bottom face's centre (3,) [m] (its body origin)."""
@@ -79,44 +61,8 @@ class PegMonitor:
         nz = float(np.clip(data.xmat[self.peg].reshape(3, 3)[2, 2], -1.0, 1.0))
         return float(data.xpos[self.peg][2]) - PEG_RADIUS * np.sqrt(max(0.0, 1.0 - nz * nz))
 
-    def supported(self, data: mujoco.MjData) -> bool:
-        """The peg touches the block or the table in this step's contacts."""
-        g = data.contact.geom  # (ncon, 2)
-        return bool(data.ncon) and bool(self._support[g[:, 0], g[:, 1]].any())
-
-    def __call__(self, data: mujoco.MjData) -> None:
-        self.observe(data)
-
-    def observe(self, data: mujoco.MjData) -> None:
-        """One sample, as ``MjData`` holds it after ``mj_step``."""
-        bottom = float(data.xpos[self.peg][2])
-        held = pads_touch(data, self.pads, self.is_peg) == len(self.pads)
-        tcp = data.site_xpos[self._tcp]
-        rot = data.xmat[self.peg].reshape(3, 3)
-        if (self._grasp_point is not None and self.dropped is None and self.lowest(data) > DROP_FLOOR
-                and not self.supported(data)):
-            drift = float(np.linalg.norm(data.xpos[self.peg] + rot @ self._grasp_point - tcp))
-            if drift > DROP_DRIFT_M:
-                self.dropped = (f"the peg left the grip at t = {data.time:.2f} s with its bottom "
-                                f"{100 * bottom:.1f} cm above the table (grasp point {100 * drift:.1f} cm from the tcp)")
-        if held:
-            self.max_held_height = max(self.max_held_height, bottom)
-            if self._grasp_point is None and bottom >= LIFT_HEIGHT:
-                self._grasp_point = rot.T @ (tcp - data.xpos[self.peg])
-        if data.ncon and self.collision is None:
-            g = data.contact.geom  # (ncon, 2)
-            kind = self._pair[g[:, 0], g[:, 1]]  # (ncon,)
-            f = np.zeros(6)
-            for i in np.flatnonzero(kind):
-                a, b = (self._names[int(self.model.geom_bodyid[k])] for k in g[i])
-                if kind[i] == 1:
-                    self.collision = f"{a} touched {b} at t = {data.time:.2f} s"
-                    break
-                mujoco.mj_contactForce(self.model, data, int(i), f)
-                self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
-                if f[0] > TABLE_FORCE_N:
-                    self.collision = f"{a if b == 'world' else b} struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
-                    break
+    def drop_height(self, data: mujoco.MjData) -> float:
+        return self.lowest(data)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Pick and place's score, from the simulated physical state only.
 
-:class:`PlaceMonitor` watches a rollout at every recorded sample (the cup held by both pads, how high,
+:class:`PlaceMonitor` (:class:`~lfd_sim.tasks.carry_monitor.CarryMonitor`) watches a rollout at every recorded sample (the cup held by both pads, how high,
 a drop in the air, the arm on the table or on an object it must not touch); :func:`score` reads the
 settled state. The success rule, argued from the task before any method was measured:
 
@@ -29,10 +29,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.sim.model import arm_index, body_id, geom_id
-from lfd_sim.tasks.conditions import ARM_BODIES
+from lfd_sim.sim.model import geom_id
+from lfd_sim.tasks.carry_monitor import CarryMonitor
 from lfd_sim.tasks.grasp_scene import CUP_BOTTOM_HALF
-from lfd_sim.tasks.grasp_score import DROP_DRIFT_M, LIFT_HEIGHT, TABLE_FORCE_N, pads_touch
+from lfd_sim.tasks.grasp_score import LIFT_HEIGHT, pads_touch
 from lfd_sim.tasks.pick_place_scene import COASTER_TOP
 
 UPRIGHT_DEG = 10.0  # [deg] largest tilt of a cup set down upright
@@ -42,80 +42,22 @@ REST_SPEED = 0.02  # [m/s] the cup's speed at the end: at rest
 DROP_FLOOR = COASTER_TOP + 0.01  # [m] a cup that leaves the grip with its bottom above this fell
 
 
-class PlaceMonitor:
-    """Watches a rollout (call at every recorded sample). ``untouchable``: bodies the arm must not touch;
-    ``obstacles``: bodies neither the arm nor the cup may touch."""
+class PlaceMonitor(CarryMonitor):
+    """Watches a rollout (call at every recorded sample) of the cup: :class:`CarryMonitor` with the cup's
+    bottom face. ``untouchable``: bodies the arm must not touch; ``obstacles``: bodies neither the arm nor
+    the cup may touch."""
 
     def __init__(self, model: mujoco.MjModel, untouchable: tuple[str, ...] = ("coaster",),
                  obstacles: tuple[str, ...] = ()) -> None:
-        self.model = model
-        self.cup = body_id(model, "cup")
+        super().__init__(model, "cup", untouchable, obstacles, DROP_FLOOR)
+        self.cup = self.body
+        self.is_cup = self.is_object
         self.bottom = geom_id(model, "cup_bottom")
-        self.pads = np.array([geom_id(model, n) for n in ("pad_left", "pad_right")])
-        self.is_cup = model.geom_bodyid == self.cup  # (ngeom,)
-        self._tcp = int(arm_index(model).tcp)
-        arm = np.isin(model.geom_bodyid, [body_id(model, n) for n in ARM_BODIES])
-        table = np.zeros(model.ngeom, dtype=bool)
-        table[geom_id(model, "table")] = True
-        banned = np.isin(model.geom_bodyid, [body_id(model, n) for n in untouchable])
-        ground = banned.copy()
-        ground[geom_id(model, "table")] = True
-        support = np.outer(self.is_cup, ground)
-        self._support = support | support.T  # geom pair -> the cup stands on the table or the coaster
-        wall = np.isin(model.geom_bodyid, [body_id(model, n) for n in obstacles])
-        touch = np.outer(arm, banned) | np.outer(arm | self.is_cup, wall)
-        strike = np.outer(arm, table)
-        # geom pair -> 1: a touch that is a collision, 2: an arm link on the table (either order), 0: neither
-        self._pair = (touch | touch.T).astype(np.int8) + 2 * (strike | strike.T).astype(np.int8)
-        self._names = {b: model.body(b).name for b in range(model.nbody)}
-        self.max_held_height = 0.0  # [m] highest bottom of the cup while held by both pads
-        self.max_table_force_n = 0.0  # [N]
-        self.dropped: str | None = None
-        self.collision: str | None = None
-        self._grasp_point: np.ndarray | None = None  # (3,) the tcp in the cup's frame at the lift
 
     def bottom_height(self, data: mujoco.MjData) -> float:
         """The cup's bottom face's centre above the table [m]."""
         axis = data.xmat[self.cup].reshape(3, 3)[:, 2]
         return float(data.geom_xpos[self.bottom][2] - CUP_BOTTOM_HALF * axis[2])
-
-    def supported(self, data: mujoco.MjData) -> bool:
-        """The cup touches the table or the coaster in this step's contacts."""
-        g = data.contact.geom  # (ncon, 2)
-        return bool(data.ncon) and bool(self._support[g[:, 0], g[:, 1]].any())
-
-    def __call__(self, data: mujoco.MjData) -> None:
-        self.observe(data)
-
-    def observe(self, data: mujoco.MjData) -> None:
-        """One sample, as ``MjData`` holds it after ``mj_step``."""
-        bottom = self.bottom_height(data)
-        held = pads_touch(data, self.pads, self.is_cup) == len(self.pads)
-        tcp = data.site_xpos[self._tcp]
-        rot = data.xmat[self.cup].reshape(3, 3)
-        if self._grasp_point is not None and self.dropped is None and bottom > DROP_FLOOR and not self.supported(data):
-            drift = float(np.linalg.norm(data.xpos[self.cup] + rot @ self._grasp_point - tcp))
-            if drift > DROP_DRIFT_M:
-                self.dropped = (f"the cup left the grip at t = {data.time:.2f} s with its bottom "
-                                f"{100 * bottom:.1f} cm above the table (grasp point {100 * drift:.1f} cm from the tcp)")
-        if held:
-            self.max_held_height = max(self.max_held_height, bottom)
-            if self._grasp_point is None and bottom >= LIFT_HEIGHT:
-                self._grasp_point = rot.T @ (tcp - data.xpos[self.cup])
-        if data.ncon and self.collision is None:
-            g = data.contact.geom  # (ncon, 2)
-            kind = self._pair[g[:, 0], g[:, 1]]  # (ncon,)
-            f = np.zeros(6)
-            for i in np.flatnonzero(kind):
-                a, b = (self._names[int(self.model.geom_bodyid[k])] for k in g[i])
-                if kind[i] == 1:
-                    self.collision = f"{a} touched {b} at t = {data.time:.2f} s"
-                    break
-                mujoco.mj_contactForce(self.model, data, int(i), f)
-                self.max_table_force_n = max(self.max_table_force_n, float(f[0]))
-                if f[0] > TABLE_FORCE_N:
-                    self.collision = f"{a if b == 'world' else b} struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
-                    break
 
 
 @dataclass(frozen=True)
