@@ -8,12 +8,11 @@ their public names are imported here too, so ``lfd_sim.tasks.grasp_empty`` stays
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import Task
 from lfd_sim.tasks.grasp_scene import (BALL_COUNT, CUP_BOTTOM_HALF, CUP_REGION, FIXED_PLACEMENT, NOVELTY,  # noqa: F401
                                        TRASH_INNER_HALF, TRASH_REGION, TRASH_WALL_HEIGHT, Placement, Region,
                                        SceneIds, check_placement, condition_placement, place_objects,
@@ -21,11 +20,12 @@ from lfd_sim.tasks.grasp_scene import (BALL_COUNT, CUP_BOTTOM_HALF, CUP_REGION, 
 from lfd_sim.tasks.grasp_score import (BIN_MASS_KG, BIN_SLIDE_LIMIT_M, BIN_TABLE_FRICTION, DROP_DRIFT_M,  # noqa: F401
                                        LIFT_HEIGHT, POUR_ROLL_START, SUCCESS_FRACTION, TABLE_FORCE_N, GraspMonitor,
                                        GraspScore, GraspScorer, balls_in_trash, score, score_record)
+from lfd_sim.tasks.tabletop import TabletopTask
 
 
 # --- the registered task ---------------------------------------------------------------------------
 
-class GraspEmptyTask(Task):
+class GraspEmptyTask(TabletopTask):
     """Grasp the cup, carry it over the bin, pour the balls, return (Experiment II).
 
     The trials share one set of demonstrations at four placements and are played at new placements
@@ -40,40 +40,21 @@ class GraspEmptyTask(Task):
                      "max_bin_force_n", "max_table_force_n", "cup_xy", "trash_xy")
     regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
     episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling
+    teacher_module = "lfd_sim.teach.grasp_empty"
+    to_placement = staticmethod(condition_placement)
+    to_condition = staticmethod(placement_condition)
+    check_placement = staticmethod(check_placement)
+    fixed_placement = FIXED_PLACEMENT
 
-    def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
-        """The teacher's nominal start posture (0.53 m out, 0.25 m up), fingers open."""
-        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
-
-        return start_posture(self.kinematics(), None)[0], OPEN_GAP
-
-    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: dict[str, Any]) -> None:
+    def prepare_scene(self, model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
         from lfd_sim.teach.grasp_empty import prepare_scene
 
-        prepare_scene(model, data, condition_placement(condition))
+        prepare_scene(model, data, placement)
 
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> GraspScorer:
         from lfd_sim.tasks.grasp_conditions import bin_inner_half
 
         return GraspScorer(model, condition_placement(condition), bin_inner_half(TRASH_INNER_HALF, condition))
-
-    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
-                       conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
-        """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
-        from lfd_sim.teach.grasp_empty import demonstrations
-
-        placements = None if conditions is None else [condition_placement(c) for c in conditions]
-        return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
-
-    def teacher_options(self, level: Any) -> dict[str, Any]:
-        teacher = getattr(level, "teacher", "proficient")
-        return {} if teacher == "proficient" else {"profile": teacher}
-
-    def fixed_condition(self) -> dict[str, Any]:
-        return placement_condition(FIXED_PLACEMENT)
-
-    def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
-        check_placement(condition_placement(condition), allow_outside)
 
     def describe(self, record: dict[str, Any]) -> str:
         return f" ({record['balls_in_trash']}/{record['balls_total']} balls)"
@@ -81,14 +62,6 @@ class GraspEmptyTask(Task):
     def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
         return placement_condition(Placement(np.asarray(objects_xy["cup"], dtype=float),
                                              np.asarray(objects_xy["trash"], dtype=float)))
-
-    def teacher_summary(self, demos: Any) -> str:
-        ok = sum(bool(d.outcome.get("success")) for d in demos.demos)
-        t = demos.teacher
-        if t:  # a profiled teacher keeps its failures out of the set and counts them
-            return (f"teacher {t['profile']}: {len(demos.demos)} kept of {t['attempts']} tries "
-                    f"({len(t['discarded'])} discarded, success {100 * t['teacher_success_rate']:.0f}%)")
-        return f"teacher success {ok}/{len(demos.demos)}"
 
     def conditions(self, n: int, seed: int, demos: Any, level: Any = None) -> list[dict[str, Any]]:
         return self.varied([placement_condition(p) for p in trial_placements(n, seed, True, demos)], seed, level)

@@ -11,21 +11,22 @@ changes only its outline, which the fingers stay above, so a method is told posi
 from __future__ import annotations
 
 import copy
-from typing import Any, Callable
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.base import TrialResult
 from lfd_sim.tasks.peg_scene import (FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
                                      condition_placement, placement_condition, placement_of, prepare_scene,
                                      trial_placements)
 from lfd_sim.tasks.peg_score import PegScore, PegScorer, score_record
+from lfd_sim.tasks.tabletop import TabletopTask
 
 HELD = "peg"  # the body the gripper holds: the level's size, mass and friction knobs act on it
 
 
-class PegInHoleTask(Task):
+class PegInHoleTask(TabletopTask):
     """Grasp the peg from its placement, insert it into the hole of the block at another (placed and
     turned), release, retreat. The trials share one set of demonstrations and are played at new
     placements drawn from the regions; scored from the physical state (:func:`lfd_sim.tasks.peg_score.score`)."""
@@ -38,45 +39,17 @@ class PegInHoleTask(Task):
                      "peg_xy", "block_xy", "block_yaw_rad")
     regions = REGIONS
     episode_seconds = 25.0  # a demonstration lasts 14-18 s, then 1.5 s of settling (as pick-place)
+    teacher_module = "lfd_sim.teach.peg_in_hole"
+    to_placement = staticmethod(condition_placement)
+    to_condition = staticmethod(placement_condition)
+    check_placement = staticmethod(check_placement)
+    prepare_scene = staticmethod(prepare_scene)
+    fixed_placement = FIXED_PLACEMENT
 
-    # --- the scene and the teacher ---------------------------------------------------------------
-    def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
-        """The teacher's nominal start posture (grasp-empty's), fingers open."""
-        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
-
-        return start_posture(self.kinematics(), None)[0], OPEN_GAP
-
-    def placement(self, condition: dict[str, Any]) -> Placement:
-        """The objects' true places in ``condition``."""
-        return condition_placement(condition)
-
-    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: dict[str, Any]) -> None:
-        prepare_scene(model, data, self.placement(condition))
-
+    # --- the scene and trials --------------------------------------------------------------------
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> PegScorer:
         p = self.placement(condition)
         return PegScorer(model, p.peg_xy, p.block_xy, p.block_yaw)
-
-    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
-                       conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
-        """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
-        from lfd_sim.teach.peg_in_hole import demonstrations
-
-        placements = None if conditions is None else [self.placement(c) for c in conditions]
-        return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
-
-    def teacher_options(self, level: Any) -> dict[str, Any]:
-        teacher = getattr(level, "teacher", "proficient")
-        return {} if teacher == "proficient" else {"profile": teacher}
-
-    def teacher_summary(self, demos: Any) -> str:
-        from lfd_sim.tasks.grasp_empty import TASK as GRASP
-
-        return GRASP.teacher_summary(demos)  # the same teachers, counted alike
-
-    # --- trials ----------------------------------------------------------------------------------
-    def fixed_condition(self) -> dict[str, Any]:
-        return placement_condition(FIXED_PLACEMENT)
 
     def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
         """``objects_xy``: each object's (2,) place [m]; the block's may be (x, y, yaw) (3,) [m, m, rad]
@@ -84,9 +57,6 @@ class PegInHoleTask(Task):
         b = np.asarray(objects_xy["block"], dtype=float)
         return placement_condition(Placement(np.asarray(objects_xy["peg"], dtype=float), b[:2],
                                              float(b[2]) if b.size == 3 else 0.0))
-
-    def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
-        check_placement(self.placement(condition), allow_outside)
 
     def describe(self, record: dict[str, Any]) -> str:
         if record.get("depth_m") is None:

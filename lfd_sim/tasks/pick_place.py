@@ -11,19 +11,20 @@ the cup and the coaster; a method that learns the end effector relative to each 
 from __future__ import annotations
 
 import copy
-from typing import Any, Callable
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.base import TrialResult
 from lfd_sim.tasks.pick_place_scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HEIGHT, WALL_REGIONS, WALL_SCENE,
                                             Placement, check_placement, condition_placement, placement_condition,
                                             placement_of, prepare_scene, trial_placements)
 from lfd_sim.tasks.pick_place_score import PlaceScore, PlaceScorer, score_record
+from lfd_sim.tasks.tabletop import TabletopTask
 
 
-class PickPlaceTask(Task):
+class PickPlaceTask(TabletopTask):
     """Grasp the cup from its placement, put it down upright on the coaster at another, release, retreat.
 
     The trials share one set of demonstrations and are played at new placements drawn from the regions;
@@ -41,45 +42,20 @@ class PickPlaceTask(Task):
     obstacles: tuple[str, ...] = ()  # bodies neither the arm nor the cup may touch
     wall = False  # a wall between the cup and the coaster
     push_window_s = (0.5, 13.0)  # [s] grasp-empty's: the approach, grasp, carry and set-down of the shortest demonstration
+    teacher_module = "lfd_sim.teach.pick_place"
+    to_placement = staticmethod(condition_placement)
+    to_condition = staticmethod(placement_condition)
+    check_placement = staticmethod(check_placement)
+    prepare_scene = staticmethod(prepare_scene)
+    fixed_placement = FIXED_PLACEMENT
 
-    # --- the scene and the teacher ---------------------------------------------------------------
-    def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
-        """The teacher's nominal start posture (grasp-empty's), fingers open."""
-        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
-
-        return start_posture(self.kinematics(), None)[0], OPEN_GAP
-
-    def placement(self, condition: dict[str, Any]) -> Placement:
-        """The objects' true places in ``condition``."""
-        return condition_placement(condition)
-
-    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: dict[str, Any]) -> None:
-        prepare_scene(model, data, self.placement(condition))
-
+    # --- the scene and trials --------------------------------------------------------------------
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> PlaceScorer:
         p = self.placement(condition)
         return PlaceScorer(model, p.cup_xy, p.coaster_xy, self.obstacles)
 
-    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
-                       conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
-        """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
-        from lfd_sim.teach.pick_place import demonstrations
-
-        placements = None if conditions is None else [self.placement(c) for c in conditions]
-        return demonstrations(n, seed=seed, progress=progress, placements=placements, wall=self.wall, **teacher)
-
-    def teacher_options(self, level: Any) -> dict[str, Any]:
-        teacher = getattr(level, "teacher", "proficient")
-        return {} if teacher == "proficient" else {"profile": teacher}
-
-    def teacher_summary(self, demos: Any) -> str:
-        from lfd_sim.tasks.grasp_empty import TASK as GRASP
-
-        return GRASP.teacher_summary(demos)  # the same teachers, counted alike
-
-    # --- trials ----------------------------------------------------------------------------------
-    def fixed_condition(self) -> dict[str, Any]:
-        return placement_condition(FIXED_PLACEMENT)
+    def teacher_kwargs(self) -> dict[str, Any]:
+        return {"wall": self.wall}
 
     def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
         """``objects_xy``: each object's (2,) place [m]; the wall's may be its top centre (3,) (a (2,) gets
@@ -90,9 +66,6 @@ class PickPlaceTask(Task):
             wall = w if w.size == 3 else np.append(w, 0.5 * sum(WALL_HEIGHT))
         return placement_condition(Placement(np.asarray(objects_xy["cup"], dtype=float),
                                              np.asarray(objects_xy["coaster"], dtype=float), wall))
-
-    def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
-        check_placement(self.placement(condition), allow_outside)
 
     def describe(self, record: dict[str, Any]) -> str:
         if record.get("offset_m") is None:

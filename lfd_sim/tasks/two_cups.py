@@ -11,20 +11,21 @@ bin, the levels' object knobs and the teacher's profiles are grasp-empty's.
 from __future__ import annotations
 
 import copy
-from typing import Any, Callable
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.base import TrialResult
 from lfd_sim.tasks.grasp_scene import BALL_COUNT, TRASH_INNER_HALF
 from lfd_sim.tasks.two_cups_scene import (CUPS, FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
                                           condition_placement, placement_condition, placement_of, prepare_scene,
                                           trial_placements)
+from lfd_sim.tasks.tabletop import TabletopTask
 from lfd_sim.tasks.two_cups_score import RECORD_FIELDS, CupsScore, CupsScorer, score_record
 
 
-class TwoCupsTask(Task):
+class TwoCupsTask(TabletopTask):
     """Empty both cups into the bin, each set back down upright; played at new placements drawn from
     the regions, scored from the physical state (:func:`lfd_sim.tasks.two_cups_score.score`)."""
 
@@ -36,48 +37,21 @@ class TwoCupsTask(Task):
     regions = REGIONS
     episode_seconds = 50.0  # a demonstration lasts 38-46 s, then 1.5 s of settling
     push_window_s = (0.5, 36.0)  # [s] the shortest demonstration's motion, both cups
+    teacher_module = "lfd_sim.teach.two_cups"
+    to_placement = staticmethod(condition_placement)
+    to_condition = staticmethod(placement_condition)
+    check_placement = staticmethod(check_placement)
+    prepare_scene = staticmethod(prepare_scene)
+    fixed_placement = FIXED_PLACEMENT
 
-    # --- the scene and the teacher ---------------------------------------------------------------
-    def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
-        """The teacher's nominal start posture (grasp-empty's), fingers open."""
-        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
-
-        return start_posture(self.kinematics(), None)[0], OPEN_GAP
-
-    def prepare(self, model: mujoco.MjModel, data: mujoco.MjData, condition: dict[str, Any]) -> None:
-        prepare_scene(model, data, condition_placement(condition))
-
+    # --- the scene and trials --------------------------------------------------------------------
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> CupsScorer:
         from lfd_sim.tasks.grasp_conditions import bin_inner_half
 
         return CupsScorer(model, condition_placement(condition), bin_inner_half(TRASH_INNER_HALF, condition))
 
-    def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
-                       conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
-        """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
-        from lfd_sim.teach.two_cups import demonstrations
-
-        placements = None if conditions is None else [condition_placement(c) for c in conditions]
-        return demonstrations(n, seed=seed, progress=progress, placements=placements, **teacher)
-
-    def teacher_options(self, level: Any) -> dict[str, Any]:
-        teacher = getattr(level, "teacher", "proficient")
-        return {} if teacher == "proficient" else {"profile": teacher}
-
-    def teacher_summary(self, demos: Any) -> str:
-        from lfd_sim.tasks.grasp_empty import TASK as GRASP
-
-        return GRASP.teacher_summary(demos)  # the same teachers, counted alike
-
-    # --- trials ----------------------------------------------------------------------------------
-    def fixed_condition(self) -> dict[str, Any]:
-        return placement_condition(FIXED_PLACEMENT)
-
     def condition_at(self, objects_xy: dict[str, Any]) -> dict[str, Any]:
         return placement_condition(Placement(*(np.asarray(objects_xy[name], dtype=float) for name in REGIONS)))
-
-    def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
-        check_placement(condition_placement(condition), allow_outside)
 
     def describe(self, record: dict[str, Any]) -> str:
         return "".join(f" {name[-1]} {record[f'{name}_balls_in_trash']}/{BALL_COUNT}" for name in CUPS)
