@@ -135,8 +135,31 @@ def test_many_demonstrations_choose_the_medoid_on_coarse_copies_and_agree_with_t
     assert coarse.reference == exact.reference
     np.testing.assert_array_equal(coarse.aligned, exact.aligned)
     monkeypatch.setattr(A, "MEDOID_LENGTH", 40)
-    calls = []
-    monkeypatch.setattr(A, "_dtw_pair", lambda job: calls.append(job.a.shape[0]) or dtw(job.a, job.b))
+    fine, coarse_pairs = [], []
+    batch = A._dtw_batch
+    monkeypatch.setattr(A, "_dtw_pair", lambda job: fine.append(job.a.shape[0]) or dtw(job.a, job.b))
+    monkeypatch.setattr(A, "_dtw_batch", lambda job: coarse_pairs.extend([job.a.shape[1]] * len(job.a)) or batch(job))
     monkeypatch.setattr(A, "EXACT_MEDOID_MAX", 20)
     align(demos, T=50)
-    assert calls.count(40) == 24 * 23 // 2 and len(calls) - calls.count(40) == 23
+    assert coarse_pairs == [40] * (24 * 23 // 2) and len(fine) == 23 and min(fine) > 40
+
+
+def test_batched_distances_are_each_pairs_own_dtw_bit_for_bit() -> None:
+    """dtw_distances (the coarse medoid's sweep of many pairs at once) gives every pair's dtw() distance
+    exactly, for both step patterns, a band and a slope weight; bad input is refused as dtw() refuses it."""
+    from lfd_sim.core.errors import InputError
+    from lfd_sim.learn.dtw import dtw_distances
+
+    rng = np.random.default_rng(3)
+    a, b = np.cumsum(rng.normal(size=(2, 9, 60, 3)), axis=2)
+    for window, eta, pattern in ((None, 1.0, "symmetric"), (6, 1.3, "symmetric"), (None, 0.7, "slope"), (5, 1.0, "slope")):
+        one = [dtw(x, y, window=window, slope_weight=eta, step_pattern=pattern).distance for x, y in zip(a, b)]
+        np.testing.assert_array_equal(dtw_distances(a, b, window, eta, pattern), one)
+    with pytest.raises(InputError, match="window"):
+        dtw_distances(a, b[:, :40], window=3)
+    with pytest.raises(InputError, match="pairs"):
+        dtw_distances(a, b[:4])
+    bad = a.copy()
+    bad[2, 5, 1] = np.nan
+    with pytest.raises(InputError, match="finite"):
+        dtw_distances(bad, b)

@@ -78,11 +78,16 @@ def scene_xml(task: Any, scene: Path, condition: dict[str, Any]) -> str:
     return spec.to_xml()
 
 
-def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str]) -> Path:
-    """Write ``demos`` (of a registered task) to the robomimic HDF5 file ``path``, atomically."""
+def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], replayed: bool = True) -> Path:
+    """Write ``demos`` (of a registered task) to the robomimic HDF5 file ``path``, atomically.
+
+    ``replayed`` False leaves out each demonstration's ``states``, ``rewards`` and ``dones``, which cost a
+    replay through the environment (about 3 s a demonstration): a file to train from (robomimic's
+    ``SequenceDataset`` reads the observations and the actions, which are the same), not one to replay.
+    """
     h5py = _h5py()
     from lfd_sim.envs.gym import gym_id
-    from lfd_sim.envs.rollout import replay
+    from lfd_sim.envs.rollout import replay, replay_actions
     from lfd_sim.sim.model import ASSETS_DIR, MODELS
     from lfd_sim.tasks import get as get_task, names
 
@@ -104,15 +109,18 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str]) -> P
         data.attrs["lfd_sim_format_version"] = FORMAT_VERSION
         total = 0
         for i, demo in enumerate(demos):
-            roll = replay(demos, i)
             g = data.create_group(f"demo_{i}")
             n = len(demo.time)
             g.attrs["num_samples"] = n
             g.attrs["condition"] = json.dumps(conditions[i])
             g.attrs["model_file"] = scene_xml(task, scene, conditions[i])
-            for name, arr in (("states", roll.states), ("actions", roll.actions), ("rewards", roll.rewards),
-                              ("dones", roll.dones)):
-                g.create_dataset(name, data=arr)
+            if replayed:
+                roll = replay(demos, i)
+                for name, arr in (("states", roll.states), ("actions", roll.actions), ("rewards", roll.rewards),
+                                  ("dones", roll.dones)):
+                    g.create_dataset(name, data=arr)
+            else:
+                g.create_dataset("actions", data=replay_actions(demos, i))
             obs = {k: _column(getattr(demo, k)) for k in _OBS}
             obs.update({f"{o}_pos": np.repeat(demo.objects[o][None, :], n, axis=0) for o in demos.object_names})
             for group, shift in (("obs", 0), ("next_obs", 1)):

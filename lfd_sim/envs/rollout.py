@@ -14,7 +14,7 @@ in the last bits).
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import mujoco
 
@@ -51,12 +51,22 @@ def demonstration_actions(demo: Demonstration, model: mujoco.MjModel) -> np.ndar
     return np.vstack([actions, actions[-1:]])  # (T, 6)
 
 
+def _environment(demos: DemonstrationSet, i: int) -> Any:
+    """The task's environment for demonstration ``i`` of ``demos``, at its own placement."""
+    task = get_task(demos.task)
+    condition = task.demonstrated_conditions(demos)[i] if task.objects else task.nominal_condition()
+    return load(task, condition=condition, time_limit=len(demos[i].time) * CONTROL_TIMESTEP + 1.0)
+
+
+def replay_actions(demos: DemonstrationSet, i: int) -> np.ndarray:
+    """(T, 6) the commands :func:`replay` plays for demonstration ``i``, without playing them."""
+    return demonstration_actions(demos[i], _environment(demos, i).physics.model.ptr)
+
+
 def replay(demos: DemonstrationSet, i: int) -> Rollout:
     """Demonstration ``i`` of ``demos`` through its task's environment, at its own placement."""
-    task = get_task(demos.task)
     demo = demos[i]
-    condition = task.demonstrated_conditions(demos)[i] if task.objects else task.nominal_condition()
-    env = load(task, condition=condition, time_limit=len(demo.time) * CONTROL_TIMESTEP + 1.0)
+    env = _environment(demos, i)
     model, data = env.physics.model.ptr, env.physics.data.ptr
     actions = demonstration_actions(demo, model)
     env.task.options = {"joints": demo.joints[0], "gripper": float(actions[0, 5])}

@@ -10,8 +10,10 @@ Method (:func:`align`):
    DTWs; beyond :data:`EXACT_MEDOID_MAX` demonstrations it is chosen on the ``by`` columns
    resampled to :data:`MEDOID_LENGTH` samples (a DTW of 200 x 200 instead of, say, 1800 x 1800:
    80 times cheaper), and only the k - 1 warps to it are computed at the working length. For 200
-   demonstrations that is 19 900 coarse DTWs (about a minute) instead of 19 900 fine ones (about an
-   hour on one core).
+   demonstrations that is 19 900 coarse DTWs instead of 19 900 fine ones (about an hour on one core);
+   they need distances only, so :data:`MEDOID_BATCH` pairs are swept along their anti-diagonals at
+   once (:func:`~lfd_sim.learn.dtw.dtw_distances`, each exactly its own DTW's distance): 23 s for 200
+   demonstrations of 1650 samples on this project's 2-core machine, against about 100 s one pair at a time.
 3. *Warping.* DTW between the reference and each demonstration, on the ``by`` columns
    only. For every reference sample, the demonstration's samples matched to it by the
    warping path are averaged -- all columns, so joints, gripper and Cartesian data stay
@@ -31,12 +33,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.learn.dtw import DTWResult, dtw
+from lfd_sim.learn.dtw import DTWResult, dtw, dtw_distances
+from lfd_sim.learn.mapping import MapFn, map_in_order
 from lfd_sim.learn.resample import as_time, as_trajectory, resample
 
 EXACT_MEDOID_MAX = 20  # demonstrations up to which the medoid is chosen by DTWs at the working length
 MEDOID_LENGTH = 200  # samples per demonstration for choosing the medoid of more than EXACT_MEDOID_MAX
-from lfd_sim.learn.mapping import MapFn, map_in_order
+MEDOID_BATCH = 64  # coarse DTWs swept together (about 20 MB of cost matrices)
 
 __all__ = ["AlignResult", "align"]
 
@@ -160,18 +163,33 @@ def align(
 def _coarse_medoid(keys: NDArray[np.float64], window: int | None, slope_weight: float, step_pattern: str,
                    map_fn: MapFn | None) -> int:
     """The medoid of ``keys`` (k, N, len(by)) by DTW on copies resampled to :data:`MEDOID_LENGTH` samples
-    (a ``window`` scaled alike, at least 1); ties: the lowest index."""
+    (a ``window`` scaled alike, at least 1); ties: the lowest index. The pairs' distances are swept
+    :data:`MEDOID_BATCH` at a time (:func:`~lfd_sim.learn.dtw.dtw_distances`: each exactly its own DTW's)."""
     k, n = keys.shape[0], keys.shape[1]
     m = min(MEDOID_LENGTH, n)
     coarse = np.stack([resample(x, m).values for x in keys])  # (k, m, len(by))
     w = None if window is None else max(1, int(np.ceil(window * m / n)))
-    pairs = [(p, q) for p in range(k) for q in range(p + 1, k)]
-    jobs = [_Pair(coarse[p], coarse[q], w, slope_weight, step_pattern) for p, q in pairs]
+    pairs = np.array([(p, q) for p in range(k) for q in range(p + 1, k)])  # (k (k-1) / 2, 2)
+    jobs = [_Batch(coarse[chunk[:, 0]], coarse[chunk[:, 1]], w, slope_weight, step_pattern)
+            for chunk in np.array_split(pairs, max(1, -(-len(pairs) // MEDOID_BATCH)))]
+    distances = np.concatenate(map_in_order(map_fn, _dtw_batch, jobs))
     totals = np.zeros(k)
-    for (p, q), res in zip(pairs, map_in_order(map_fn, _dtw_pair, jobs)):
-        totals[p] += res.distance
-        totals[q] += res.distance
+    for (p, q), d in zip(pairs, distances):  # in the order of the pairs: the same sums as a double loop
+        totals[p] += d
+        totals[q] += d
     return int(np.argmin(totals))
+
+
+class _Batch(NamedTuple):
+    a: NDArray[np.float64]  # (P, N, len(by))
+    b: NDArray[np.float64]  # (P, N, len(by))
+    window: int | None
+    slope_weight: float
+    step_pattern: str
+
+
+def _dtw_batch(job: _Batch) -> NDArray[np.float64]:
+    return dtw_distances(job.a, job.b, window=job.window, slope_weight=job.slope_weight, step_pattern=job.step_pattern)
 
 
 class _Pair(NamedTuple):

@@ -22,7 +22,7 @@ from scipy.spatial.distance import cdist
 from lfd_sim.core.errors import InputError
 from lfd_sim.learn.resample import as_trajectory
 
-__all__ = ["DTWResult", "dtw", "STEP_PATTERNS"]
+__all__ = ["DTWResult", "dtw", "dtw_distances", "STEP_PATTERNS"]
 
 #: Valid values of ``step_pattern``.
 STEP_PATTERNS = ("symmetric", "slope")
@@ -112,6 +112,71 @@ def dtw(
             ``itakura``, an unknown ``step_pattern``, a bad ``slope_weight``, or a
             local cost of the wrong shape, negative or non-finite.
     """
+    x, y, eta = _validated(a, b, window, slope_weight, step_pattern, itakura)
+    n, m = x.shape[0], y.shape[0]
+    mask = _band_mask(n, m, window, itakura)  # (n, m) bool or None
+    cost = _local_cost(x, y, distance)  # (n, m)
+    if mask is not None:
+        cost = np.where(mask, cost, np.inf)
+
+    cs = _skew(cost)  # (n+m+1, n+1): cs[i+j, i] = d(i, j), 1-based
+    if step_pattern == "symmetric":
+        g = _accumulate_symmetric(cs, n, m, eta, window)
+    else:
+        g = _accumulate_slope(cs, n, m, eta, window)
+    total = float(g[n + m, n])
+    _check_total(total, n, m, window, itakura)
+    if step_pattern == "symmetric":
+        path = _backtrack_symmetric(g, n, m, eta)
+    else:
+        path = _backtrack_slope(g, cs, n, m, eta)
+    cumulative = _unskew(g, n, m) if return_cost else None
+    return DTWResult(total, path, cumulative)
+
+
+def dtw_distances(a: ArrayLike, b: ArrayLike, window: int | None = None, slope_weight: float = 1.0,
+                  step_pattern: str = "symmetric") -> NDArray[np.float64]:
+    """The DTW distances of many pairs of sequences of one shape at once, without their paths.
+
+    ``dtw_distances(a, b, ...)[p]`` is exactly ``dtw(a[p], b[p], ...).distance`` (the same operations on
+    every cell, bit for bit), with the anti-diagonals of all pairs swept together: choosing the medoid
+    of many demonstrations needs only distances (:mod:`lfd_sim.learn.align`).
+
+    Args:
+        a, b: (P, n, D) and (P, m, D): the first and second sequence of each of P pairs.
+        window, slope_weight, step_pattern: as :func:`dtw` (Euclidean local cost, no Itakura band).
+
+    Returns:
+        (P,) distances.
+
+    Raises:
+        InputError: as :func:`dtw`, naming the first pair that fails.
+    """
+    xs, ys = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if xs.ndim != 3 or ys.ndim != 3 or xs.shape[0] != ys.shape[0]:
+        raise InputError(f"a, b: expected (P, n, D) and (P, m, D) arrays of as many pairs, got shapes "
+                         f"{xs.shape} and {ys.shape}")
+    if xs.shape[0] == 0:
+        return np.zeros(0)
+    x, y, eta = _validated(xs[0], ys[0], window, slope_weight, step_pattern, None)
+    if not (np.all(np.isfinite(xs)) and np.all(np.isfinite(ys))):
+        raise InputError("a, b: expected finite values (no NaN or inf)")
+    n, m = x.shape[0], y.shape[0]
+    _band_mask(n, m, window, None)  # validates the window
+    cs = _skew_pairs(xs, ys)  # (n+m+1, n+1, P)
+    if step_pattern == "symmetric":
+        g = _accumulate_symmetric(cs, n, m, eta, window)
+    else:
+        g = _accumulate_slope(cs, n, m, eta, window)
+    totals = g[n + m, n].copy()
+    for total in totals:
+        _check_total(float(total), n, m, window, None)
+    return totals
+
+
+def _validated(a: ArrayLike, b: ArrayLike, window: int | None, slope_weight: float, step_pattern: str,
+               itakura: float | None) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """The two sequences as (n, D) and (m, D) arrays and eta, or the :func:`dtw` error."""
     x = as_trajectory(a, "a")  # (n, D)
     y = as_trajectory(b, "b")  # (m, D)
     n, m = x.shape[0], y.shape[0]
@@ -129,29 +194,15 @@ def dtw(
             f"step_pattern: 'slope' allows local slopes 1/2..2, so lengths n={n}, m={m} cannot be aligned "
             "(expected m-1 <= 2(n-1) and n-1 <= 2(m-1))"
         )
+    return x, y, eta
 
-    mask = _band_mask(n, m, window, itakura)  # (n, m) bool or None
-    cost = _local_cost(x, y, distance)  # (n, m)
-    if mask is not None:
-        cost = np.where(mask, cost, np.inf)
 
-    cs = _skew(cost)  # (n+m+1, n+1): cs[i+j, i] = d(i, j), 1-based
-    if step_pattern == "symmetric":
-        g = _accumulate_symmetric(cs, n, m, eta, window)
-    else:
-        g = _accumulate_slope(cs, n, m, eta, window)
-    total = float(g[n + m, n])
+def _check_total(total: float, n: int, m: int, window: int | None, itakura: float | None) -> None:
     if not np.isfinite(total):
         if window is None and itakura is None:  # unconstrained paths always reach the end
             raise InputError("a, b: the cumulative distance overflowed; expected values of moderate magnitude")
         what = f"window={window}" if window is not None else f"itakura={itakura}"
         raise InputError(f"{what}: the end cell ({n-1}, {m-1}) is unreachable; expected a wider constraint")
-    if step_pattern == "symmetric":
-        path = _backtrack_symmetric(g, n, m, eta)
-    else:
-        path = _backtrack_slope(g, cs, n, m, eta)
-    cumulative = _unskew(g, n, m) if return_cost else None
-    return DTWResult(total, path, cumulative)
 
 
 def _local_cost(x: NDArray[np.float64], y: NDArray[np.float64], distance: LocalCost | None) -> NDArray[np.float64]:
@@ -207,6 +258,20 @@ def _skew(c: NDArray[np.float64]) -> NDArray[np.float64]:
     return flat.reshape(n + m + 1, n + 1)
 
 
+def _skew_pairs(xs: NDArray[np.float64], ys: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`_skew` of the Euclidean cost matrix of each pair ``(xs[p], ys[p])``, the pairs on a trailing
+    axis: ``S[i + j, i, p] = C_p[i-1, j-1]``, (n+m+1, n+1, P). Cell (k, i, p) sits at ``(k (n+1) + i) P + p``
+    in the flat buffer, with 0-based ``i', j'`` at ``(2n+3) P + i' (n+2) P + j' (n+1) P + p``."""
+    count, n, m = xs.shape[0], xs.shape[1], ys.shape[1]
+    flat = np.full((n + m + 1) * (n + 1) * count, np.inf)
+    step = flat.itemsize
+    view = as_strided(flat[(2 * n + 3) * count :], shape=(n, m, count),
+                      strides=((n + 2) * count * step, (n + 1) * count * step, step))
+    for p in range(count):
+        view[:, :, p] = cdist(xs[p], ys[p], "euclidean")
+    return flat.reshape(n + m + 1, n + 1, count)
+
+
 def _unskew(g: NDArray[np.float64], n: int, m: int) -> NDArray[np.float64]:
     """Inverse of :func:`_skew`: the (n, m) matrix of 1-based cells (1..n, 1..m)."""
     step = g.itemsize
@@ -223,16 +288,17 @@ def _rows(k: int, n: int, m: int, first: int, window: int | None) -> tuple[int, 
 
 
 def _accumulate_symmetric(cs: NDArray[np.float64], n: int, m: int, eta: float, window: int | None) -> NDArray[np.float64]:
-    """Eqs. 3.13-3.16 along anti-diagonals; returns skewed gamma (n+m+1, n+1)."""
+    """Eqs. 3.13-3.16 along anti-diagonals; returns skewed gamma (n+m+1, n+1, ...). Trailing axes of ``cs``
+    are independent pairs (contiguous per cell), each computed with exactly the operations of a single one."""
     g = np.full(cs.shape, np.inf)
-    d_row = cs[np.arange(2, m + 2), 1]  # (m,) first row of C
-    d_col = cs[np.arange(2, n + 2), np.arange(1, n + 1)]  # (n,) first column of C
+    d_row = cs[np.arange(2, m + 2), 1]  # (m, ...) first row of C
+    d_col = cs[np.arange(2, n + 2), np.arange(1, n + 1)]  # (n, ...) first column of C
     if window is not None:  # the band is applied here and by _rows, not by masking C
         d_row[window + 1 :] = np.inf
         d_col[window + 1 :] = np.inf
-    g[np.arange(2, m + 2), 1] = np.cumsum(d_row)  # Eq. 3.13: gamma(1, j)
-    g[np.arange(2, n + 2), np.arange(1, n + 1)] = np.cumsum(d_col)  # Eq. 3.14: gamma(i, 1)
-    tmp = np.empty(n + 1)
+    g[np.arange(2, m + 2), 1] = np.cumsum(d_row, axis=0)  # Eq. 3.13: gamma(1, j)
+    g[np.arange(2, n + 2), np.arange(1, n + 1)] = np.cumsum(d_col, axis=0)  # Eq. 3.14: gamma(i, 1)
+    tmp = np.empty((n + 1,) + cs.shape[2:])
     for k in range(4, n + m + 1):
         lo, hi = _rows(k, n, m, 2, window)
         if lo >= hi:
@@ -248,10 +314,11 @@ def _accumulate_symmetric(cs: NDArray[np.float64], n: int, m: int, eta: float, w
 
 
 def _accumulate_slope(cs: NDArray[np.float64], n: int, m: int, eta: float, window: int | None) -> NDArray[np.float64]:
-    """Step pattern of Figure 3.7b along anti-diagonals; returns skewed gamma."""
+    """Step pattern of Figure 3.7b along anti-diagonals; returns skewed gamma (leading axes as
+    :func:`_accumulate_symmetric`'s)."""
     g = np.full(cs.shape, np.inf)
     g[2, 1] = cs[2, 1]  # gamma(1, 1) = d(1, 1)
-    tmp = np.empty(n + 1)
+    tmp = np.empty((n + 1,) + cs.shape[2:])
     for k in range(4, n + m + 1):
         lo, hi = _rows(k, n, m, 2, window)
         if lo >= hi:

@@ -224,12 +224,14 @@ def _config(path: Path, keys: list[str], settings: BCSettings, seed: int) -> Any
 
 
 def _export(demos: Any, path: Path) -> ActionScaling:
-    """lfd_sim's robomimic export of ``demos`` to ``path``, its actions then scaled for tanh in place."""
+    """lfd_sim's robomimic export of ``demos`` to ``path``, its actions then scaled for tanh in place; without
+    the replayed states, which training does not read (they cost a replay of every demonstration: about
+    ten minutes for 200)."""
     import h5py
 
-    from lfd_sim.data.export import export
+    from lfd_sim.data.robomimic import export_robomimic
 
-    export(demos, "robomimic", path)
+    export_robomimic(demos, path, replayed=False)
     with h5py.File(path, "r+") as f:
         names = sorted(f["data"].keys(), key=lambda n: int(n.split("_")[1]))
         raw = {n: f[f"data/{n}/actions"][()] for n in names}  # each (T_i, 6)
