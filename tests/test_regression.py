@@ -61,12 +61,12 @@ def test_joint_only_fails_when_objects_move(grasp):
 
 # --- every condition level (issue 13) at 5 trials of the thesis method ------------------------------
 # Measured over 5 demonstration sets on the pads at solref 0.01 (docs/results/discrimination.md):
-# nominal 50/50, hard 14/30 (47%; set 0, whose trials 0-4 run here, 2 of 5). realistic was not rerun
-# over sets: 46/50 at seed 0 on the old pads. The 5 trials here are trials 0-4 of set 0 (the same seed
+# nominal 50/50, realistic 26/30 (87%; set 0 5 of 6), hard 14/30 (47%; set 0, whose trials 0-4 run
+# here, 2 of 5). The 5 trials here are trials 0-4 of set 0 (the same seed
 # gives the same conditions). Asserted: within LEVEL_MARGIN of the measured rate; the binomial SD of a
 # rate on 5 trials is up to 22 points, so a margin of 35 points fails on a broken level (or one that
 # became trivial) rather than on chance.
-LEVEL_RATES = {"nominal": 1.0, "realistic": 0.92, "hard": 0.47}
+LEVEL_RATES = {"nominal": 1.0, "realistic": 0.87, "hard": 0.47}
 LEVEL_MARGIN = 0.35
 
 
