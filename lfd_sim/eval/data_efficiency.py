@@ -35,6 +35,9 @@ from lfd_sim.tasks.conditions import Level
 
 COUNTS = (1, 3, 10, 30, 100, 200)  # log-spaced from 1 to 200 (about half a decade apart)
 METHODS = ("full", "task-only", "gmr", "examples.dmp:learn", "bc", "bc-rnn")
+# Sets from which the table and the figure give the interval over sets; with fewer, Korn-Graubard's
+# interval has one degree of freedom and spans 0-100%, so they give each set's rate instead.
+MIN_SETS_FOR_INTERVAL = 3
 MAX_COUNT = 1000
 
 
@@ -293,7 +296,8 @@ def markdown(found: dict[str, Any]) -> str:
              f"{found['demo_sets']} demonstration sets x {found['trials']} placements per set, seed {found['seed']}; "
              "the sets of n demonstrations are the first n of each set's largest.", ""]
     for level, by_n in found["results"].items():
-        lines += [f"## {level}: success (95% over sets)", "", "| method | " + " | ".join(counts) + " |",
+        what = "95% over sets" if found["demo_sets"] >= MIN_SETS_FOR_INTERVAL else "each set's rate"
+        lines += [f"## {level}: success ({what})", "", "| method | " + " | ".join(counts) + " |",
                   "|---|" + "---|" * len(counts)]
         for m in found["methods"]:
             row = []
@@ -306,8 +310,12 @@ def markdown(found: dict[str, Any]) -> str:
                     row.append("cannot learn")
                     continue
                 lo, hi = c["interval95"]
-                p = f", p={c['cmh_p']:.2g}" if "cmh_p" in c else ""
-                row.append(f"{c['successes']}/{c['n']} ({_pct(lo)}-{_pct(hi)}){p}")
+                base = by_n.get(n, {}).get("full")
+                compared = "cmh_p" in c and not (base is not None and cannot_learn(base))  # no p against a method that cannot learn
+                p = f", p={c['cmh_p']:.2g}" if compared else ""
+                spread = (f"{_pct(lo)}-{_pct(hi)}" if found["demo_sets"] >= MIN_SETS_FOR_INTERVAL else
+                          "per set " + ", ".join(_pct(r) for r in c["per_set"]))
+                row.append(f"{c['successes']}/{c['n']} ({spread}){p}")
             lines.append(f"| {m} | " + " | ".join(row) + " |")
         lines += ["", f"## {level}: cost (learn per set / play per trial, seconds)", "",
                   "| method | " + " | ".join(counts) + " |", "|---|" + "---|" * len(counts)]

@@ -224,10 +224,16 @@ def plot_placements(records: list[dict[str, Any]], objects: tuple[str, ...], pat
 
 
 def plot_data_efficiency(found: dict[str, Any], path: Path) -> Path:
-    """Success against the number of demonstrations (log scale), a panel per level: each method's rate
-    with its 95% interval over demonstration sets (:mod:`lfd_sim.eval.data_efficiency`)."""
+    """Success against the number of demonstrations (log scale), a panel per level: each method's rate over
+    sets and placements, each set's rate as a small mark, and from
+    :data:`~lfd_sim.eval.data_efficiency.MIN_SETS_FOR_INTERVAL` sets on
+    the 95% interval over sets (:mod:`lfd_sim.eval.data_efficiency`); fewer sets give an interval over
+    sets that spans 0-100% (Korn-Graubard with one degree of freedom), which would hide the marks."""
+    from lfd_sim.eval.data_efficiency import MIN_SETS_FOR_INTERVAL
+
     levels = list(found["results"])
     methods = found["methods"]
+    bars = found["demo_sets"] >= MIN_SETS_FOR_INTERVAL
     fig, axes = subplots(1, len(levels), figsize=(4.8 * len(levels), 3.6), squeeze=False, sharey=True)
     for ax, level in zip(axes[0], levels):
         by_n = found["results"][level]
@@ -239,13 +245,19 @@ def plot_data_efficiency(found: dict[str, Any], path: Path) -> Path:
                 continue
             x = np.array([n for n, _ in cells]) * (1 + 0.04 * (j - (len(methods) - 1) / 2))  # side by side
             rate = np.array([c["rate"] for _, c in cells])
-            lo = np.array([c["interval95"][0] for _, c in cells])
-            hi = np.array([c["interval95"][1] for _, c in cells])
-            ax.errorbar(x, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), marker="o", ms=4, capsize=2,
-                        label=m.split(":")[0])
+            if bars:
+                lo = np.array([c["interval95"][0] for _, c in cells])
+                hi = np.array([c["interval95"][1] for _, c in cells])
+                line = ax.errorbar(x, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), marker="o", ms=4,
+                                   capsize=2, label=m.split(":")[0])[0]
+            else:
+                (line,) = ax.plot(x, rate, marker="o", ms=4, label=m.split(":")[0])
+            for xi, (_, c) in zip(x, cells):
+                ax.plot([xi] * len(c["per_set"]), c["per_set"], ls="none", marker="_", ms=7, color=line.get_color(),
+                        alpha=0.6)
         ax.set_xscale("log")
         ax.set(xlabel="demonstrations", title=f"{found['task']}, {level}", ylim=(-0.05, 1.05))
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("success (95% over sets)")
+    axes[0][0].set_ylabel("success (95% over sets)" if bars else "success (marks: each set)")
     axes[0][-1].legend(fontsize=7, loc="best")
     return save(fig, path)
