@@ -1,7 +1,8 @@
 """Speed of lfd_sim.dtw and lfd_sim.align next to established DTW libraries.
 
-Times ``dtw`` on 100 x 100 and 1000 x 1000 sequences with 9 dimensions and ``align`` on
-4 demonstrations of 1000 samples x 9 dimensions, and, measured in the same run when
+Times ``dtw`` on 100 x 100 and 1000 x 1000 sequences with 9 dimensions, ``align`` on
+4 demonstrations of 1000 samples x 9 dimensions, the coarse medoid's distances of 64 pairs
+(``dtw`` one at a time against ``dtw_distances`` swept together), and, measured in the same run when
 installed, dtaidistance's C implementation (``dtw_ndim.distance``) and dtw-python
 (``dtw(..., step_pattern="symmetric1")``). Prints a Markdown table and writes it with
 the machine's description to benchmarks/RESULTS_dtw.md.
@@ -77,6 +78,21 @@ def bench_align(repeats: int, rng: np.random.Generator) -> list[str]:
     return [f"| align 4 x 1000x9 (medoid: 6 DTWs) | lfd_sim.align | {t * 1e3:.2f} | - | reference = {res.reference} |"]
 
 
+def bench_medoid(repeats: int, rng: np.random.Generator, pairs: int = 64) -> list[str]:
+    """The coarse medoid's work: distances of many 200 x 200 x 5 pairs, one DTW at a time and swept together."""
+    from lfd_sim.learn.align import MEDOID_LENGTH
+    from lfd_sim.learn.dtw import dtw_distances
+
+    a, b = np.cumsum(rng.standard_normal((2, pairs, MEDOID_LENGTH, 5)), axis=2)
+    t_one, one = best_time(lambda: [lfd_sim.dtw(x, y).distance for x, y in zip(a, b)], repeats, warmup=True)
+    t_all, swept = best_time(lambda: dtw_distances(a, b), repeats, warmup=True)
+    same = "the same bit for bit" if np.array_equal(swept, one) else "DIFFER"
+    case = f"medoid {pairs} pairs {MEDOID_LENGTH}x{MEDOID_LENGTH}x5"
+    return [f"| {case} | lfd_sim.dtw, one pair at a time (distance + path) | {t_one * 1e3:.2f} | 1.00 | - |",
+            f"| {case} | lfd_sim.learn.dtw.dtw_distances, swept together (distances) | {t_all * 1e3:.2f} | "
+            f"{t_all / t_one:.2f} | {same} |"]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="timed calls per case (best is reported)")
@@ -86,6 +102,7 @@ def main() -> None:
     rows += bench_pair(100, 9, args.repeats, rng)
     rows += bench_pair(1000, 9, args.repeats, rng)
     rows += bench_align(args.repeats, rng)
+    rows += bench_medoid(args.repeats, rng)
     table = "\n".join(rows)
     print(table)
     versions = [f"python {platform.python_version()}", f"numpy {np.__version__}"]
