@@ -39,7 +39,7 @@ from lfd_sim.learn.resample import as_time, as_trajectory, resample
 
 EXACT_MEDOID_MAX = 20  # demonstrations up to which the medoid is chosen by DTWs at the working length
 MEDOID_LENGTH = 200  # samples per demonstration for choosing the medoid of more than EXACT_MEDOID_MAX
-MEDOID_BATCH = 64  # coarse DTWs swept together (about 20 MB of cost matrices)
+MEDOID_BATCH = 64  # coarse DTWs swept together (at 200 samples 41 MB of skewed costs and as much of their sums)
 
 __all__ = ["AlignResult", "align"]
 

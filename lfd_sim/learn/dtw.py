@@ -314,8 +314,8 @@ def _accumulate_symmetric(cs: NDArray[np.float64], n: int, m: int, eta: float, w
 
 
 def _accumulate_slope(cs: NDArray[np.float64], n: int, m: int, eta: float, window: int | None) -> NDArray[np.float64]:
-    """Step pattern of Figure 3.7b along anti-diagonals; returns skewed gamma (leading axes as
-    :func:`_accumulate_symmetric`'s)."""
+    """Step pattern of Figure 3.7b along anti-diagonals; returns skewed gamma (trailing axes of
+    independent pairs as :func:`_accumulate_symmetric`'s)."""
     g = np.full(cs.shape, np.inf)
     g[2, 1] = cs[2, 1]  # gamma(1, 1) = d(1, 1)
     tmp = np.empty((n + 1,) + cs.shape[2:])

@@ -48,18 +48,16 @@ class PegMonitor(CarryMonitor):
 
     def __init__(self, model: mujoco.MjModel) -> None:
         super().__init__(model, "peg", untouchable=("block",), drop_floor=DROP_FLOOR)
-        self.peg = self.body
-        self.is_peg = self.is_object
 
     def bottom_centre(self, data: mujoco.MjData) -> np.ndarray:
         """The peg's bottom face's centre (3,) [m] (its body origin)."""
-        return data.xpos[self.peg].copy()
+        return data.xpos[self.body].copy()
 
     def lowest(self, data: mujoco.MjData) -> float:
         """The height [m] of the peg's lowest point: its bottom face's rim where it leans (the centre
         rises by up to the radius as a peg tips over its edge)."""
-        nz = float(np.clip(data.xmat[self.peg].reshape(3, 3)[2, 2], -1.0, 1.0))
-        return float(data.xpos[self.peg][2]) - PEG_RADIUS * np.sqrt(max(0.0, 1.0 - nz * nz))
+        nz = float(np.clip(data.xmat[self.body].reshape(3, 3)[2, 2], -1.0, 1.0))
+        return float(data.xpos[self.body][2]) - PEG_RADIUS * np.sqrt(max(0.0, 1.0 - nz * nz))
 
     def drop_height(self, data: mujoco.MjData) -> float:
         return self.lowest(data)
@@ -90,12 +88,12 @@ def final_state(data: mujoco.MjData, monitor: PegMonitor, block_xy: np.ndarray,
     """What the end of a rollout says: released, depth [m], offset [m], tilt [deg], whether the peg rests
     on the block's top face (its lowest point within :data:`REST_GAP` of it, over the block's outline)."""
     bottom = monitor.bottom_centre(data)
-    nz = float(np.clip(data.xmat[monitor.peg].reshape(3, 3)[2, 2], -1.0, 1.0))
+    nz = float(np.clip(data.xmat[monitor.body].reshape(3, 3)[2, 2], -1.0, 1.0))
     lowest = monitor.lowest(data)
     rel = bottom[:2] - np.asarray(block_xy, dtype=float)
     c, s = np.cos(block_yaw), np.sin(block_yaw)
     local = np.array([[c, s], [-s, c]]) @ rel  # into the block's frame
-    return {"released": pads_touch(data, monitor.pads, monitor.is_peg) == 0,
+    return {"released": pads_touch(data, monitor.pads, monitor.is_object) == 0,
             "depth_m": float(BLOCK_TOP - bottom[2]), "offset_m": float(np.linalg.norm(rel)),
             "tilt_deg": float(np.rad2deg(np.arccos(nz))),
             "on_block": bool(abs(lowest - BLOCK_TOP) <= REST_GAP and np.all(np.abs(local) <= BLOCK_HALF + PEG_RADIUS))}

@@ -50,13 +50,11 @@ class PlaceMonitor(CarryMonitor):
     def __init__(self, model: mujoco.MjModel, untouchable: tuple[str, ...] = ("coaster",),
                  obstacles: tuple[str, ...] = ()) -> None:
         super().__init__(model, "cup", untouchable, obstacles, DROP_FLOOR)
-        self.cup = self.body
-        self.is_cup = self.is_object
         self.bottom = geom_id(model, "cup_bottom")
 
     def bottom_height(self, data: mujoco.MjData) -> float:
         """The cup's bottom face's centre above the table [m]."""
-        axis = data.xmat[self.cup].reshape(3, 3)[:, 2]
+        axis = data.xmat[self.body].reshape(3, 3)[:, 2]
         return float(data.geom_xpos[self.bottom][2] - CUP_BOTTOM_HALF * axis[2])
 
 
@@ -82,14 +80,14 @@ def final_state(model: mujoco.MjModel, data: mujoco.MjData, monitor: PlaceMonito
                 coaster_xy: np.ndarray) -> dict[str, float | bool]:
     """What the end of a rollout says: released, tilt [deg], offset [m], the lowest point's gap [m] to
     the coaster's top or the table (whichever is nearer) and the cup's speed [m/s]."""
-    rot = data.xmat[monitor.cup].reshape(3, 3)
+    rot = data.xmat[monitor.body].reshape(3, 3)
     nz = float(np.clip(rot[2, 2], -1.0, 1.0))
     radius = float(model.geom_size[monitor.bottom][0])
     lowest = monitor.bottom_height(data) - radius * np.sqrt(max(0.0, 1.0 - nz * nz))
-    dof = int(model.jnt_dofadr[model.body_jntadr[monitor.cup]])
-    return {"released": pads_touch(data, monitor.pads, monitor.is_cup) == 0,
+    dof = int(model.jnt_dofadr[model.body_jntadr[monitor.body]])
+    return {"released": pads_touch(data, monitor.pads, monitor.is_object) == 0,
             "tilt_deg": float(np.rad2deg(np.arccos(nz))),
-            "offset_m": float(np.linalg.norm(data.xpos[monitor.cup][:2] - np.asarray(coaster_xy, dtype=float))),
+            "offset_m": float(np.linalg.norm(data.xpos[monitor.body][:2] - np.asarray(coaster_xy, dtype=float))),
             "gap_m": float(min(abs(lowest - COASTER_TOP), abs(lowest))),
             "speed_m_s": float(np.linalg.norm(data.qvel[dof:dof + 3]))}
 
