@@ -60,3 +60,44 @@ def recorded(tmp_path_factory):
         return path
 
     return get
+
+
+# A demonstration longer than this is cut to its first FORMAT_SECONDS where a test checks the generic code
+# (an environment's stepping, an export's layout and replay, a plan's record) rather than the task: the
+# same code runs on every step, and two-cups' 41 s rollout (both cups, a scene 2x slower to step than
+# grasp-empty's) cost the suite 3 minutes of a core there. Its first 20 s grasp, pour and set down cup a
+# (the hand opens at 16 s); every other task's demonstration is shorter (grasp-empty's 16 s) and whole.
+FORMAT_SECONDS = 20.0
+
+
+def _first_seconds(demos, seconds: float = FORMAT_SECONDS):
+    """``demos`` with every demonstration cut to its samples at ``time <= time[0] + seconds`` (its outcome
+    and objects kept: they say what the whole demonstration did)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    def cut(d):
+        n = int(np.searchsorted(d.time, d.time[0] + seconds, side="right"))
+        if n >= len(d.time):
+            return d
+        return replace(d, **{k: None if getattr(d, k) is None else getattr(d, k)[:n]
+                             for k in ("time", "joints", "gripper", "tcp_pos", "tcp_quat")})
+
+    return replace(demos, demos=tuple(cut(d) for d in demos.demos))
+
+
+
+@pytest.fixture(scope="session")
+def format_demo(recorded):
+    """``format_demo(task)``: the first of ``recorded(task, 2, 2)`` alone (the teacher draws each
+    demonstration from its own seed: it is ``demonstrations(1, seed=2)``), cut to :data:`FORMAT_SECONDS`."""
+    from dataclasses import replace
+
+    from lfd_sim.data.demofile import load_demonstrations
+
+    def get(name: str):
+        both = load_demonstrations(recorded(name, 2, 2))
+        return _first_seconds(replace(both, demos=both.demos[:1]))
+
+    return get

@@ -6,13 +6,10 @@ environment holds each 100 Hz action for its 5 physics steps while playback move
 every step.
 """
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from lfd_sim import InputError, tasks
-from lfd_sim.data.demofile import load_demonstrations
 from lfd_sim.sim.plan import Plan, servo_trajectory
 
 envs = pytest.importorskip("lfd_sim.envs")
@@ -85,10 +82,9 @@ def test_bad_input_names_the_choices():
 
 
 @pytest.mark.parametrize("name", TASKS)
-def test_a_demonstration_played_through_the_environment_reproduces_playback(name, recorded):
+def test_a_demonstration_played_through_the_environment_reproduces_playback(name, format_demo):
     task = tasks.get(name)
-    both = load_demonstrations(recorded(name, 2, 2))  # the registry tests' set; its first demonstration alone
-    demos = dataclasses.replace(both, demos=both.demos[:1])
+    demos = format_demo(name)  # the registry tests' first demonstration (two-cups': its first 20 s)
     d = demos[0]
     plan = Plan(d.time, d.joints, d.gripper)
     condition = task.demonstrated_conditions(demos)[0] if task.objects else task.nominal_condition()

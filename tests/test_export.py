@@ -15,13 +15,10 @@ from lfd_sim.data.export import FORMATS, export, import_  # noqa: E402
 
 
 @pytest.fixture(scope="module", params=tasks.names())
-def demos(request, recorded):
-    """The first of the registry tests' two demonstrations of the task (seed 2; the teacher draws each
-    demonstration from its own seed, so it is ``demonstrations(1, seed=2)``)."""
-    from dataclasses import replace
-
-    both = load_demonstrations(recorded(request.param, 2, 2))
-    return replace(both, demos=both.demos[:1])
+def demos(request, format_demo):
+    """The first of the registry tests' two demonstrations of the task (``demonstrations(1, seed=2)``;
+    two-cups': its first 20 s, conftest's FORMAT_SECONDS)."""
+    return format_demo(request.param)
 
 
 @pytest.fixture(scope="module")
@@ -172,8 +169,8 @@ def test_lerobot_round_trip_and_layout(demos, tmp_path):
 
 
 # The command line and a folder exported over are the generic code, whatever the task: checked on a task
-# without objects and one with (every task's own export is checked above; a two-cups export replays a
-# 45 s rollout, so these do not run over the registry).
+# without objects and one with (every task's own export is checked above, so these do not run over the
+# registry).
 @pytest.mark.parametrize("name", ["figure-eight", "pick-place"])
 def test_an_export_over_a_folder_replaces_it_whole(name, recorded, tmp_path):
     from dataclasses import replace

@@ -41,9 +41,13 @@ def grasp():
 
 
 def test_grasp_and_empty_success_rate_on_new_placements(grasp):
+    from lfd_sim.tasks.conditions import level
+
     task, demos, policy = grasp
     assert all(d.outcome["success"] for d in demos.demos)
-    records = [play_trial(task, GPPlanner(policy), c, demos) for c in task.conditions(10, 0, demos)]
+    conditions = task.conditions(10, 0, demos)
+    assert conditions[:5] == task.conditions(5, 0, demos, level("nominal"))  # the nominal level's trials 0-4
+    records = [play_trial(task, GPPlanner(policy), c, demos) for c in conditions]
     rate = np.mean([r["success"] for r in records])
     assert rate >= GRASP_FLOOR, [(r["failure"], r["detail"]) for r in records if not r["success"]]
     # held by friction: every success lifted the cup at least 5 cm while both pads touched it
@@ -59,14 +63,15 @@ def test_joint_only_fails_when_objects_move(grasp):
     assert rates["joint+task"] > rates["joint"]
 
 
-# --- every condition level (issue 13) at 5 trials of the thesis method ------------------------------
+# --- the condition levels (issue 13) at 5 trials of the thesis method -------------------------------
 # Measured over 5 demonstration sets on the pads at solref 0.01 (docs/results/discrimination.md):
 # nominal 50/50, realistic 26/30 (87%; set 0 5 of 6), hard 14/30 (47%; set 0, whose trials 0-4 run
 # here, 2 of 5). The 5 trials here are trials 0-4 of set 0 (the same seed
 # gives the same conditions). Asserted: within LEVEL_MARGIN of the measured rate; the binomial SD of a
 # rate on 5 trials is up to 22 points, so a margin of 35 points fails on a broken level (or one that
-# became trivial) rather than on chance.
-LEVEL_RATES = {"nominal": 1.0, "realistic": 0.87, "hard": 0.47}
+# became trivial) rather than on chance. Nominal is the grasp regression above: its conditions are the
+# nominal level's (the first 5 of its 10 are this test's 5 at nominal), so it does not run twice.
+LEVEL_RATES = {"realistic": 0.87, "hard": 0.47}
 LEVEL_MARGIN = 0.35
 
 
@@ -85,8 +90,7 @@ def test_every_level_keeps_its_measured_rate(name, tmp_path):
     from lfd_sim.data.demofile import load_demonstrations
 
     teacher = load_demonstrations(tmp_path / "demos.npz").task_params.get("teacher")
-    if name != "nominal":  # a profiled teacher keeps its failures out and records them
-        assert teacher["profile"] == lv.teacher and teacher["attempts"] >= 4
+    assert teacher["profile"] == lv.teacher and teacher["attempts"] >= 4  # a profiled teacher keeps its failures out
 
 
 # --- peg in hole: the thesis method at nominal -----------------------------------------------------

@@ -55,7 +55,7 @@ def test_a_task_learns_and_runs_a_trial_deterministically(name, tmp_path, record
 
 
 @pytest.mark.parametrize("name", tasks.names())
-def test_a_played_plan_keeps_the_scorers_verdict_and_the_methods_note_beside_it(name, recorded):
+def test_a_played_plan_keeps_the_scorers_verdict_and_the_methods_note_beside_it(name, recorded, format_demo):
     """A plan that says it misses a target and was clipped is played and scored like any other: the
     record's failure and detail are the scorer's (what the physics did), the method's account is
     ``method_note`` beside them, never in their place."""
@@ -65,7 +65,9 @@ def test_a_played_plan_keeps_the_scorers_verdict_and_the_methods_note_beside_it(
     demos = None if task.trial_demonstrations else load_demonstrations(recorded(name, 2, 2))
     condition = task.conditions(1, 2, 2 if task.trial_demonstrations else demos)[0]
     demos = task.trial_demos(condition) if task.trial_demonstrations else demos
-    d = demos.demos[0]  # replayed as it was recorded: at a new placement the grasp fails
+    # the first demonstration (two-cups': its first 20 s), replayed as it was recorded: at a new placement
+    # the grasp fails
+    d = demos.demos[0] if task.trial_demonstrations else format_demo(name).demos[0]
     plain = task.play(Plan(d.time, d.joints, d.gripper), condition, demos).record
     noted = task.play(Plan(d.time, d.joints, d.gripper, unreachable="cup target missed by 12 mm along x at step 37",
                            clipped=3), condition, demos).record

@@ -180,18 +180,23 @@ def test_a_level_draws_each_objects_perception_and_keeps_the_bin_clear_of_both_c
 
 # --- one end-to-end regression row: the thesis method at nominal ------------------------------------
 # Measured (docs/tasks/two-cups.md): full at nominal 4/4 over 2 demonstration sets of 4 demonstrations
-# (2 trials each; task-only also 4/4, gmr and joint-only 0/4). Here: set 0 (seed 0) and its 2 trials, which
-# the measurement includes. Asserted: at least FULL_NOMINAL_FLOOR of them, a margin of 50 points under the
-# measured 100%: on 2 trials one unlucky placement must not fail CI, both failing is a broken pipeline (a
-# two-cups trial costs about 25 s of one core, so 2 trials and 4 demonstrations are the row's budget).
+# (2 trials each; task-only also 4/4, gmr and joint-only 0/4); and 4/4 on trials 0-3 of seed 2 learnt
+# from the registry tests' two demonstrations (conftest's ``recorded("two-cups", 2, 2)``, the set this row
+# reads, so the suite records two-cups' 41 s demonstrations once: `experiments/evaluate.py --task
+# two-cups --methods full --trials 4 --seed 2 --demos that.npz`). Here: its trials 0 and 1. Asserted: at
+# least FULL_NOMINAL_FLOOR of them, a margin of 50 points under the measured 100%: on 2 trials one unlucky
+# placement must not fail CI, both failing is a broken pipeline (a two-cups trial costs about 20 s of one
+# core, so 2 trials are the row's budget).
 FULL_NOMINAL_FLOOR = 0.5
 
 
 @pytest.mark.slow
-def test_full_at_nominal_keeps_its_measured_rate(tmp_path):
+@pytest.mark.filterwarnings("ignore:only 2 demonstrations")
+def test_full_at_nominal_keeps_its_measured_rate(tmp_path, recorded):
     from lfd_sim.eval.harness import EvalConfig, evaluate
 
-    result = evaluate(EvalConfig(task="two-cups", methods=("full",), trials=2, seed=0, demos=4, workers=1),
+    demos = str(recorded("two-cups", 2, 2))
+    result = evaluate(EvalConfig(task="two-cups", methods=("full",), trials=2, seed=2, demos=demos, workers=1),
                       tmp_path, plots=False, log=lambda s: None)
     full = result.summary["methods"]["full"]
     assert full["rate"] >= FULL_NOMINAL_FLOOR, full["failures"]
