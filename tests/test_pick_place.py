@@ -1,4 +1,5 @@
-"""Pick and place's scorer on constructed states: the success and each failure reason, without a rollout."""
+"""Pick and place's scorer on constructed states (the success and each failure reason, without a rollout),
+the wall's reach, and one end-to-end regression row per task of the thesis method at nominal."""
 
 import mujoco
 import numpy as np
@@ -98,3 +99,52 @@ def test_the_cup_on_the_wall_is_a_collision():
     monitor = PlaceMonitor(model, obstacles=("wall",))
     monitor.observe(data)
     assert monitor.collision is not None and monitor.collision.startswith("cup touched wall"), monitor.collision
+
+
+def test_a_demonstration_that_crosses_the_wall_off_its_centre_shows_it(recorded):
+    """The wall's frame is its top centre, and the wall is 16 cm long: the registry tests' set (seed 2)
+    crosses it 2.8 and 5.2 cm from that centre; the 5 cm rule for a point object refused the second as a
+    demonstration that does not show the task (every trial a ``learn error``). Its reach is the half
+    length more; a wall moved 30 cm away is still refused."""
+    from dataclasses import replace
+
+    from lfd_sim.core.errors import InputError
+    from lfd_sim.data.demofile import load_demonstrations
+    from lfd_sim.methods.gp_policy import REACH_TOLERANCE, check_reaches_objects
+    from lfd_sim.tasks.pick_place_scene import WALL_HALF_LENGTH
+
+    demos = load_demonstrations(recorded("pick-place-wall", 2, 2))
+    frames = ("coaster", "cup", "wall")
+    closest = [float(np.min(np.linalg.norm(d.tcp_pos[:, :2] - d.objects["wall"][:2], axis=1))) for d in demos.demos]
+    assert closest[0] < REACH_TOLERANCE < closest[1] < REACH_TOLERANCE + WALL_HALF_LENGTH  # 2.8 and 5.2 cm
+    check_reaches_objects(demos, frames)
+    with pytest.raises(InputError, match="never comes within 5 cm of the wall"):
+        check_reaches_objects(demos, frames, extents={})  # as a point, as before
+    d = demos.demos[1]
+    far = replace(d, objects={**d.objects, "wall": d.objects["wall"] + [0.0, 0.3, 0.0]})
+    with pytest.raises(InputError, match="demonstration 1 never comes within 13 cm of the wall"):
+        check_reaches_objects(replace(demos, demos=(demos.demos[0], far)), frames)
+
+
+# --- end-to-end regression rows: the thesis method at nominal ---------------------------------------
+# Measured: full at nominal 12/12 on pick-place and 12/12 over the wall ([the suite](docs/tasks/index.md),
+# 3 sets x 4), and 6/6 on each on trials 0-5 of seed 2 learnt from the registry tests' two demonstrations
+# (conftest's ``recorded(task, 2, 2)``, the set these rows read: `experiments/evaluate.py --task TASK
+# --methods full --trials 6 --seed 2 --demos that.npz`; over the wall after its reach was the wall's
+# length, see the test above). Here trials 0-2. Asserted: at least 2 of 3, a floor 33 points under the
+# measured 100%: at a true rate of 90% one or none of 3 comes with probability 2.8%, a broken pipeline
+# fails it.
+PLACE_FLOOR = 2 / 3
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore:only 2 demonstrations")
+@pytest.mark.parametrize("name", ["pick-place", "pick-place-wall"])
+def test_full_at_nominal_keeps_its_measured_rate(name, tmp_path, recorded):
+    from lfd_sim.eval.harness import EvalConfig, evaluate
+
+    result = evaluate(EvalConfig(task=name, methods=("full",), trials=3, seed=2, demos=str(recorded(name, 2, 2)),
+                                 workers=1), tmp_path, plots=False, log=lambda s: None)
+    full = result.summary["methods"]["full"]
+    assert full["rate"] >= PLACE_FLOOR - 1e-9, full["failures"]
+    assert all(r["released"] and r["offset_m"] < 0.015 for r in result.records if r["success"])

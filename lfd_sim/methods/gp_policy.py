@@ -122,17 +122,30 @@ def demo_matrix(demos: DemonstrationSet, frames: tuple[str, ...]) -> list[np.nda
 REACH_TOLERANCE = 0.05  # [m] horizontal distance within which a demonstration must pass each object
 
 
-def check_reaches_objects(demos: DemonstrationSet, frames: tuple[str, ...], tol: float = REACH_TOLERANCE) -> None:
-    """Refuse a demonstration whose TCP never passes within ``tol`` (horizontally) of an object.
+def object_extents(demos: DemonstrationSet) -> dict[str, float]:
+    """The horizontal reach of each object from its frame [m] as the demonstrations' task declares it
+    (:attr:`lfd_sim.tasks.base.Task.object_extent_m`); {} for a set of no registered task."""
+    from lfd_sim import tasks
+
+    return dict(tasks.get(demos.task).object_extent_m) if demos.task in tasks.names() else {}
+
+
+def check_reaches_objects(demos: DemonstrationSet, frames: tuple[str, ...], tol: float = REACH_TOLERANCE,
+                          extents: dict[str, float] | None = None) -> None:
+    """Refuse a demonstration whose TCP never passes within ``tol`` (horizontally) of an object: of its
+    frame's origin, or for an object that reaches ``extents[name]`` [m] from it (a wall's half length;
+    None: :func:`object_extents`), within ``tol`` plus that.
 
     Such a demonstration shows nothing about that object, and its relative trajectory would only
     widen the variance the fusion relies on.
     """
+    extents = object_extents(demos) if extents is None else extents
     for i, d in enumerate(demos.demos):
         for f in frames:
             closest = float(np.min(np.linalg.norm(d.tcp_pos[:, :2] - d.objects[f][:2], axis=1)))
-            if closest > tol:
-                raise InputError(f"demonstration {i} never comes within {tol * 100:.0f} cm of the {f} "
+            tol_f = tol + extents.get(f, 0.0)
+            if closest > tol_f:
+                raise InputError(f"demonstration {i} never comes within {tol_f * 100:.0f} cm of the {f} "
                                  f"(closest {closest * 100:.1f} cm, horizontally): it does not show the task")
 
 

@@ -58,7 +58,10 @@ class Task(abc.ABC):
     objects: the names of the objects a policy is told about (``()``: none); default_methods: what the
     harness compares when no method is named; record_fields: the task's own keys in every trial record;
     trial_demonstrations: True if every trial records demonstrations of its own (its condition says
-    which), False if all trials share one set; regions: where each object may be placed.
+    which), False if all trials share one set; regions: where each object may be placed;
+    object_extent_m: how far an object reaches horizontally from its frame's origin [m] (a wall's half
+    length; absent: a point), which a demonstration must come near to show it
+    (:func:`lfd_sim.methods.gp_policy.check_reaches_objects`).
     """
 
     name: str
@@ -69,6 +72,7 @@ class Task(abc.ABC):
     trial_demonstrations: bool = False
     regions: dict[str, Any] = {}  # object name -> where it may be placed (a Region with sample(rng))
     suite_demos: int = 4  # demonstrations per set in the suite (experiments/suite.py)
+    object_extent_m: dict[str, float] = {}  # object name -> its horizontal reach from its frame [m]
 
     def __init__(self) -> None:
         self._models: dict[str, mujoco.MjModel] = {}

@@ -17,9 +17,10 @@ import mujoco
 import numpy as np
 
 from lfd_sim.tasks.base import TrialResult
-from lfd_sim.tasks.pick_place_scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HEIGHT, WALL_REGIONS, WALL_SCENE,
-                                            Placement, check_placement, condition_placement, placement_condition,
-                                            placement_of, prepare_scene, trial_placements)
+from lfd_sim.tasks.pick_place_scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HALF_LENGTH, WALL_HEIGHT,
+                                            WALL_REGIONS, WALL_SCENE, Placement, check_placement,
+                                            condition_placement, placement_condition, placement_of, prepare_scene,
+                                            trial_placements)
 from lfd_sim.tasks.pick_place_score import PlaceScore, PlaceScorer, score_record
 from lfd_sim.tasks.tabletop import TabletopTask
 
@@ -146,6 +147,9 @@ class PickPlaceWallTask(PickPlaceTask):
     regions = WALL_REGIONS
     obstacles = ("wall",)
     wall = True
+    # its frame is its top centre, and it stands 16 cm long across the carry: a demonstration crosses it
+    # wherever the path from the cup to the coaster does, up to a half length from that centre
+    object_extent_m = {"wall": WALL_HALF_LENGTH}
 
     def fixed_condition(self) -> dict[str, Any]:
         return placement_condition(FIXED_PLACEMENT._replace(wall=np.array([0.53, 0.0, 0.5 * sum(WALL_HEIGHT)])))
