@@ -11,7 +11,8 @@
     lfd-sim teach TASK [options]       record demonstrations (as python -m lfd_sim.teach)
     lfd-sim export DEMOS --format F OUT  a demonstrations file as robomimic HDF5 or a LeRobot v3.0 folder
     lfd-sim import SRC --format F DEMOS  an exported data set back into a demonstrations file
-    lfd-sim replay TRIAL.npz [--video OUT.mp4]  a trial's saved MuJoCo states, as a video or in the viewer
+    lfd-sim replay TRIAL.npz [--video OUT.mp4 | --diagnose]  a trial's saved MuJoCo states: a video, the viewer,
+                                       or why it blew up
     lfd-sim list                       the registered tasks and methods
 
 Each subcommand takes the options of its script (``lfd-sim SUBCOMMAND --help``); outputs go under

@@ -3,6 +3,7 @@
     lfd-sim replay trial.npz --video out.mp4     # 320x240 H.264 at 25 fps
     lfd-sim replay trial.npz --frames 8 9 9.5 --strip out.png   # those moments side by side
     lfd-sim replay trial.npz                     # mujoco.viewer, where a display exists
+    lfd-sim replay trial.npz --diagnose          # why it blew up: spin, contacts, other integrators
 
 Every state is set back (mj_setState + mj_forward) and checked against the saved one, bit for bit.
 A states file comes from ``lfd_sim.eval.trials.record_trial_states`` (the evaluation report writes
@@ -27,10 +28,23 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
                         help="with --strip: the moments [s from the trial's start] to show")
     parser.add_argument("--strip", type=Path, default=None, help="write the --frames side by side into this PNG")
     parser.add_argument("--title", default=None, help="the strip's title (default: the trial's method, trial and failure)")
+    parser.add_argument("--diagnose", action="store_true",
+                        help="print what led to a blow-up (the fastest free body's spin, the contacts) and re-simulate "
+                             "its run-up under --integrators (lfd_sim.eval.diagnose)")
+    parser.add_argument("--integrators", nargs="+", default=None, metavar="NAME",
+                        help="with --diagnose: MuJoCo integrators to re-simulate under (default implicitfast implicit "
+                             "RK4 Euler)")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
     from lfd_sim.eval.replay import render_frames, render_states, scene_for
 
+    if args.integrators is not None and not args.diagnose:
+        raise CliError("--integrators goes with --diagnose")
+    if args.diagnose:  # a bad states file or integrator name is an InputError: one line, exit 1
+        from lfd_sim.eval.diagnose import INTEGRATORS, diagnose, report
+
+        print(report(diagnose(args.states, tuple(args.integrators or INTEGRATORS))), end="")
+        return 0
     if (args.frames is None) != (args.strip is None):
         raise CliError("--frames and --strip go together: --frames T [T ...] --strip OUT.png")
     if args.strip is not None:
