@@ -87,7 +87,6 @@ def _first_seconds(demos, seconds: float = FORMAT_SECONDS):
     return replace(demos, demos=tuple(cut(d) for d in demos.demos))
 
 
-
 @pytest.fixture(scope="session")
 def format_demo(recorded):
     """``format_demo(task)``: the first of ``recorded(task, 2, 2)`` alone (the teacher draws each
