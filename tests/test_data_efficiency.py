@@ -1,12 +1,14 @@
 """The data-efficiency study (lfd_sim.eval.data_efficiency, experiments/data_efficiency.py)."""
 
 import json
+import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.data.demofile import load_demonstrations
+from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 from lfd_sim.eval.data_efficiency import Study, cannot_learn, markdown, plot, run_study
 from lfd_sim.tasks.conditions import level
 from lfd_sim.tasks.grasp_scene import MAX_REDRAWS, novel_draw
@@ -52,6 +54,26 @@ def test_a_rerun_resumes_and_plays_nothing_new(study_run):
     again = run_study(study, out, workers=1, log=lines.append)
     assert any("resuming" in line for line in lines)
     assert again["results"] == found["results"]
+
+
+@pytest.mark.slow
+def test_a_subset_that_is_not_the_first_n_of_the_largest_is_written_again_and_its_trials_played_again(
+        study_run, tmp_path):
+    # an earlier study's files in the folder (here: a subset file naming another largest set) must not
+    # be taken for this study's first n, nor its trials on file resumed
+    study, out, found = study_run
+    copy = tmp_path / "de"
+    shutil.copytree(out, copy)
+    sub = copy / "nominal" / "set00_n001.npz"
+    old = load_demonstrations(sub)
+    save_demonstrations(sub, replace(old, task_params={**old.task_params, "subset_of": {"file": "other.npz"}}))
+    lines = []
+    again = run_study(study, copy, workers=1, log=lines.append)
+    assert any("n=1: its demonstrations changed" in line for line in lines)
+    assert load_demonstrations(sub).task_params["subset_of"] == {"file": "set00_n002.npz", "first": 1, "of": 2}
+    def outcomes(results):
+        return {n: {m: (r["n"], r["successes"]) for m, r in by.items()} for n, by in results["nominal"].items()}
+    assert outcomes(again["results"]) == outcomes(found["results"])  # played again (timings differ), same outcome
 
 
 @pytest.mark.parametrize("kw, match", [

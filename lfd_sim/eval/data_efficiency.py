@@ -120,9 +120,14 @@ def count_folder(out: Path, level: Level, n: int) -> Path:
     return level_folder(out, level) / f"n{n:03d}"
 
 
-def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None], workers: int) -> list[Path]:
+def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None], workers: int) -> set[int]:
     """Each set's ``max(counts)`` demonstrations by the level's teacher (recorded once, reused when on
-    file) and its nested subsets, saved as ``set<K>_n<NNN>.npz``; the path of the largest set per set."""
+    file) and its nested subsets, saved as ``set<K>_n<NNN>.npz``; the counts whose files changed.
+
+    A folder may hold an earlier study's files: a largest set of another size, seed or teacher is
+    recorded again, and a subset that is not the first n of this study's largest (an earlier study's
+    largest set of n, or the subset of a set recorded again) is written again. The counts returned are
+    those whose demonstrations changed, so that their trials on file are not reused."""
     from lfd_sim.core.cli import Progress
     from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
     from lfd_sim.eval.harness import set_seed
@@ -133,23 +138,27 @@ def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None
     top = study.counts[-1]
     folder = level_folder(out, level)
     folder.mkdir(parents=True, exist_ok=True)
-    paths = []
+    changed: set[int] = set()
     for k in range(study.demo_sets):
         seed = set_seed(study.seed, k)
         path = folder / f"set{k:02d}_n{top:03d}.npz"
         demos = load_demonstrations(path) if path.exists() else None
-        if demos is None or demos.seed != seed or len(demos.demos) != top or demos.teacher_profile != profile:
+        fresh = (demos is None or demos.seed != seed or len(demos.demos) != top or demos.teacher_profile != profile
+                 or "subset_of" in demos.task_params)
+        if fresh:
             log(f"[data-efficiency] {level.name}: set {k + 1}/{study.demo_sets}: recording {top} demonstrations "
                 f"(seed {seed}, teacher {profile})")
             demos = task.demonstrations(top, seed=seed, progress=Progress("teach", top), workers=workers, **teacher)
             save_demonstrations(path, demos)
+            changed.add(top)
         for n in study.counts[:-1]:
             sub = folder / f"set{k:02d}_n{n:03d}.npz"
-            if not sub.exists():
-                params = {**demos.task_params, "subset_of": {"file": path.name, "first": n, "of": top}}
+            tag = {"file": path.name, "first": n, "of": top}
+            if fresh or not sub.exists() or load_demonstrations(sub).task_params.get("subset_of") != tag:
+                params = {**demos.task_params, "subset_of": tag}
                 save_demonstrations(sub, replace(demos, demos=tuple(demos.demos[:n]), task_params=params))
-        paths.append(path)
-    return paths
+                changed.add(n)
+    return changed
 
 
 def plan_groups(study: Study, level: Level, out: Path, done: dict[int, set]) -> list[Group]:
@@ -205,16 +214,19 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
     out = Path(out)
     records: dict[str, dict[int, list[dict[str, Any]]]] = {}
     for level in study.levels:
-        record_sets(study, level, out, log, workers)
+        changed = record_sets(study, level, out, log, workers)
         stores = {}
         done: dict[int, set] = {}
         for n in study.counts:
             folder = count_folder(out, level, n)
             folder.mkdir(parents=True, exist_ok=True)
             stores[n] = TrialStore(folder / "trials.jsonl")
-            if resume:
+            if resume and n not in changed:
                 done[n] = set(stores[n].load())
             else:
+                if resume and stores[n].load():
+                    log(f"[data-efficiency] {level.name}: n={n}: its demonstrations changed, its trials on file "
+                        "are played again")
                 stores[n].reset()
         groups = plan_groups(study, level, out, done)
         if done and any(done.values()):
