@@ -105,7 +105,8 @@ def plot_failures(summary: dict[str, Any], path: Path) -> Path:
 def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
     """Success against each factor alone (:func:`lfd_sim.eval.factors.run_factors`): a panel per factor,
     a line per method over the factor's points, 95% intervals as error bars (over demonstration sets
-    where the points have several, else Wilson's)."""
+    where the points have several, else Wilson's) and, with several sets, each set's rate as a faint dot
+    beside its point: the spread the interval summarises."""
     names = list(results)
     cols = min(3, len(names))
     rows = (len(names) + cols - 1) // cols
@@ -125,8 +126,13 @@ def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
             rate = np.array([s["rate"] for _, s in rows_m])
             lo = np.array([s.get("interval95", s["wilson95"])[0] for _, s in rows_m])
             hi = np.array([s.get("interval95", s["wilson95"])[1] for _, s in rows_m])
+            colour = f"C{methods.index(m) % 10}"
             ax.errorbar(xi, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), fmt="o-", ms=3, lw=1.2,
-                        capsize=2, color=f"C{methods.index(m) % 10}", label=m.split(":")[0].split(".")[-1])
+                        capsize=2, color=colour, label=m.split(":")[0].split(".")[-1])
+            for xv, (_, st) in zip(xi, rows_m):
+                per = np.asarray(st.get("per_set", ()), dtype=float)
+                if per.size > 1:
+                    ax.scatter(np.full(per.size, xv + 0.03), per, s=5, color=colour, alpha=0.45, linewidths=0)
         ax.set_xticks(x, [p["label"].replace(" (", "\n(") for p in points], fontsize=7)
         n = max((s["n"] for p in points for s in p["methods"].values()), default=0)
         sets = max((int(p.get("demo_sets", 1)) for p in points), default=1)
