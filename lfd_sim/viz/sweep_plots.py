@@ -137,7 +137,8 @@ def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
         n = max((s["n"] for p in points for s in p["methods"].values()), default=0)
         sets = max((int(p.get("demo_sets", 1)) for p in points), default=1)
         what = f"{sets} sets x {n // sets}" if sets > 1 else f"{n}"
-        ax.set(ylabel="success rate", ylim=(-0.05, 1.05), title=f"{factor} ({what} placements per point)")
+        ax.set(ylabel="success rate", ylim=(-0.05, 1.05))
+        ax.set_title(f"{factor}\n({what} placements per point)", fontsize=9)
         ax.grid(axis="y", lw=0.3)
     for ax in axes.ravel()[len(names):]:
         ax.set_visible(False)
