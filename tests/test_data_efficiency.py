@@ -71,6 +71,7 @@ def test_a_subset_that_is_not_the_first_n_of_the_largest_is_written_again_and_it
     again = run_study(study, copy, workers=1, log=lines.append)
     assert any("n=1: its demonstrations changed" in line for line in lines)
     assert load_demonstrations(sub).task_params["subset_of"] == {"file": "set00_n002.npz", "first": 1, "of": 2}
+
     def outcomes(results):
         return {n: {m: (r["n"], r["successes"]) for m, r in by.items()} for n, by in results["nominal"].items()}
     assert outcomes(again["results"]) == outcomes(found["results"])  # played again (timings differ), same outcome
