@@ -9,10 +9,15 @@ the states file its report writes::
 
 The cup, thrown off the table, spins up in free flight (no contact) under the scene's implicitfast and
 strikes the floor at 386 rad/s; from the same saved state implicit, RK4 and Euler keep it under 26 rad/s.
+The scene has since taken ``implicit`` (``assets/cup_coaster.xml``); the excerpt's ``info["physics"]``
+(added to it afterwards, as the trial ran: implicitfast, 2 ms) makes the replay step as the trial did.
+The excerpt keeps no per-step inputs (files of that time did not): its re-simulations hold each sample's
+control; the last test records a fresh trial, which has them, and replays it bit for bit.
 """
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lfd_sim.core.cli import CliError
@@ -55,3 +60,30 @@ def test_the_command_prints_the_table_and_refuses_bad_input(capsys, tmp_path):
         main([str(DATA), "--integrators", "RK4"])
     with pytest.raises(StatesFileError, match="no such file"):
         main([str(tmp_path / "none.npz"), "--diagnose"])
+
+
+@pytest.mark.filterwarnings("ignore:only 2 demonstrations")
+def test_a_fresh_trials_steps_replay_bit_for_bit_under_its_own_integrator(tmp_path, recorded):
+    """A states file written now keeps every physics step's inputs: the trial's integrator, from a saved
+    state, steps on to the same saved states bit for bit, which the diagnosis checks and says."""
+    from lfd_sim import tasks
+    from lfd_sim.eval.diagnose import diagnose, report
+    from lfd_sim.eval.trials import TrialSpec, record_trial_states
+    from lfd_sim.data.demofile import load_demonstrations
+    from lfd_sim.sim.states import load_states, physics_info
+
+    demos = recorded("pick-place", 2, 2)
+    condition = tasks.get("pick-place").conditions(1, 2, load_demonstrations(demos))[0]
+    spec = TrialSpec(task="pick-place", method="full", trial=0, seed=2, condition=condition, demos_path=str(demos))
+    record_trial_states(spec, tmp_path / "t.npz")
+    saved = load_states(tmp_path / "t.npz")
+    own = saved.info["physics"]["integrator"]
+    assert saved.info["physics"] == physics_info(tasks.get("pick-place").model())
+    assert saved.sample_step[0] == 0 and set(np.diff(saved.sample_step)) == {5}  # 500 Hz steps, 100 Hz samples
+    assert saved.inputs.ndim == 2 and len(saved.inputs) >= saved.sample_step[-1]  # (steps after the last sample)
+    other = "RK4"  # not the trial's: re-simulated, not checked against the saved states
+    dx = diagnose(tmp_path / "t.npz", integrators=(own, other))
+    assert dx.step_exact and dx.integrator == own
+    runs = {r.integrator: r for r in dx.runs}
+    assert runs[own].reproduced is True and runs[other].reproduced is None
+    assert "reproduces every saved state of the window bit for bit" in report(dx)

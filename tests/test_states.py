@@ -7,6 +7,7 @@ import pytest
 
 from lfd_sim import tasks
 from lfd_sim.eval.trials import TrialSpec, record_trial_states
+from lfd_sim.core.errors import InputError
 from lfd_sim.sim.states import StatesFileError, get_state, load_states, replay
 
 
@@ -53,6 +54,42 @@ def test_a_re_simulation_from_the_first_state_reproduces_the_rest(saved):
     assert np.array_equal(recorder.states, s.states)
 
 
+def test_every_physics_steps_inputs_step_a_saved_state_on_bit_for_bit(saved):
+    """The file keeps what each physics step was given: from any saved state those inputs alone (no
+    plan, no controller) reproduce the next states, where the sample's control held for 5 steps does not."""
+    from lfd_sim.eval.replay import scene_for
+
+    s = load_states(saved[0])
+    assert s.info["physics"] == {"integrator": "implicitfast", "timestep": 0.002}
+    assert s.sample_step[0] == 0 and len(s.sample_step) == len(s.states) and len(s.inputs) == s.sample_step[-1]
+    model, data = scene_for(s.info)
+    i = len(s.states) // 2
+    mujoco.mj_setState(model, data, s.states[i], s.spec)
+    for j in range(i + 1, i + 6):
+        for k in range(s.sample_step[j - 1], s.sample_step[j]):
+            mujoco.mj_setState(model, data, s.inputs[k], s.input_spec)
+            mujoco.mj_step(model, data)
+        assert np.array_equal(get_state(model, data, s.spec), s.states[j])
+    mujoco.mj_setState(model, data, s.states[i], s.spec)  # held: the plan moves within a sample's steps
+    for _ in range(s.sample_step[i + 1] - s.sample_step[i]):
+        mujoco.mj_step(model, data)
+    assert not np.array_equal(get_state(model, data, s.spec), s.states[i + 1])
+
+
+def test_a_replay_steps_with_the_integrator_the_file_records():
+    from lfd_sim.eval.replay import scene_for
+    from lfd_sim.tasks.grasp_empty import FIXED_PLACEMENT, placement_condition
+
+    spec = {"task": "grasp-empty", "condition": placement_condition(FIXED_PLACEMENT)}
+    model, _ = scene_for({"spec": spec, "physics": {"integrator": "RK4", "timestep": 0.001}})
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and model.opt.timestep == 0.001
+    assert tasks.get("grasp-empty").model().opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # untouched
+    model, _ = scene_for({"spec": spec})  # a file from before: the scene's own
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    with pytest.raises(InputError, match=r"integrator 'verlet': expected one of \['Euler', 'RK4'"):
+        scene_for({"spec": spec, "physics": {"integrator": "verlet", "timestep": 0.002}})
+
+
 @pytest.mark.render
 def test_replay_command_renders_a_video(saved, tmp_path):
     from lfd_sim.commands.replay import main
@@ -94,6 +131,10 @@ def test_bad_states_file_names_the_file(tmp_path):
     np.savez(tmp_path / "other.npz", x=np.zeros(2))
     with pytest.raises(StatesFileError, match=r"other.npz: lacks the arrays \['states'"):
         load_states(tmp_path / "other.npz")
+    np.savez(tmp_path / "steps.npz", states=np.zeros((3, 4)), state_spec=np.int64(0), rate_hz=np.float64(100),
+             info=np.asarray("{}"), inputs=np.zeros((10, 2)), input_spec=np.int64(0), sample_step=np.array([0, 5, 11]))
+    with pytest.raises(StatesFileError, match=r"steps.npz: array 'sample_step' must rise from 0 to at most 10"):
+        load_states(tmp_path / "steps.npz")
 
 
 def test_a_replay_draws_the_scene_as_the_trial_played_it():

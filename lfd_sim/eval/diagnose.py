@@ -5,9 +5,13 @@ A ``diverged`` record says that MuJoCo's state went non-finite, not why. The sav
 (:mod:`lfd_sim.sim.states`, 100 Hz) hold what led there: every free body's spin and speed, the contacts
 and how deep they press. :func:`diagnose` reads them, finds the *onset* (the first sample where a free
 body spins faster than ``spin_limit``, or the state is non-finite), and re-simulates the seconds before
-it under each integrator asked for, from the same saved state and with the same controls (each sample's
-control held for that sample's physics steps), so that a growth the integrator makes (implicitfast's
-explicit gyroscopic term on a light body spinning in free flight) is told from one the contacts make.
+it under each integrator asked for, from the same saved state and with the same inputs, so that a growth
+the integrator makes (implicitfast's explicit gyroscopic term on a light body spinning in free flight) is
+told from one the contacts make. The inputs are every physics step's own where the file recorded them
+(:meth:`lfd_sim.sim.states.StateRecorder.step`: the trial's integrator then steps on bit for bit, which
+the diagnosis checks and reports), else each sample's control held for that sample's steps (an
+approximation of a plan interpolated at every step: a chaotic run-up, balls tumbling in a cup, may then
+not blow up again under any integrator).
 """
 
 from __future__ import annotations
@@ -19,6 +23,9 @@ from typing import Any
 
 import mujoco
 import numpy as np
+
+from lfd_sim.sim.states import INTEGRATOR_NAMES as NAMES
+from lfd_sim.sim.states import get_state, integrator_value
 
 # [rad/s] a 66 mm cup at 100 rad/s has a rim speed of 3.3 m/s: no grip, push or fall of these scenes gives that
 SPIN_LIMIT = 100.0
@@ -38,6 +45,7 @@ class Run:
     warning: str | None
     warning_time: float | None
     nonfinite_time: float | None
+    reproduced: bool | None = None  # the trial's own integrator on its recorded steps: every saved state again, bit for bit
 
 
 @dataclass(frozen=True)
@@ -57,20 +65,17 @@ class Diagnosis:
     start_time: float = 0.0
     end_time: float = 0.0
     runs: list[Run] = field(default_factory=list)
+    step_exact: bool = False  # re-simulated with every physics step's recorded inputs
 
 
-_I = mujoco.mjtIntegrator
-NAMES = {int(_I.mjINT_EULER): "Euler", int(_I.mjINT_RK4): "RK4", int(_I.mjINT_IMPLICIT): "implicit",
-         int(_I.mjINT_IMPLICITFAST): "implicitfast"}  # MJCF's names
 
 
 def _integrator_value(name: str) -> int:
     from lfd_sim.core.errors import InputError
 
-    for value, known in NAMES.items():
-        if known.lower() == name.lower():
-            return value
-    raise InputError(f"integrator {name!r}: expected one of {list(INTEGRATORS)}")
+    if name.lower() not in {known.lower() for known in INTEGRATORS}:
+        raise InputError(f"integrator {name!r}: expected one of {list(INTEGRATORS)}")
+    return integrator_value(name)
 
 
 def _free_bodies(model: mujoco.MjModel) -> list[tuple[str, int]]:
@@ -135,8 +140,9 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
     while start > 0 and not np.all(np.isfinite(saved.states[start])):
         start -= 1
     end = min(n - 1, center + int(round(after_s * saved.rate_hz)))
+    exact = saved.inputs is not None
     diagnosis = Diagnosis(str(path), saved.info, trial_integrator, time, spin, names, depth, ncon, onset, body,
-                          float(time[start]), float(time[end]))
+                          float(time[start]), float(time[end]), step_exact=exact)
     if body is None or end <= start:
         return diagnosis
     dof = dict(free)[body]
@@ -149,24 +155,34 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
         mujoco.mj_setState(m, d, saved.states[start], saved.spec)
         peak, peak_t, warning, warning_t, nonfinite_t = 0.0, float(d.time), None, None, None
         counts = [int(d.warning[w].number) for w in range(len(d.warning))]
+        own = value == int(model.opt.integrator)
+        same = exact and own
         for i in range(start + 1, end + 1):
-            mujoco.mj_setState(model, scratch, saved.states[i], saved.spec)
-            if np.all(np.isfinite(scratch.ctrl)):
-                d.ctrl[:] = scratch.ctrl
-            for _ in range(steps):
-                mujoco.mj_step(m, d)
+            if exact:
+                for k in range(int(saved.sample_step[i - 1]), int(saved.sample_step[i])):
+                    mujoco.mj_setState(m, d, saved.inputs[k], saved.input_spec)
+                    mujoco.mj_step(m, d)
+            else:
+                mujoco.mj_setState(model, scratch, saved.states[i], saved.spec)
+                if np.all(np.isfinite(scratch.ctrl)):
+                    d.ctrl[:] = scratch.ctrl
+                for _ in range(steps):
+                    mujoco.mj_step(m, d)
             now = [int(d.warning[w].number) for w in range(len(d.warning))]
             if warning is None and now != counts:
                 w = next(w for w in range(len(now)) if now[w] != counts[w])
                 warning, warning_t = mujoco.mjtWarning(w).name.removeprefix("mjWARN_"), float(d.time)
             counts = now
+            if same and not np.array_equal(get_state(m, d, saved.spec), saved.states[i], equal_nan=True):
+                same = False
             if not np.all(np.isfinite(d.qvel)):
                 nonfinite_t = float(d.time)
                 break
             s = _spin(d, dof)
             if s > peak:
                 peak, peak_t = s, float(d.time)
-        diagnosis.runs.append(Run(name, peak, peak_t, warning, warning_t, nonfinite_t))
+        diagnosis.runs.append(Run(name, peak, peak_t, warning, warning_t, nonfinite_t,
+                                  reproduced=same if exact and own else None))
     return diagnosis
 
 
@@ -201,8 +217,15 @@ def report(dx: Diagnosis) -> str:
             lines.append(f"  {dx.time[i]:7.2f}  {dx.spin_body[i] or '-':>12}  {dx.spin[i]:8.1f}  {dx.ncon[i]:3d}  "
                          f"{1e3 * dx.depth[i]:6.2f}")
     if dx.runs:
-        lines.append(f"re-simulated {dx.start_time:.2f}-{dx.end_time:.2f} s from the saved state, each sample's "
-                     f"control held for its steps; watched: {dx.body}")
+        how = ("every physics step's recorded inputs" if dx.step_exact
+               else "each sample's control held for its steps (the file has no per-step inputs)")
+        lines.append(f"re-simulated {dx.start_time:.2f}-{dx.end_time:.2f} s from the saved state with {how}; "
+                     f"watched: {dx.body}")
+        for r in dx.runs:
+            if r.reproduced is not None:
+                lines.append(f"the trial's {r.integrator} on its recorded steps "
+                             + ("reproduces every saved state of the window bit for bit" if r.reproduced
+                                else "departs from the saved states: the replay is not the trial's"))
         lines.append("| integrator | peak spin [rad/s] | at t [s] | first warning | non-finite at t [s] |")
         lines.append("|---|---|---|---|---|")
         for r in dx.runs:

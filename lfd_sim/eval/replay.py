@@ -21,10 +21,17 @@ VIDEO_SIZE = (320, 240)
 
 def scene_for(info: dict[str, Any]) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """A private model and data of the trial's task as the trial played it (a level's realised values
-    written in, :meth:`~lfd_sim.tasks.base.Task.play_model`), its condition's model quantities set."""
+    written in, :meth:`~lfd_sim.tasks.base.Task.play_model`), its condition's model quantities set, and the
+    integrator and timestep the file's ``info["physics"]`` records (where it does)."""
+    from lfd_sim.sim.states import integrator_value
+
     task = tasks.get(info["spec"]["task"])
     model = task.play_model(info["spec"]["condition"])
     model = copy.copy(model) if model is task.model() else model  # never the task's own
+    physics = info.get("physics")  # the options the trial stepped with (files from before they were kept: the scene's)
+    if physics:
+        model.opt.integrator = integrator_value(physics["integrator"])
+        model.opt.timestep = float(physics["timestep"])
     data = mujoco.MjData(model)
     task.prepare(model, data, info["spec"]["condition"])
     return model, data

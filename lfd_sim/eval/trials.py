@@ -101,10 +101,13 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
-def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None) -> dict[str, Any]:
+def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
+               on_step: Any = None) -> dict[str, Any]:
     """Ask ``policy`` for a plan under ``condition``, check it, play it and score it: the record
-    (``on_sample``: called at every sample of the playback, say a :class:`~lfd_sim.sim.states.StateRecorder`).
-    A controller (:func:`lfd_sim.methods.is_controller`) is played closed loop instead (:func:`play_controller_trial`)."""
+    (``on_sample``: called at every sample of the playback, say a :class:`~lfd_sim.sim.states.StateRecorder`;
+    ``on_step``: before every physics step of a plan's playback). A controller
+    (:func:`lfd_sim.methods.is_controller`) is played closed loop instead (:func:`play_controller_trial`,
+    without ``on_step``)."""
     if isinstance(policy, BaseException):
         return task.failed(condition, "learn error", _describe(policy))
     if methods.is_controller(policy):
@@ -121,7 +124,7 @@ def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on
         return task.failed(condition, "invalid plan", str(exc))
     except Exception as exc:  # noqa: BLE001  (a policy's bug fails its trial, not the run)
         return task.failed(condition, "policy error", _describe(exc))
-    return task.play(plan, condition, demos, on_sample=on_sample).record
+    return task.play(plan, condition, demos, on_sample=on_sample, on_step=on_step).record
 
 
 def play_controller_trial(task: Any, controller: Any, condition: dict[str, Any], demos: Any,
@@ -164,11 +167,12 @@ def run_trial_spec(spec: TrialSpec) -> dict[str, Any]:
 
 def record_trial_states(spec: TrialSpec, path: Any, on_sample: Any = None) -> dict[str, Any]:
     """Run the trial ``spec`` again, saving its MuJoCo state at every sample to the states file ``path``
-    (:func:`lfd_sim.sim.states.save_states`); return the record (the same as the harness's, timing aside).
-    A trial that never reached the physics saves no file. ``on_sample``: a further hook (a video)."""
+    (:func:`lfd_sim.sim.states.save_states`), with every physics step's inputs where the trial plays a plan;
+    return the record (the same as the harness's, timing aside). A trial that never reached the physics
+    saves no file. ``on_sample``: a further hook (a video)."""
     from dataclasses import asdict
 
-    from lfd_sim.sim.states import StateRecorder, save_states
+    from lfd_sim.sim.states import StateRecorder, physics_info, save_states
 
     task = tasks.get(spec.task)
     demos_key, demos = _demos(task, spec)
@@ -180,7 +184,10 @@ def record_trial_states(spec: TrialSpec, path: Any, on_sample: Any = None) -> di
         if on_sample is not None:
             on_sample(data)
 
-    record = play_trial(task, policy, spec.condition, demos, on_sample=sample)
+    record = play_trial(task, policy, spec.condition, demos, on_sample=sample, on_step=recorder.step)
     if len(recorder.states):
-        save_states(path, recorder.states, demos.rate_hz, {"spec": asdict(spec), "record": record})
+        inputs = recorder.inputs
+        save_states(path, recorder.states, demos.rate_hz,
+                    {"spec": asdict(spec), "record": record, "physics": physics_info(task.model())},
+                    inputs=inputs, sample_step=None if inputs is None else recorder.sample_step)
     return record
