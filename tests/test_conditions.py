@@ -189,3 +189,42 @@ def test_a_resized_cup_stays_closed(scale):
         local = rb.T @ (corner - data.geom_xpos[b])
         outside = np.maximum(np.abs(local[:2]) - hb[:2], 0.0)
         assert np.linalg.norm(outside) < 5e-5, (scale, outside)
+
+
+@pytest.mark.parametrize("scene", ["cup_trash", "cup_coaster_wall", "peg_hole", "two_cups"])
+def test_refitting_a_compiled_scenes_collision_boxes_gives_them_back(scene):
+    from lfd_sim.sim.model import load_model, refit_bvh
+
+    model = load_model(scene)
+    compiled = model.bvh_aabb.copy()
+    for body in range(model.nbody):
+        refit_bvh(model, body)
+    assert np.allclose(model.bvh_aabb, compiled, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1.05, 1.2])
+def test_a_grown_cup_is_touched_at_its_wall_not_a_millimetre_inside(scale):
+    """A ball set against the outside of a grown cup, 0.2 mm into a stave, makes a contact at once. With
+    the collision tree's boxes left as compiled the cup's stood 1-7 mm inside its grown wall: nothing met
+    it there, the pads closed through a stave and squeezed it with 200-280 N (drops, two blow-ups)."""
+    import mujoco
+
+    from lfd_sim.sim.model import body_id
+    from lfd_sim.tasks.grasp_conditions import apply_objects
+
+    model = copy.deepcopy(tasks.get("grasp-empty").model())
+    apply_objects(model, {"cup_size_scale": scale})
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    cup, ball = body_id(model, "cup"), body_id(model, "ball00")
+    outer = 0.031 * scale + 0.002  # a stave's outer face from the cup's axis [m]
+    radius = float(model.geom_size[model.body_geomadr[ball]][0])
+    axis = data.xpos[cup]
+    jnt = model.body_jntadr[ball]
+    # the first stave faces +x in the cup's frame: the ball on that line, at mid height, 0.2 mm in
+    data.qpos[model.jnt_qposadr[jnt]:model.jnt_qposadr[jnt] + 3] = axis + data.xmat[cup].reshape(3, 3) @ [outer + radius - 2e-4, 0.0, 0.045]
+    mujoco.mj_forward(model, data)
+    staves = set(np.flatnonzero(model.geom_bodyid == cup))
+    touching = [c for c in data.contact[:data.ncon] if model.body_geomadr[ball] in (c.geom1, c.geom2)
+                and ({c.geom1, c.geom2} & staves)]
+    assert touching and min(c.dist for c in touching) == pytest.approx(-2e-4, abs=5e-5)

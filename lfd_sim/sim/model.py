@@ -107,3 +107,38 @@ def home_qpos(model: mujoco.MjModel) -> np.ndarray:
     """The arm's ``home`` keyframe: (5,) joint angles [rad]."""
     key = _named_id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
     return model.key_qpos[key, arm_index(model).qpos].copy()
+
+
+def refit_bvh(model: mujoco.MjModel, body: int) -> None:
+    """Recompute the bounding boxes of ``body``'s collision tree (``bvh_aabb``) from its geoms as they are
+    now, keeping the tree's shape: after a geom of a compiled model was moved or resized.
+
+    MuJoCo's broad and mid phase test these boxes (each node's centre and half size in the body's inertial
+    frame) before any geom pair; ``mj_compile`` fits them once. A geom grown past its stale box is not
+    tested against another until that one has entered the old box: the pads then met a cup made 3.4% wider
+    only 1 mm inside its wall, sank through a stave and squeezed it with 200-280 N (drops; twice a blow-up)."""
+    adr, n = int(model.body_bvhadr[body]), int(model.body_bvhnum[body])
+    if n == 0:
+        return
+    frame = np.empty(9)
+    mujoco.mju_quat2Mat(frame, model.body_iquat[body])
+    frame = frame.reshape(3, 3)
+    origin = model.body_ipos[body]
+    geom_mat = np.empty(9)
+
+    def fit(node: int) -> tuple[np.ndarray, np.ndarray]:
+        left, right = (int(c) for c in model.bvh_child[adr + node])
+        if left < 0 and right < 0:  # a leaf: one geom's box, turned into the frame
+            g = int(model.bvh_nodeid[adr + node])
+            mujoco.mju_quat2Mat(geom_mat, model.geom_quat[g])
+            rot = frame.T @ geom_mat.reshape(3, 3)
+            centre = frame.T @ (model.geom_pos[g] - origin) + rot @ model.geom_aabb[g, :3]
+            half = np.abs(rot) @ model.geom_aabb[g, 3:]
+            lo, hi = centre - half, centre + half
+        else:
+            boxes = [fit(c) for c in (left, right) if c >= 0]
+            lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+        model.bvh_aabb[adr + node] = np.concatenate([(lo + hi) / 2, (hi - lo) / 2])
+        return lo, hi
+
+    fit(0)
