@@ -8,6 +8,12 @@
   <include file="katana.xml"/>
   <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
+  <!-- The full implicit integrator in this scene and the wall's, which includes it (katana.xml's
+       implicitfast elsewhere), as in peg_hole.xml: a cup knocked off the table spun up in free flight
+       under implicitfast's explicit gyroscopic term and blew up the state when it struck the floor (2 of
+       216 trials at hard); implicit, RK4 and Euler held both from the same states. See assets/README.md,
+       "Pick and place". -->
+  <option integrator="implicit"/>
 
   <visual>
     <global azimuth="200" elevation="-25"/>
