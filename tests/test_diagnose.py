@@ -53,6 +53,7 @@ def test_the_command_prints_the_table_and_refuses_bad_input(capsys, tmp_path):
     assert main([str(DATA), "--diagnose", "--integrators", "implicitfast", "implicit"]) == 0
     out = capsys.readouterr().out
     assert "onset at t = 9.27 s: cup spins 386.4 rad/s" in out
+    assert "9.26           cup      60.8   18   12.20  floor/cup" in out  # the deepest contact's pair: it struck the floor
     assert "| implicitfast (the trial's) | 386.4 |" in out and "| implicit | " in out and "RK4" not in out
     with pytest.raises(InputError, match=r"integrator 'verlet': expected one of \['implicitfast', 'implicit'"):
         main([str(DATA), "--diagnose", "--integrators", "verlet"])

@@ -64,6 +64,7 @@ class Diagnosis:
     body: str | None  # the body the re-simulations watch (the onset's, else the fastest overall)
     start_time: float = 0.0
     end_time: float = 0.0
+    deepest: list[str] = field(default_factory=list)  # (n,) the deepest contact's pair, "geom/geom" ("" none)
     runs: list[Run] = field(default_factory=list)
     step_exact: bool = False  # re-simulated with every physics step's recorded inputs
 
@@ -89,6 +90,17 @@ def _free_bodies(model: mujoco.MjModel) -> list[tuple[str, int]]:
     return out
 
 
+def _geom_name(model: mujoco.MjModel, g: int) -> str:
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g)
+    return name or (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g])) or f"geom {g}")
+
+
+def _pair(model: mujoco.MjModel, data: mujoco.MjData) -> str:
+    """The deepest contact's two geoms (a geom without a name by its body's)."""
+    k = int(np.argmin(data.contact.dist[:data.ncon]))
+    return f"{_geom_name(model, int(data.contact.geom1[k]))}/{_geom_name(model, int(data.contact.geom2[k]))}"
+
+
 def _spin(data: mujoco.MjData, dof: int) -> float:
     w = data.qvel[dof + 3:dof + 6]  # a free joint's angular velocity (its body's frame)
     return float(np.sqrt(w.dot(w)))
@@ -109,6 +121,7 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
     time, spin, depth = np.zeros(n), np.zeros(n), np.zeros(n)
     ncon = np.zeros(n, dtype=int)
     names: list[str] = []
+    pairs: list[str] = []
     onset = None
     for i, state in enumerate(saved.states):
         mujoco.mj_setState(model, data, state, saved.spec)
@@ -116,6 +129,7 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
         if not np.all(np.isfinite(state)):
             spin[i], depth[i] = np.nan, np.nan
             names.append("")
+            pairs.append("")
             onset = i if onset is None else onset
             continue
         mujoco.mj_forward(model, data)
@@ -125,6 +139,7 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
         names.append(free[k][0] if speeds else "")
         ncon[i] = data.ncon
         depth[i] = max(0.0, -float(np.min(data.contact.dist[:data.ncon]))) if data.ncon else 0.0
+        pairs.append(_pair(model, data) if data.ncon else "")
         if onset is None and spin[i] > spin_limit:
             onset = i
     finite = np.isfinite(spin)
@@ -142,7 +157,7 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
     end = min(n - 1, center + int(round(after_s * saved.rate_hz)))
     exact = saved.inputs is not None
     diagnosis = Diagnosis(str(path), saved.info, trial_integrator, time, spin, names, depth, ncon, onset, body,
-                          float(time[start]), float(time[end]), step_exact=exact)
+                          float(time[start]), float(time[end]), deepest=pairs, step_exact=exact)
     if body is None or end <= start:
         return diagnosis
     dof = dict(free)[body]
@@ -208,14 +223,15 @@ def report(dx: Diagnosis) -> str:
                 else f"{dx.spin_body[dx.onset]} spins {dx.spin[dx.onset]:.1f} rad/s")
         lines.append(f"onset at t = {dx.time[dx.onset]:.2f} s: {what}")
         lines.append("run-up (every 0.1 s, then every sample): t [s], fastest body, spin [rad/s], contacts, "
-                     "deepest [mm]")
+                     "deepest [mm] and its pair")
         rate = 1.0 / (dx.time[1] - dx.time[0]) if len(dx.time) > 1 and dx.time[1] > dx.time[0] else 1.0
         every = max(1, int(round(0.1 * rate)))
         shown = sorted(set(range(max(0, dx.onset - 10 * every), dx.onset, every))
                        | set(range(max(0, dx.onset - every), min(len(dx.time), dx.onset + 2))))
         for i in shown:
+            pair = dx.deepest[i] if i < len(dx.deepest) else ""
             lines.append(f"  {dx.time[i]:7.2f}  {dx.spin_body[i] or '-':>12}  {dx.spin[i]:8.1f}  {dx.ncon[i]:3d}  "
-                         f"{1e3 * dx.depth[i]:6.2f}")
+                         f"{1e3 * dx.depth[i]:6.2f}  {pair or '-'}")
     if dx.runs:
         how = ("every physics step's recorded inputs" if dx.step_exact
                else "each sample's control held for its steps (the file has no per-step inputs)")
