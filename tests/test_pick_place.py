@@ -131,7 +131,8 @@ def test_a_demonstration_that_crosses_the_wall_off_its_centre_shows_it(recorded)
 # 3 sets x 4), and 6/6 on each on trials 0-5 of seed 2 learnt from the registry tests' two demonstrations
 # (conftest's ``recorded(task, 2, 2)``, the set these rows read: `experiments/evaluate.py --task TASK
 # --methods full --trials 6 --seed 2 --demos that.npz`; over the wall after its reach was the wall's
-# length, see the test above). Here trials 0-2. Asserted: at least 2 of 3, a floor 33 points under the
+# length, see the test above; 6/6 on each again after the scenes took the implicit integrator). Here
+# trials 0-2. Asserted: at least 2 of 3, a floor 33 points under the
 # measured 100%: at a true rate of 90% one or none of 3 comes with probability 2.8%, a broken pipeline
 # fails it.
 PLACE_FLOOR = 2 / 3
