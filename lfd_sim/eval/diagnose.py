@@ -69,16 +69,6 @@ class Diagnosis:
     step_exact: bool = False  # re-simulated with every physics step's recorded inputs
 
 
-
-
-def _integrator_value(name: str) -> int:
-    from lfd_sim.core.errors import InputError
-
-    if name.lower() not in {known.lower() for known in INTEGRATORS}:
-        raise InputError(f"integrator {name!r}: expected one of {list(INTEGRATORS)}")
-    return integrator_value(name)
-
-
 def _free_bodies(model: mujoco.MjModel) -> list[tuple[str, int]]:
     """(body name, its free joint's first dof) of every free body."""
     out = []
@@ -113,7 +103,7 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
     from lfd_sim.eval.replay import scene_for
     from lfd_sim.sim.states import load_states
 
-    values = [_integrator_value(name) for name in integrators]  # bad names fail before any work
+    values = [integrator_value(name, INTEGRATORS) for name in integrators]  # bad names fail before any work
     saved = load_states(path)
     model, data = scene_for(saved.info)
     free = _free_bodies(model)

@@ -46,12 +46,14 @@ def get_state(model: mujoco.MjModel, data: mujoco.MjData, spec: int = STATE_SPEC
     return state
 
 
-def integrator_value(name: str) -> int:
-    """MuJoCo's ``mjtIntegrator`` value of the MJCF name ``name`` (any case); :class:`InputError` otherwise."""
+def integrator_value(name: str, allowed: tuple[str, ...] | None = None) -> int:
+    """MuJoCo's ``mjtIntegrator`` value of the MJCF name ``name`` (any case), one of ``allowed`` (default
+    every integrator, in MuJoCo's order); :class:`InputError` naming them otherwise."""
+    allowed = tuple(INTEGRATOR_NAMES.values()) if allowed is None else allowed
     for value, known in INTEGRATOR_NAMES.items():
-        if known.lower() == str(name).lower():
+        if known in allowed and known.lower() == str(name).lower():
             return value
-    raise InputError(f"integrator {name!r}: expected one of {list(INTEGRATOR_NAMES.values())}")
+    raise InputError(f"integrator {name!r}: expected one of {list(allowed)}")
 
 
 def physics_info(model: mujoco.MjModel) -> dict[str, Any]:
