@@ -9,6 +9,12 @@
   <include file="scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
   <size memory="20M"/>
+  <!-- The full implicit integrator in this scene (as in cup_trash.xml), as in cup_coaster.xml and peg_hole.xml
+       (katana.xml's implicitfast elsewhere): a held cup pressed into the bin's wall slipped from the
+       pads and, falling, spun up from 186 to 3,600 rad/s in one sample under implicitfast's explicit
+       gyroscopic term (1 of 1,010 trials at hard); implicit, RK4 and Euler held it from the same
+       inputs. See assets/README.md, "Integrator". -->
+  <option integrator="implicit"/>
 
   <visual>
     <!-- The free camera's view of this scene; the render settings themselves are katana.xml's. -->
