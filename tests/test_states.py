@@ -83,9 +83,9 @@ def test_a_replay_steps_with_the_integrator_the_file_records():
     spec = {"task": "grasp-empty", "condition": placement_condition(FIXED_PLACEMENT)}
     model, _ = scene_for({"spec": spec, "physics": {"integrator": "RK4", "timestep": 0.001}})
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and model.opt.timestep == 0.001
-    assert tasks.get("grasp-empty").model().opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # untouched
+    assert tasks.get("grasp-empty").model().opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICIT  # untouched (the scene sets implicit)
     model, _ = scene_for({"spec": spec})  # a file from before: the scene's own
-    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICIT
     with pytest.raises(InputError, match=r"integrator 'verlet': expected one of \['Euler', 'RK4'"):
         scene_for({"spec": spec, "physics": {"integrator": "verlet", "timestep": 0.002}})
 

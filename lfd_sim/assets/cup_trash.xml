@@ -13,7 +13,7 @@
        (katana.xml's implicitfast elsewhere): a held cup pressed into the bin's wall slipped from the
        pads and, falling, spun up from 186 to 3,600 rad/s in one sample under implicitfast's explicit
        gyroscopic term (1 of 1,010 trials at hard); implicit, RK4 and Euler held it from the same
-       inputs. See assets/README.md, "Integrator". -->
+       inputs. See assets/README.md, "Contact stability". -->
   <option integrator="implicit"/>
 
   <visual>
