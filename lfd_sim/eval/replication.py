@@ -87,7 +87,8 @@ def markdown(spread_rows: list[dict[str, Any]], power_rows: list[dict[str, Any]]
         out.append(f"| {r['level']} | {r['method']} | {r['sets']} x {r['trials']} | {100 * r['rate']:.0f}% | {per} | "
                    f"{100 * r['sd_between']:.1f} pp |")
     out += ["", f"### Power to tell apart two methods (reference rate {100 * reference['rate']:.0f}%, between-set SD "
-                f"{100 * reference['sd_between']:.1f} pp: {reference['method']} at {reference['level']})", "",
+                f"{100 * reference['sd_between']:.1f} pp: {reference['method']} at {reference['level']}, "
+                f"{reference['sets']} sets x {reference['trials']})", "",
             "| difference | sets | placements per set | CMH p < 0.05 | t over sets p < 0.05 |", "|---|---|---|---|---|"]
     for r in power_rows:
         out.append(f"| {100 * r['difference']:.0f} pp | {r['sets']} | {r['trials']} | {100 * r['cmh']:.0f}% | "
