@@ -64,14 +64,14 @@ def test_joint_only_fails_when_objects_move(grasp):
 
 
 # --- the condition levels (issue 13) at 5 trials of the thesis method -------------------------------
-# Measured over 5 demonstration sets on the pads at solref 0.01, a resized cup's collision boxes refitted
-# (docs/results/discrimination.md): nominal 50/50, realistic 29/30 (97%; set 0's trials 0-4, which run
-# here, 4 of 5), hard 19/30 (63%; set 0's trials 0-4 2 of 5). The 5 trials here are trials 0-4 of set 0 (the same seed
-# gives the same conditions). Asserted: within LEVEL_MARGIN of the measured rate; the binomial SD of a
+# Measured over 5 demonstration sets of 10 on the pads at solref 0.01, a resized cup's collision boxes
+# refitted, the scene on the implicit integrator (docs/results/discrimination.md): nominal 50/50,
+# realistic 48/50 (96%; set 0's trials 0-4, which run here, 4 of 5), hard 31/50 (62%; set 0's trials 0-4
+# 2 of 5). The 5 trials here are trials 0-4 of set 0 (the same seed gives the same conditions). Asserted: within LEVEL_MARGIN of the measured rate; the binomial SD of a
 # rate on 5 trials is up to 22 points, so a margin of 35 points fails on a broken level (or one that
 # became trivial) rather than on chance. Nominal is the grasp regression above: its conditions are the
 # nominal level's (the first 5 of its 10 are this test's 5 at nominal), so it does not run twice.
-LEVEL_RATES = {"realistic": 0.97, "hard": 0.63}
+LEVEL_RATES = {"realistic": 0.96, "hard": 0.62}
 LEVEL_MARGIN = 0.35
 
 
