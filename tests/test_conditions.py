@@ -202,6 +202,26 @@ def test_refitting_a_compiled_scenes_collision_boxes_gives_them_back(scene):
     assert np.allclose(model.bvh_aabb, compiled, rtol=0, atol=1e-12)
 
 
+def test_resized_fits_a_boxs_and_a_cylinders_bounds_and_refuses_other_geoms():
+    """Shrunk back to their compiled sizes, a stave (box) and the cup's bottom (cylinder) get their compiled
+    bounding box and sphere back; a ball (a sphere) is refused, naming it, rather than left stale."""
+    from lfd_sim.core.errors import ModelError
+    from lfd_sim.sim.model import body_id, load_model, resized
+
+    model = load_model("cup_trash")
+    cup, ball = body_id(model, "cup"), body_id(model, "ball00")
+    geoms = np.flatnonzero(model.geom_bodyid == cup)
+    compiled = model.geom_aabb[geoms].copy(), model.geom_rbound[geoms].copy(), model.bvh_aabb.copy()
+    model.geom_aabb[geoms] *= 2
+    model.geom_rbound[geoms] *= 2
+    resized(model, geoms)
+    assert np.allclose(model.geom_aabb[geoms], compiled[0], rtol=0, atol=1e-12)
+    assert np.allclose(model.geom_rbound[geoms], compiled[1], rtol=0, atol=1e-12)
+    assert np.allclose(model.bvh_aabb, compiled[2], rtol=0, atol=1e-12)
+    with pytest.raises(ModelError, match=r"geom \d+ is a mjGEOM_SPHERE; expected a box or a cylinder"):
+        resized(model, model.body_geomadr[ball])
+
+
 @pytest.mark.parametrize("scale", [1.05, 1.2])
 def test_a_grown_cup_is_touched_at_its_wall_not_a_millimetre_inside(scale):
     """A ball set against the outside of a grown cup, 0.2 mm into a stave, makes a contact at once. With

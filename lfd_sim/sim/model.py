@@ -109,6 +109,26 @@ def home_qpos(model: mujoco.MjModel) -> np.ndarray:
     return model.key_qpos[key, arm_index(model).qpos].copy()
 
 
+def resized(model: mujoco.MjModel, geoms) -> None:
+    """Make the collision detection see ``geoms`` (boxes or cylinders) at their sizes in ``geom_size`` now,
+    after a compiled model's geoms were moved or resized: each geom's bounding box and sphere
+    (``geom_aabb``, ``geom_rbound``, about its centre) and its body's tree of boxes (:func:`refit_bvh`)."""
+    geoms = np.atleast_1d(np.asarray(geoms, dtype=int))
+    for g in geoms:
+        size = model.geom_size[g]
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            model.geom_aabb[g] = [0.0, 0.0, 0.0, *size]
+            model.geom_rbound[g] = float(np.linalg.norm(size))
+        elif model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            model.geom_aabb[g] = [0.0, 0.0, 0.0, size[0], size[0], size[1]]
+            model.geom_rbound[g] = float(np.hypot(size[0], size[1]))
+        else:
+            raise ModelError(f"resized: geom {int(g)} is a {mujoco.mjtGeom(model.geom_type[g]).name}; expected a box "
+                             f"or a cylinder")
+    for body in np.unique(model.geom_bodyid[geoms]):
+        refit_bvh(model, int(body))
+
+
 def refit_bvh(model: mujoco.MjModel, body: int) -> None:
     """Recompute the bounding boxes of ``body``'s collision tree (``bvh_aabb``) from its geoms as they are
     now, keeping the tree's shape: after a geom of a compiled model was moved or resized.

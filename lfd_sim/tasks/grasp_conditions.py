@@ -15,7 +15,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.sim.model import arm_index, body_id, geom_id, refit_bvh
+from lfd_sim.sim.model import arm_index, body_id, geom_id, resized
 from lfd_sim.tasks.conditions import ARM_BODIES
 from lfd_sim.tasks.grasp_scene import CUP_BOTTOM_HALF, SceneIds
 from lfd_sim.tasks.grasp_score import LIFT_HEIGHT
@@ -74,7 +74,7 @@ def _scale_geoms(model: mujoco.MjModel, geoms: np.ndarray, s: float) -> None:
     """Scale the horizontal extent of ``geoms`` by ``s`` about their body's axis: positions in x, y;
     box half sizes in x, y except a wall's thickness (the smaller of the two when it is at most
     :data:`_THIN`); cylinder radii. The bounding sphere and box the collision detection uses are recomputed,
-    each geom's and its body's tree of boxes (:func:`~lfd_sim.sim.model.refit_bvh`: left as compiled, a
+    each geom's and its body's tree of boxes (:func:`~lfd_sim.sim.model.resized`: left as compiled, a
     grown cup was met by the pads only 1 mm inside its wall).
 
     A cup's stave (2 mm thick, 6.6 mm half wide) keeps its thickness and widens with the circumference,
@@ -88,14 +88,9 @@ def _scale_geoms(model: mujoco.MjModel, geoms: np.ndarray, s: float) -> None:
             keep = np.zeros(2, dtype=bool)
             keep[thin] = size[thin] <= _THIN
             size[:2] = np.where(keep, size[:2], size[:2] * s)
-            model.geom_aabb[g, 3:] = size
-            model.geom_rbound[g] = float(np.linalg.norm(size))
         elif model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
             size[0] *= s
-            model.geom_aabb[g, 3:] = [size[0], size[0], size[1]]
-            model.geom_rbound[g] = float(np.hypot(size[0], size[1]))
-    for body in np.unique(model.geom_bodyid[geoms]):
-        refit_bvh(model, int(body))
+    resized(model, geoms)
 
 
 def object_keys(held: str = "cup") -> tuple[str, ...]:

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.sim.model import body_id, geom_id, refit_bvh
+from lfd_sim.sim.model import body_id, geom_id, resized
 from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw
 
 SCENE = "cup_coaster"
@@ -164,6 +164,4 @@ def place_wall(model: mujoco.MjModel, top: np.ndarray) -> None:
     model.body_quat[b] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
     model.geom_size[g] = [WALL_HALF_LENGTH, WALL_HALF_THICKNESS, half]
     model.geom_pos[g] = [0.0, 0.0, -half]
-    model.geom_aabb[g] = [0.0, 0.0, 0.0, WALL_HALF_LENGTH, WALL_HALF_THICKNESS, half]
-    model.geom_rbound[g] = float(np.linalg.norm(model.geom_size[g]))
-    refit_bvh(model, b)  # else a wall taller than the compiled 7.5 cm goes unseen below its top 7.5 cm
+    resized(model, g)  # else a wall taller than the compiled 7.5 cm goes unseen below its top 7.5 cm
