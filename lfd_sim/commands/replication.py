@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
 
@@ -40,18 +41,23 @@ def _shown(path: Path) -> str:
         return str(path)
 
 
+def _read_json(option: str, path: Path, hint: str) -> Any:
+    """The JSON in the file ``option`` names; a :class:`CliError` naming the option and the file when it is
+    missing (``hint``: how to make it) or not JSON."""
+    if not path.is_file():
+        raise CliError(f"{option}: {path} does not exist ({hint})")
+    try:
+        return json.loads(path.read_text())
+    except ValueError as exc:
+        raise CliError(f"{option}: {path} is not JSON ({exc})") from None
+
+
 def _summary_rows(path: Path, level: str) -> list[dict]:
     """The spread rows of a harness summary.json at ``level``, labelled "LEVEL, seed S"."""
     from lfd_sim.core.errors import InputError
     from lfd_sim.eval.replication import spread
 
-    if not path.is_file():
-        raise CliError(f"--reference-summary: {path} does not exist (a harness run's summary.json, say "
-                       f"results/evaluate/summary.json)")
-    try:
-        summary = json.loads(path.read_text())
-    except ValueError as exc:
-        raise CliError(f"--reference-summary: {path} is not JSON ({exc})") from None
+    summary = _read_json("--reference-summary", path, "a harness run's summary.json, say results/evaluate/summary.json")
     condition = summary.get("condition")
     name = condition.get("name") if isinstance(condition, dict) else condition
     if not isinstance(summary.get("methods"), dict) or name is None:
@@ -81,16 +87,11 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--out", type=Path, default=None, help="output folder (default FILE's folder)")
     add_debug_flag(parser)
     args = parser.parse_args(argv)
-    if not args.factors.is_file():
-        raise CliError(f"--factors: {args.factors} does not exist (write it with experiments/factors.py --factors levels "
-                       f"--demo-sets K --figures DIR)")
+    found = _read_json("--factors", args.factors, "write it with experiments/factors.py --factors levels --demo-sets K "
+                       "--figures DIR")
     if min(args.sets) < 2 or min(args.trials) < 1 or args.studies < 1 or args.seed < 0:
         raise CliError(f"expected --sets >= 2, --trials >= 1, --studies >= 1, --seed >= 0; got {args.sets}, {args.trials}, "
                        f"{args.studies}, {args.seed}")
-    try:
-        found = json.loads(args.factors.read_text())
-    except ValueError as exc:
-        raise CliError(f"--factors: {args.factors} is not JSON ({exc})") from None
     if "levels" not in found:
         raise CliError(f"--factors: {args.factors} has no 'levels' factor (it has {sorted(found)})")
     rows = spread(found["levels"])
