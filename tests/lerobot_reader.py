@@ -3,9 +3,9 @@ demonstrations file: items, a DataLoader batch and ``delta_timestamps`` action c
 
     python tests/lerobot_reader.py DATASET_DIR DEMOS.npz ACTIONS.npz
 
-Runs in LeRobot's own environment (lerobot[dataset]==0.6.1: Python >= 3.12, torch, numpy < 2.3), which
-cannot be lfd_sim's (numpy 2.4.x): it imports only numpy, torch and lerobot, and reads the demonstrations
-file with numpy. ACTIONS.npz holds ``demo_<i>`` (T, 6), the actions the export stored. LeRobot hands every
+Runs in any environment with lerobot[dataset]==0.6.1 (Python >= 3.12, torch, numpy < 2.3): lfd_sim's own
+with the [lerobot] extra, or a separate LeRobot one; it imports only numpy, torch and lerobot, and reads the
+demonstrations file with numpy. ACTIONS.npz holds ``demo_<i>`` (T, 6), the actions the export stored. LeRobot hands every
 float column over as a float32 tensor (``hf_transform_to_torch``), so values are compared with the float32
 of the float64 in the files. Prints what it read as one JSON line; exits non-zero on the first mismatch.
 """

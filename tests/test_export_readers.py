@@ -2,10 +2,11 @@
 ``SequenceDataset``, on an export of two grasp-empty demonstrations.
 
 Both readers pull in torch, so the project's test extra does not install them and these tests skip where
-they are absent. robomimic 0.3.0 shares lfd_sim's environment (``pip install 'lfd_sim[robomimic]'``).
-lerobot 0.6.1 cannot: it needs Python >= 3.12 and numpy < 2.3, lfd_sim numpy 2.4.x. So LeRobot reads
-the folder in its own environment, as a user's training run would: ``tests/lerobot_reader.py`` runs
-under the interpreter named by ``LFD_SIM_LEROBOT_PYTHON`` (or this one, where lerobot imports here).
+they are absent. robomimic 0.3.0 shares lfd_sim's environment (``pip install 'lfd_sim[robomimic]'``), and
+so does lerobot 0.6.1 on Python >= 3.12 (``pip install 'lfd_sim[lerobot]'``, with robomimic, ``pip check``
+clean; its numpy < 2.3 is within lfd_sim's range). LeRobot reads the folder as a user's training run
+would, in a process of its own: ``tests/lerobot_reader.py`` runs under this interpreter where lerobot
+imports here, or the one named by ``LFD_SIM_LEROBOT_PYTHON`` (a separate LeRobot environment).
 """
 
 import importlib.util
@@ -27,8 +28,8 @@ HAVE_ROBOMIMIC = importlib.util.find_spec("robomimic") is not None
 if HAVE_ROBOMIMIC:  # torch's triton loaded after Mesa's EGL (llvmpipe) has made a context segfaults: import first
     import robomimic.utils.file_utils  # noqa: F401
 needs_lerobot = pytest.mark.skipif(LEROBOT_PYTHON is None, reason=(
-    "no LeRobot to read with: set LFD_SIM_LEROBOT_PYTHON to the python of a venv with lerobot[dataset]==0.6.1 "
-    "(Python >= 3.12, torch; its numpy < 2.3 cannot share lfd_sim's environment)"))
+    "no LeRobot to read with: pip install 'lfd_sim[lerobot]' (Python >= 3.12), or set LFD_SIM_LEROBOT_PYTHON to "
+    "the python of a venv with lerobot[dataset]==0.6.1"))
 needs_robomimic = pytest.mark.skipif(not HAVE_ROBOMIMIC, reason=(
     "robomimic is not installed (robomimic==0.3.0 needs torch: pip install 'lfd_sim[robomimic]')"))
 CHUNK = 10  # action chunk length [samples], 0.1 s at 100 Hz
