@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from lfd_sim import InputError, tasks
+from lfd_sim.sim.model import arm_index
 from lfd_sim.sim.plan import Plan, servo_trajectory
+from lfd_sim.tasks.conditions import HARD
 
 envs = pytest.importorskip("lfd_sim.envs")
 gymnasium = pytest.importorskip("gymnasium")
@@ -101,7 +103,9 @@ def test_a_demonstration_played_through_the_environment_reproduces_playback(name
 
     played = task.play(plan, condition, demos)  # lfd_sim's own playback: the reference moves every step
     n = min(len(path), len(played.log.tcp_pos))
-    assert np.abs(path[:n] - played.log.tcp_pos[:n]).max() < ZOH_TCP_TOLERANCE
+    kin = task.kinematics()  # the environment observes the tool as the planner's kinematics of the joints
+    believed = np.array([kin.fk(q) for q in played.log.joints[:n]])
+    assert np.abs(path[:n] - believed).max() < ZOH_TCP_TOLERANCE
     if name == "grasp-empty":
         assert result["success"] and played.record["success"]
 
@@ -113,5 +117,38 @@ def test_a_demonstration_played_through_the_environment_reproduces_playback(name
 
     same = task.play(plan, condition, demos, on_step=same_controls)
     n = len(same.log.tcp_pos)
-    assert np.array_equal(path[:n], same.log.tcp_pos)  # bit for bit
+    believed = np.array([kin.fk(q) for q in same.log.joints])
+    assert np.array_equal(path[:n], believed)  # bit for bit
     assert all(same.record[k] == v for k, v in result.items())  # the task's scorer, the same verdict
+
+
+def _quat(rotation):
+    import mujoco
+
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rotation).ravel())
+    return q
+
+
+@pytest.mark.parametrize("name", ["grasp-empty", "pick-place"])
+def test_under_calibration_error_the_tool_is_observed_as_the_robot_believes_it(name):
+    """At ``hard`` the observed tool pose is the planner's forward kinematics of the observed joints,
+    never the played arm's true tool site (millimetres away under the drawn calibration error)."""
+    task = tasks.get(name)
+    cond = task.vary(task.fixed_condition(), HARD, np.random.default_rng(1))
+    assert any(cond["link_length_error_m"]) and any(cond["joint_zero_error_rad"])
+    env = envs.load(task, condition=cond)
+    model, data = env.physics.model.ptr, env.physics.data.ptr
+    obs = [env.reset().observation]
+    hold = np.append(obs[0]["joints"], obs[0]["gripper"])
+    obs += [env.step(hold).observation for _ in range(3)]
+    kin = task.kinematics()  # the planner's (nominal) model, as a plan method is given
+    tcp = arm_index(model).tcp
+    mujoco = pytest.importorskip("mujoco")
+    mujoco.mj_kinematics(model, data)  # the true tool site at the last observation's angles
+    for o in obs:
+        pose = kin.pose(o["joints"])
+        assert np.array_equal(o["tcp_pos"], pose.position)
+        assert np.array_equal(o["tcp_quat"], _quat(pose.rotation))
+    gap = np.linalg.norm(obs[-1]["tcp_pos"] - data.site_xpos[tcp])
+    assert gap > 1e-3, f"believed and true tool point only {gap * 1e3:.2f} mm apart under the calibration error"

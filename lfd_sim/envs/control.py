@@ -16,14 +16,28 @@ task's scorer watches every physics step's contacts as the trials' playback does
 
 Actions, (6,) float64: the five joints' position targets [rad] and the gripper's per-finger opening
 command [m], held for one control step of 0.01 s (100 Hz, the demonstrations' rate; 5 physics steps).
+The gripper entry is the finger servo's target itself, clamped to the fingers' travel [0, 0.06] m: a
+plan's finger opening instead passes through :func:`lfd_sim.sim.plan.gripper_command` first
+(``open - 4 (open - opening)``, ``open`` the plan's widest opening), which turns a demonstrated hold
+(0.033 m around the cup, where a servo would squeeze nothing) into fingers commanded shut. To command a
+demonstrated opening as a plan's playback does, send :func:`lfd_sim.toolkit.gripper_action` of it.
 
-Observations (an OrderedDict of float64 arrays): ``joints`` (5,) [rad], ``joint_velocities`` (5,)
-[rad/s], ``gripper`` (1,) per-finger opening [m], ``tcp_pos`` (3,) [m], ``tcp_quat`` (4,) (w, x, y, z),
+Observations (an OrderedDict of float64 arrays): ``joints`` (5,) [rad] (the encoders' angles),
+``joint_velocities`` (5,) [rad/s], ``gripper`` (1,) per-finger opening [m], ``tcp_pos`` (3,) [m] and
+``tcp_quat`` (4,) (w, x, y, z) of the tool centre point as the robot believes it (see below),
 ``<object>_pos`` (3,) [m] for each of the task's objects (as perceived: see below), the task's own
 (figure eight: ``phase`` (1,), time / nominal duration), and ``success`` (1,): 1.0 if the task's
 scorer would call the episode a success were it to end now. Reward: that same success as 1.0 or 0.0;
 discount 1. The scorer's full verdict (``success``, ``failure``, ``detail``) is :attr:`EpisodeTask.result`
 after every step.
+
+The tool: ``tcp_pos`` and ``tcp_quat`` are the forward kinematics of the observed joints in the
+planner's model (``task.kinematics()``, nominal), what a robot computes from its encoders and its
+nominal link lengths. Under a calibration error (a level's link-length and joint-zero errors, written
+into the played model only: :mod:`lfd_sim.tasks.conditions`) the true tool point differs from it by
+millimetres; the truth stays with the scorer and the trial's record (its log), never with a controller,
+as a plan method plans with the same nominal model. At nominal the two are the same kinematics of the
+same angles.
 
 Perception: an object's observed position is never more than a plan method is told. Under a condition
 with a perception error it is the body's position plus the condition's drawn error (the perceived
@@ -214,10 +228,12 @@ class EpisodeTask(control.Task):
     def _observe(self, physics: dm_mujoco.Physics, noise: bool) -> OrderedDict:
         model, data = physics.model.ptr, physics.data.ptr
         index = self._index or arm_index(model)
+        joints = data.qpos[index.qpos].copy()  # (5,) the encoders
+        believed = self.task.kinematics().pose(joints)  # the planner's nominal model, never the played one
         quat = np.empty(4)
-        mujoco.mju_mat2Quat(quat, data.site_xmat[index.tcp])
-        obs = OrderedDict(joints=data.qpos[index.qpos].copy(), joint_velocities=data.qvel[index.dof].copy(),
-                          gripper=np.array([data.qpos[index.gripper_qpos[0]]]), tcp_pos=data.site_xpos[index.tcp].copy(),
+        mujoco.mju_mat2Quat(quat, believed.rotation.ravel())
+        obs = OrderedDict(joints=joints, joint_velocities=data.qvel[index.dof].copy(),
+                          gripper=np.array([data.qpos[index.gripper_qpos[0]]]), tcp_pos=believed.position,
                           tcp_quat=quat)
         for name in self.task.objects:  # as perceived (see the module's docstring), never the truth under an error
             pos = data.xpos[body_id(model, name)].copy()
