@@ -1,14 +1,25 @@
 """A controller instead of a plan: closed-loop trials scored as plan trials are, failures named,
-determinism; and the environments' honest observations (an object is observed as it is perceived)."""
+determinism, whether the learn function or the policy (for its placement) returns the controller; an
+action's gripper entry as a plan's playback commands it (toolkit.gripper_action); and the environments'
+honest observations (an object is observed as it is perceived)."""
 
+import mujoco
 import numpy as np
 import pytest
 
-from lfd_sim import tasks
-from lfd_sim.sim.model import body_id
+import lfd_sim
+from lfd_sim import tasks, toolkit
+from lfd_sim.core.errors import InputError
+from lfd_sim.eval import trials
+from lfd_sim.eval.replay import scene_for
+from lfd_sim.sim.model import arm_index, body_id, home_qpos
+from lfd_sim.sim.plan import gripper_command, servo_trajectory
+from lfd_sim.sim.playback import at_rest, play
+from lfd_sim.sim.states import get_state, load_states
 from lfd_sim.tasks.conditions import HARD
 
 envs = pytest.importorskip("lfd_sim.envs")
+from lfd_sim.envs.controller import step_limit  # noqa: E402  (after the environments' own skip)
 
 
 @pytest.mark.parametrize("name", [n for n in tasks.names() if tasks.get(n).objects])
@@ -137,3 +148,149 @@ def test_the_evaluate_script_runs_the_example_controller_next_to_full(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     ours = summary["methods"]["examples.servo_controller:learn"]
     assert ours["n"] == 1 and set(ours) == set(summary["methods"]["full"])
+
+
+# --- a policy that returns a controller for its placement ------------------------------------------
+
+EIGHT = "figure-eight"
+
+
+def eight_spec(method, trial):
+    """Trial ``trial`` of ``method`` on the figure eight at seed 7 (2 demonstrations, recorded once a process)."""
+    return trials.TrialSpec(EIGHT, method, trial, 7, None, tasks.get(EIGHT).conditions(2, 7, 2)[trial])
+
+
+def test_a_policy_that_returns_a_controller_for_its_placement_is_played_and_scored(tmp_path):
+    """The how-to's tracker (plugin_controllers, run from the page): 2/2 on the figure eight, the record
+    of a learned controller's, and the same trial again, saving its states, gives the same record."""
+    records = [trials.run_trial_spec(eight_spec("plugin_controllers:learn", i)) for i in range(2)]
+    assert all(r["success"] and r["failure"] is None for r in records), records
+    learned = trials.run_trial_spec(eight_spec("plugin_methods:learn_replay_controller", 0))
+    assert set(records[0]) == set(learned)
+    again = trials.record_trial_states(eight_spec("plugin_controllers:learn", 0), tmp_path / "t.npz")
+    assert again == {k: v for k, v in records[0].items() if k not in ("method", "set", "trial", "task", "seed",
+                                                                        "wall_time_s")}
+    saved = load_states(tmp_path / "t.npz")
+    steps = step_limit(tasks.get(EIGHT))
+    assert len(saved.states) == steps + 1 and saved.info["record"] == again  # t = 0 and every control step
+    # a controller's action is held for its control step, so the saved states alone step on bit for bit
+    # (the control each state holds, applied from the state before; what the diagnosis re-simulates with)
+    assert saved.inputs is None
+    model, data = scene_for(saved.info)
+    held = mujoco.MjData(model)
+    for i in (0, steps // 2, steps - 1):
+        mujoco.mj_setState(model, held, saved.states[i + 1], saved.spec)
+        mujoco.mj_setState(model, data, saved.states[i], saved.spec)
+        data.ctrl[:] = held.ctrl
+        for _ in range(int(round(0.01 / model.opt.timestep))):
+            mujoco.mj_step(model, data)
+        assert np.array_equal(get_state(model, data, saved.spec), saved.states[i + 1]), i
+
+
+class Counting:
+    """Counts its calls in ``calls`` (never reset) and returns NaN at the third: a fresh copy fails at
+    step 2 (t = 0.02 s), one that a trial before it had used would fail elsewhere or never."""
+
+    def __init__(self, told=None):
+        self.calls, self.told = 0, told
+
+    def reset(self, observation):
+        pass
+
+    def act(self, observation):
+        self.calls += 1
+        return np.full(6, np.nan) if self.calls == 3 else np.append(observation["joints"], observation["gripper"])
+
+
+def test_a_controller_a_policy_returns_is_fresh_in_every_trial_whether_made_anew_or_handed_out_again():
+    task = tasks.get(EIGHT)
+    shared = Counting()
+    policies = {"shared": lambda objects: shared, "made anew": lambda objects: Counting()}
+    for name, policy in policies.items():
+        for condition in task.conditions(2, 7, 2):
+            r = trials.play_trial(task, policy, condition, None)
+            assert r["failure"] == "invalid action" and r["detail"].startswith(
+                "act at step 2 (t = 0.02 s) returned a non-finite value nan"), (name, r)
+    assert shared.calls == 0  # the trials played copies
+
+
+def test_a_policy_is_told_the_objects_it_would_plan_from_and_its_controller_fails_by_name():
+    """grasp-empty under a perception error: the controller is made from the perceived places (what a
+    plan is made from); its failures and the policy's own are named as for any controller or policy."""
+    task = tasks.get("grasp-empty")
+    cond = task.vary(task.fixed_condition(), HARD, np.random.default_rng(1))
+    told = []
+
+    class RaisesInReset(Counting):
+        def reset(self, observation):
+            raise RuntimeError("cannot start here")
+
+    def policy(objects):
+        told.append(objects)
+        return RaisesInReset()
+
+    r = trials.play_trial(task, policy, cond, None)
+    assert r["failure"] == "controller error" and "reset raised RuntimeError: cannot start here" in r["detail"], r
+    expected = task.objects_for(cond)
+    assert len(told) == 1 and set(told[0]) == set(expected)
+    for name in expected:
+        assert np.array_equal(told[0][name], expected[name])
+
+    def raises(objects):
+        raise ValueError("no controller for this placement")
+
+    r = trials.play_trial(task, raises, cond, None)
+    assert r["failure"] == "policy error" and r["detail"] == "ValueError: no controller for this placement"
+
+
+class HalfAController:
+    """``act`` without ``reset``: neither a Plan nor a controller."""
+
+    def act(self, observation):
+        return np.zeros(6)
+
+
+def test_a_policy_that_returns_neither_a_plan_nor_a_controller_fails_as_an_invalid_plan_saying_both():
+    task = tasks.get(EIGHT)
+    for made in (HalfAController(), (np.zeros(3), np.zeros((3, 5)), np.zeros(3))):
+        r = trials.play_trial(task, lambda objects, made=made: made, {}, None)
+        assert r["failure"] == "invalid plan" and r["detail"] == (
+            f"the policy returned a {type(made).__name__}; expected an lfd_sim.Plan or a controller (an object "
+            "with reset(observation) and act(observation) -> action (6,), lfd_sim.envs.controller.Controller)"), r
+
+
+# --- the gripper entry of an action ----------------------------------------------------------------
+
+def test_gripper_action_is_the_plans_finger_command_as_playback_sends_it():
+    t = np.arange(101) * 0.01  # (T,) [s] a second at the demonstrations' rate
+    opening = 0.045 - 0.013 * np.sin(np.pi * t) ** 2  # (T,) [m] open, closing on a cup past 0.033 m, open again
+    np.testing.assert_array_equal(toolkit.gripper_action(opening), gripper_command(opening, 0.045))
+    np.testing.assert_array_equal(toolkit.gripper_action(opening, open_gap=0.05), gripper_command(opening, 0.05))
+    one_at_a_time = [toolkit.gripper_action(g, open_gap=opening.max()) for g in opening]
+    assert all(isinstance(a, float) for a in one_at_a_time)
+    np.testing.assert_array_equal(one_at_a_time, toolkit.gripper_action(opening))
+    assert toolkit.gripper_action(0.045, 0.045) == 0.045 and toolkit.gripper_action(0.033, 0.045) == 0.0
+    assert toolkit.gripper_action(0.07, 0.07) == 0.06  # clipped to the fingers' travel
+    assert toolkit.gripper_action(0.03, 0.03) == 0.03  # the figure eight holds its 0.03 m opening
+
+    # what a plan's playback sends the finger servo: its trajectory, and the servo's control at every sample
+    model = tasks.get(EIGHT).model()
+    q = home_qpos(model)
+    plan = lfd_sim.Plan(t, np.tile(q, (len(t), 1)), opening)
+    np.testing.assert_array_equal(servo_trajectory(plan).gripper, toolkit.gripper_action(plan.gripper))
+    index = arm_index(model)
+    sent = []
+    play(model, at_rest(model, q, opening[0]), servo_trajectory(plan),
+         on_step=lambda data: sent.append(float(data.ctrl[index.gripper_actuator])))
+    every = int(round(0.01 / model.opt.timestep))  # physics steps per sample
+    at_samples = np.array(sent)[every - 1::every]  # (T - 1,) the control at t = 0.01, 0.02, ... s
+    np.testing.assert_allclose(at_samples, toolkit.gripper_action(opening)[1:], rtol=0, atol=1e-12)
+
+    with pytest.raises(InputError, match=r"an opening of shape \(\) needs open_gap"):
+        toolkit.gripper_action(0.033)
+    with pytest.raises(InputError, match="non-finite value nan at flat index 2"):
+        toolkit.gripper_action([0.045, 0.04, np.nan])
+    with pytest.raises(InputError, match="open_gap nan; expected a finite opening"):
+        toolkit.gripper_action(0.033, open_gap=float("nan"))
+    with pytest.raises(InputError, match="opening 'wide' is not numbers"):
+        toolkit.gripper_action("wide", open_gap=0.045)

@@ -46,7 +46,7 @@ class PolicyFileError(LfdSimError):
 
 
 class PlanError(LfdSimError):
-    """A policy's plan is malformed (wrong shape, NaN, joints outside their limits, not a Plan)."""
+    """A policy's plan is malformed (wrong shape, NaN, joints outside their limits, neither a Plan nor a controller)."""
 
 
 class DatasetFormatError(LfdSimError):

@@ -1,13 +1,20 @@
 """A controller played through its task's environment: the closed-loop counterpart of a plan's playback.
 
-A method's learn function may return, instead of a policy that makes a plan, a *controller*: any object
-with ``reset(observation)`` and ``act(observation) -> action`` (:class:`Controller`). :func:`run_controller`
+A method may hand the harness a *controller* where it would hand a plan: any object with
+``reset(observation)`` and ``act(observation) -> action`` (:class:`Controller`), returned by its learn
+function instead of a policy (one controller for every placement), or by its policy instead of a plan
+(one made for the placement, from the objects the policy is told). :func:`run_controller`
 plays one episode of it in the task's environment (:func:`lfd_sim.envs.load`) under a trial's
 condition: the condition's play model and placement, the task's start (:meth:`Task.start`), the
 observations and actions of :mod:`lfd_sim.envs.control` (objects as perceived, never the truth), one
 action per 0.01 s control step for exactly :func:`step_limit` steps, the task's scorer watching every
 sample and every physics step; the rollout is logged at the control rate as a plan's playback is, so
 the task makes the same record of it (:meth:`Task.episode_record`).
+
+An action's gripper entry is the finger servo's target [m] as it is, where a plan's finger opening is
+first mapped by :func:`lfd_sim.sim.plan.gripper_command` (closing amplified about the open opening, so
+that the fingers squeeze); :func:`lfd_sim.toolkit.gripper_action` applies that mapping for a controller
+that replays or learns demonstrated openings.
 
 A controller that raises, or returns an action that is not 6 finite numbers, ends the episode with a
 :class:`~lfd_sim.core.errors.ControllerError` that names the call, the step, the time and the value.
@@ -33,12 +40,21 @@ __all__ = ["Controller", "Episode", "is_controller", "run_controller", "step_lim
 
 @runtime_checkable
 class Controller(Protocol):
-    """What a learn function may return instead of a policy.
+    """What a learn function may return instead of a policy, and a policy instead of a plan.
+
+    A learn function's controller serves every placement; a policy's, returned for the objects it is
+    told (``policy(objects) -> controller``), is made for that placement. Either way each of the
+    harness's trials plays a fresh copy (``copy.deepcopy``, :func:`lfd_sim.eval.trials.play_controller_trial`),
+    so a controller may keep what it likes between the calls of an episode: no other trial sees it.
 
     ``reset(observation)`` once, with the episode's first observation; then ``act(observation)`` once
     per control step, the first with that same observation, each returning the action (6,) held for
     the next 0.01 s: five joint position targets [rad] and the per-finger gripper opening command [m].
-    Observations are those of the task's environment (:mod:`lfd_sim.envs.control`).
+    That gripper entry is the finger servo's target itself (clamped to [0, 0.06] m), not an opening as
+    the demonstrations record it: a plan's opening goes through :func:`lfd_sim.sim.plan.gripper_command`
+    (``open - 4 (open - opening)``), and a controller that wants the same grip sends
+    ``lfd_sim.toolkit.gripper_action(opening, open_gap=demo.gripper.max())``. Observations are those of
+    the task's environment (:mod:`lfd_sim.envs.control`).
     """
 
     def reset(self, observation: Mapping[str, np.ndarray]) -> None: ...

@@ -10,15 +10,19 @@ A policy that raises, or returns a malformed plan, fails that trial with the rea
 ``policy error``, ``invalid plan`` or, for an unreachable target, ``unreachable``); a learn function
 that raises fails every trial of its method (``learn error``); the next trial runs either way.
 
-A learn function may return a controller instead of a policy (``reset``/``act``,
-:mod:`lfd_sim.envs.controller`): each trial plays a fresh copy of it through the task's environment
-under the trial's condition, and the task makes the record from the episode as from a plan's playback
-(:meth:`~lfd_sim.tasks.base.Task.episode_record`); a controller that raises or returns a malformed
-action fails its trial as ``controller error`` or ``invalid action``.
+A controller (``reset``/``act``, :mod:`lfd_sim.envs.controller`) may take a plan's place at either
+end of the contract: a learn function may return one instead of a policy, and a policy may return one
+instead of a plan, made for the placement from the objects it is told (:meth:`Task.objects_for`, as a
+plan is). Either way each trial plays a fresh copy of it (``copy.deepcopy``: a learned controller is
+shared by its method's trials, and a policy may hand out one instance again) through the task's
+environment under the trial's condition, and the task makes the record from the episode as from a plan's
+playback (:meth:`~lfd_sim.tasks.base.Task.episode_record`); a controller that raises or returns a
+malformed action fails its trial as ``controller error`` or ``invalid action``.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 import warnings
@@ -26,7 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from lfd_sim import methods, tasks
-from lfd_sim.core.errors import InputError, KinematicsError, PlanError
+from lfd_sim.core.errors import ControllerError, InputError, KinematicsError, PlanError
 
 
 @dataclass(frozen=True)
@@ -105,35 +109,46 @@ def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on
                on_step: Any = None) -> dict[str, Any]:
     """Ask ``policy`` for a plan under ``condition``, check it, play it and score it: the record
     (``on_sample``: called at every sample of the playback, say a :class:`~lfd_sim.sim.states.StateRecorder`;
-    ``on_step``: before every physics step of a plan's playback). A controller
-    (:func:`lfd_sim.methods.is_controller`) is played closed loop instead (:func:`play_controller_trial`,
-    without ``on_step``)."""
+    ``on_step``: before every physics step of a plan's playback).
+
+    A controller (:func:`lfd_sim.methods.is_controller`) is played closed loop instead
+    (:func:`play_controller_trial`, without ``on_step``): ``policy`` itself where the learn function
+    returned one, or what ``policy`` returned for the objects it was told. ``policy`` may also be the
+    exception its learn function raised (``learn error``).
+    """
+    # MuJoCo and SciPy come with the plan module (about 1 s to import, measured): loaded where a trial is
+    # played, not in a process that only makes, schedules or stores trial specs and records
+    from lfd_sim.sim.plan import check_plan
+
     if isinstance(policy, BaseException):
         return task.failed(condition, "learn error", _describe(policy))
     if methods.is_controller(policy):
         return play_controller_trial(task, policy, condition, demos, on_sample)
     try:
-        plan = policy(task.objects_for(condition))
-        from lfd_sim.sim.plan import check_plan
-
-        kin = task.kinematics()
-        plan = check_plan(plan, kin.lower, kin.upper)
+        made = policy(task.objects_for(condition))
+        closed_loop = methods.is_controller(made)  # a controller for this placement: played, not checked
+        if not closed_loop:
+            kin = task.kinematics()
+            made = check_plan(made, kin.lower, kin.upper)
     except KinematicsError as exc:
         return task.failed(condition, "unreachable", str(exc))
     except PlanError as exc:
         return task.failed(condition, "invalid plan", str(exc))
     except Exception as exc:  # noqa: BLE001  (a policy's bug fails its trial, not the run)
         return task.failed(condition, "policy error", _describe(exc))
-    return task.play(plan, condition, demos, on_sample=on_sample, on_step=on_step).record
+    if closed_loop:
+        return play_controller_trial(task, made, condition, demos, on_sample)
+    return task.play(made, condition, demos, on_sample=on_sample, on_step=on_step).record
 
 
 def play_controller_trial(task: Any, controller: Any, condition: dict[str, Any], demos: Any,
                           on_sample: Any = None) -> dict[str, Any]:
     """Play a fresh copy of ``controller`` (``copy.deepcopy``: no trial sees what another left in it,
-    whatever the order or the worker) through the task's environment under ``condition``; the record."""
-    import copy
-
-    from lfd_sim.core.errors import ControllerError
+    whatever the order or the worker, and whether the learn function or the policy made it) through the
+    task's environment under ``condition``; the record (``on_sample``: called at every sample, t = 0 and
+    after every 0.01 s control step)."""
+    # the environments add dm_control (0.13 s on top of MuJoCo's 1 s, measured): loaded where a controller
+    # is played, as check_plan is where a trial is
     from lfd_sim.envs.controller import run_controller
 
     try:

@@ -5,10 +5,13 @@ The contract (docs/how-to/plug-in.md, "Bring your own method")::
     def learn(demos: lfd_sim.DemonstrationSet) -> policy          # may also take seed: int
     policy(objects: dict[str, np.ndarray]) -> lfd_sim.Plan       # objects: name -> (3,) [m]
 
-or, closed loop, ``learn`` returns a controller (:func:`is_controller`; docs/how-to/plug-in.md, "A
-controller instead of a plan"; :mod:`lfd_sim.envs.controller`)::
+or, closed loop, a controller (:func:`is_controller`; docs/how-to/plug-in.md, "A controller instead of
+a plan"; :mod:`lfd_sim.envs.controller`) where a plan or a policy would be: the policy returns one made
+for the placement it is told, or ``learn`` returns one for every placement::
 
+    policy(objects) -> controller                # or: learn(demos) -> controller
     controller.reset(observation); controller.act(observation) -> action (6,)   # every 0.01 s
+    # action: 5 joint targets [rad], the finger servo's target [m] (lfd_sim.toolkit.gripper_action)
 
 A method is found by name (:func:`get`): a built-in (:data:`BUILTIN`), an entry point of the group
 ``lfd_sim.methods`` in an installed package (its value a learn function or a :class:`Method`), or an
@@ -32,8 +35,9 @@ CONDITIONS = ("new", "demonstrated")
 
 
 def is_controller(obj: Any) -> bool:
-    """True if ``obj`` is a controller, what a learn function may return instead of a policy: it has
-    callable ``reset(observation)`` and ``act(observation) -> action`` (checked before a policy's call)."""
+    """True if ``obj`` is a controller, what a learn function may return instead of a policy and a policy
+    instead of a plan: it has callable ``reset(observation)`` and ``act(observation) -> action`` (checked
+    before a policy is called, and on what it returns)."""
     return callable(getattr(obj, "reset", None)) and callable(getattr(obj, "act", None))
 
 
@@ -71,8 +75,9 @@ class Method:
         return _resolve(self.learn, self.name) if isinstance(self.learn, str) else self.learn
 
     def fit(self, demos: Any, seed: int = 0) -> Callable[[dict], Any]:
-        """Learn from ``demos``: the policy, or a controller (an object with ``reset`` and ``act``,
-        :mod:`lfd_sim.envs.controller`). ``seed`` is passed when the learn function takes one."""
+        """Learn from ``demos``: the policy (which returns a plan, or a controller, for the objects it is
+        told), or a controller (an object with ``reset`` and ``act``, :mod:`lfd_sim.envs.controller`).
+        ``seed`` is passed when the learn function takes one."""
         fn = self.learn_function()
         try:
             params = inspect.signature(fn).parameters
@@ -82,8 +87,8 @@ class Method:
         policy = fn(demos, seed=seed) if takes_seed else fn(demos)
         if not (callable(policy) or is_controller(policy)):
             raise InputError(f"method {self.name!r}: learn returned a {type(policy).__name__}; expected a policy, "
-                             "a callable objects -> lfd_sim.Plan, or a controller with reset(observation) and "
-                             "act(observation) -> action")
+                             "a callable objects -> lfd_sim.Plan (or -> controller), or a controller with "
+                             "reset(observation) and act(observation) -> action")
         return policy
 
 

@@ -4,7 +4,10 @@ A method (built in or not) turns demonstrations into a policy; the policy turns 
 positions into a Plan: the joint angles and finger opening it wants over time. The harness checks
 the plan (:func:`check_plan`), turns it into the servos' trajectory (:func:`servo_trajectory`) and
 plays it in MuJoCo; the task scores what the physics did. Every method goes through these two
-functions, so every method is played and scored alike.
+functions, so every method is played and scored alike. A policy may instead return a controller made
+for the placement it was told (``reset``/``act``, :mod:`lfd_sim.envs.controller`), and the harness then plays
+it closed loop; its action's finger entry is the servo command itself
+(:func:`lfd_sim.toolkit.gripper_action` applies :func:`gripper_command` for it).
 """
 
 from __future__ import annotations
@@ -65,10 +68,13 @@ def _array(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray:
 def check_plan(plan: Any, lower: np.ndarray, upper: np.ndarray) -> Plan:
     """``plan`` if it is a well-formed :class:`Plan` within the joint limits [lower, upper] (5,) [rad].
 
-    Raises :class:`~lfd_sim.core.errors.PlanError` naming the field, the index and what was expected.
+    Raises :class:`~lfd_sim.core.errors.PlanError` naming the field, the index and what was expected
+    (for what is not a Plan at all, the two things a policy may return: a Plan or a controller).
     """
     if not isinstance(plan, Plan):
-        raise PlanError(f"the policy returned a {type(plan).__name__}; expected an lfd_sim.Plan")
+        raise PlanError(f"the policy returned a {type(plan).__name__}; expected an lfd_sim.Plan or a controller "
+                        "(an object with reset(observation) and act(observation) -> action (6,), "
+                        "lfd_sim.envs.controller.Controller)")
     time = np.asarray(plan.time)
     if time.ndim != 1 or time.size < 2:
         raise PlanError(f"plan time: shape {time.shape}; expected (T,) with T >= 2")
