@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from lfd_sim import OptionalDependencyError, methods, tasks
+from lfd_sim import InputError, OptionalDependencyError, methods, tasks
 from lfd_sim.methods import bc
 
 HAVE_ROBOMIMIC = importlib.util.find_spec("robomimic") is not None and importlib.util.find_spec("torch") is not None
@@ -28,6 +28,39 @@ def test_without_robomimic_the_methods_say_which_extra_to_install(monkeypatch):
     for learn in (bc.learn_bc, bc.learn_bc_rnn):
         with pytest.raises(OptionalDependencyError, match=r"pip install 'lfd_sim\[robomimic\]'"):
             learn(demos, seed=0)
+
+
+def test_the_budget_scales_with_the_data_within_its_bounds_and_bad_settings_are_named():
+    assert bc.BC.steps_for(4 * 1500) == 6_000  # 100 passes of batch 100
+    assert bc.BC.steps_for(1500) == bc.BC.min_steps and bc.BC.steps_for(200 * 1500) == bc.BC.max_steps
+    assert bc.BC_ROBOMIMIC.steps_for(10) == 200_000  # robomimic's own budget, whatever the data
+    with pytest.raises(InputError, match="observations.*expected some of"):
+        bc.BCSettings(observations=("joints", "cup_pos"))
+    with pytest.raises(InputError, match="min_steps 9.*max_steps 5"):
+        bc.BCSettings(min_steps=9, max_steps=5)
+    with pytest.raises(InputError, match="joint_noise_rad -0.1"):
+        bc.BCSettings(joint_noise_rad=-0.1)
+
+
+@needs_robomimic
+def test_batches_are_drawn_from_memory_padded_past_a_demonstration_and_noisy_only_on_the_inputs_asked():
+    import torch
+
+    obs = {"joints": torch.arange(10.0)[:, None].repeat(1, 5), "time": torch.arange(10.0)[:, None]}
+    actions = torch.arange(10.0)[:, None].repeat(1, 6)
+    ends = torch.tensor([4] * 4 + [10] * 6)  # two demonstrations: frames 0-3 and 4-9
+    clean = bc.Batches(obs, actions, torch.arange(10), ends, 3, {})
+    b = clean.draw(64, torch.Generator().manual_seed(0))
+    assert b["obs"]["joints"].shape == (64, 3, 5) and b["actions"].shape == (64, 3, 6)
+    first = b["obs"]["time"][:, 0, 0]
+    expected = torch.minimum(first[:, None] + torch.arange(3.0), torch.where(first < 4, 3.0, 9.0)[:, None])
+    assert torch.equal(b["obs"]["time"][:, :, 0], expected)  # a window never crosses into the next demonstration
+    assert torch.equal(b["actions"][:, :, 0], expected)
+    noisy = bc.Batches(obs, actions, torch.arange(10), ends, 3, {"joints": torch.full((5,), 0.5)})
+    n = noisy.draw(64, torch.Generator().manual_seed(0))
+    assert torch.equal(n["obs"]["time"], b["obs"]["time"]) and torch.equal(n["actions"], b["actions"])  # labels clean
+    spread = float((n["obs"]["joints"] - b["obs"]["joints"]).std())
+    assert 0.4 < spread < 0.6  # the joints' noise, at its standard deviation
 
 
 def test_action_scaling_maps_the_range_inside_tanh_and_back():
@@ -74,7 +107,7 @@ def test_a_tiny_robomimic_run_gives_a_seeded_controller(figure_eight, settings):
     before = torch.random.get_rng_state(), torch.get_num_threads()
     c = bc.learn_robomimic(demos, tiny, seed=0)
     assert torch.equal(torch.random.get_rng_state(), before[0]) and torch.get_num_threads() == before[1]  # host untouched
-    assert c.keys == ["joints", "gripper", "tcp_pos", "tcp_quat", "time"]  # the figure eight has no objects
+    assert c.keys == ["joints", "gripper", "time"]  # the figure eight has no objects; no tool pose by default
     assert c.info["algo"] == ("bc-rnn" if settings.rnn else "bc") and c.info["gradient_steps"] == TINY
     a = _actions(c, task)
     assert a.shape == (5, 6) and np.all(np.isfinite(a))

@@ -8,7 +8,7 @@ import pytest
 import lfd_sim
 from lfd_sim import methods, tasks
 from lfd_sim.core.errors import InputError, PlanError
-from lfd_sim.eval.harness import EvalConfig, evaluate
+from lfd_sim.eval.harness import EvalConfig, evaluate, plan
 from lfd_sim.sim.plan import check_plan
 
 pytestmark = pytest.mark.filterwarnings("ignore:only 2 demonstrations")
@@ -41,6 +41,22 @@ def test_import_paths_that_do_not_resolve_say_why(name, message):
 def test_an_import_path_is_a_method():
     m = methods.get("plugin_methods:learn_mean")
     assert m.name == "plugin_methods:learn_mean" and m.conditions == "new" and m.available() is None
+
+
+def test_a_method_at_its_demonstrations_is_its_positive_control_with_one_trial_per_demonstration(demos_file):
+    m = methods.get("plugin_methods:learn_mean@demonstrated")
+    assert m.conditions == "demonstrated" and m.learn == "plugin_methods:learn_mean"
+    assert methods.get("nearest-demo@demonstrated").learn == methods.get("replay-ceiling").learn
+    for bad in ("full@new", "@demonstrated", "full@"):
+        with pytest.raises(InputError, match="expected '<method>@demonstrated'"):
+            methods.get(bad)
+    demos = lfd_sim.load_demonstrations(demos_file)
+    config = EvalConfig(methods=("full", "nearest-demo@demonstrated"), trials=3, seed=3, demos=demos_file, workers=1)
+    specs, skipped = plan(config, [(demos_file, demos)])
+    assert not skipped and [s.method for s in specs].count("full") == 3
+    control = [s for s in specs if s.method == "nearest-demo@demonstrated"]
+    assert len(control) == len(demos)  # one trial per demonstration, whatever --trials says
+    assert [s.condition for s in control] == tasks.get(demos.task).demonstrated_conditions(demos)
 
 
 def test_an_entry_point_is_a_method(monkeypatch):

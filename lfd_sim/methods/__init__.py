@@ -25,7 +25,7 @@ import importlib
 import inspect
 import os
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from lfd_sim.core.errors import InputError
@@ -145,9 +145,22 @@ def names() -> tuple[str, ...]:
 
 
 def get(name: str) -> Method:
-    """The method called ``name``: built-in, an entry point, or an import path ``module:function``."""
+    """The method called ``name``: built-in, an entry point, or an import path ``module:function``.
+
+    ``<method>@demonstrated`` is that method played at its demonstrations' own placements and start
+    postures, one trial per demonstration (``conditions="demonstrated"``, as ``replay-ceiling``): a
+    learner's positive control, where a low rate at new placements would otherwise not tell a method's
+    limit from a fault in its plumbing."""
     if isinstance(name, Method):
         return name
+    base, at, where = name.rpartition("@")
+    if at:
+        if where != "demonstrated" or not base:
+            raise InputError(f"method {name!r}: expected '<method>@demonstrated' (the method at its demonstrations' "
+                             f"own placements), not {'@' + where!r}")
+        method = get(base)
+        return replace(method, name=name, conditions="demonstrated",
+                       description=f"{method.description} (at its demonstrations' own placements)")
     if name in BUILTIN:
         return BUILTIN[name]
     eps = _entry_points()

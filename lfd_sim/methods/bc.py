@@ -1,53 +1,64 @@
 """Behaviour cloning through robomimic's own implementation: the methods ``bc`` and ``bc-rnn``.
 
-Nothing of BC is re-written here. :func:`learn_bc` and :func:`learn_bc_rnn` export the demonstrations
-with lfd_sim's own robomimic exporter (:mod:`lfd_sim.data.robomimic`, to a temporary folder), build a
-robomimic 0.3.0 config (``config_factory("bc")``; BC-RNN is the same config with ``algo.rnn.enabled``),
-and train robomimic's algorithm (``algo_factory``) on robomimic's ``SequenceDataset`` with
-``TrainUtils.run_epoch``, as robomimic's ``scripts/train.py`` does, on the CPU. The learned policy is
-robomimic's ``RolloutPolicy`` (its observation normalisation, then ``get_action``), wrapped in a
-controller (:class:`RobomimicController`, ``reset``/``act``, docs/how-to/plug-in.md) that the harness
-plays through the task's environment at 100 Hz.
+Nothing of BC is re-written here. :func:`learn_robomimic` exports the demonstrations with lfd_sim's
+own robomimic exporter (:mod:`lfd_sim.data.robomimic`, to a temporary folder), builds a robomimic 0.3.0
+config (``config_factory("bc")``; BC-RNN is the same config with ``algo.rnn.enabled``), robomimic's
+algorithm (``algo_factory``) and robomimic's ``SequenceDataset`` of the file (``load_data_for_training``:
+its observation statistics), and trains with robomimic's own step, as its ``TrainUtils.run_epoch`` does
+(``process_batch_for_training``, ``postprocess_batch_for_training``, ``train_on_batch``,
+``on_epoch_end``), on the CPU. The learned policy is robomimic's ``RolloutPolicy`` (its observation
+normalisation, then ``get_action``), wrapped in a controller (:class:`RobomimicController`,
+``reset``/``act``, docs/how-to/plug-in.md) that the harness plays through the task's environment at 100 Hz.
 
-**The low-dimensional observation** (robomimic's ``low_dim`` modality; the export's keys): ``joints``
-(5,) [rad], ``gripper`` (1,) per-finger opening [m], ``tcp_pos`` (3,) [m], ``tcp_quat`` (4,) (w, x, y, z),
-``time`` (1,) [s] since the start, and ``<object>_pos`` (3,) [m] of each of the task's objects
-(grasp-empty: ``cup_pos``, ``trash_pos``; the figure eight has none). The export stores an object's
-*initial* position on every row (where the demonstration found it), so the controller gives the policy
-the object positions of the episode's first observation (as perceived, :mod:`lfd_sim.envs.control`),
-held for the episode, and ``time`` as its control steps times 0.01 s (a demonstration's time starts at
-0, as an episode's does). Observation normalisation is robomimic's own (``train.hdf5_normalize_obs``:
-the per-dimension mean and standard deviation + 1e-3 of the training observations, applied by
-``RolloutPolicy``).
+**Batches from memory.** robomimic's ``SequenceDataset.__getitem__`` costs 7.6 ms an item in Python
+(measured, of an 11 ms gradient step); the same ``train_on_batch`` takes 2.4 ms from tensors. So the
+file's observations and actions are read once into tensors and each batch is drawn from them with the
+seeded generator: for BC single frames, for BC-RNN windows of ``rnn_horizon`` frames starting at every
+frame, the last frame repeated past a demonstration's end (``SequenceDataset``'s ``pad_seq_length``).
+Normalised once with robomimic's own statistics (the per-dimension mean and standard deviation + 1e-3
+of the training observations, ``get_obs_normalization_stats``), which ``RolloutPolicy`` applies at rollout.
+
+**Input noise** (on by default; :attr:`BCSettings.joint_noise_rad`, :attr:`BCSettings.gripper_noise_m`):
+every batch's ``joints`` and ``gripper`` inputs get fresh N(0, sigma^2) noise, 20 mrad and 1 mm, with the
+labels unchanged, so the policy learns to steer back to the demonstrated targets from states a little off
+them: the remedy for compounding error of DART (Laskey et al., CoRL 2017), which injects noise into the
+demonstrator's execution, applied here to recorded demonstrations. Measured on grasp-and-empty at
+nominal, 50 demonstrations: without it BC never lifted the cup (0/10, 178 mrad off the demonstration by
+0.5 s, the gripper closing at 1 s instead of 5 s, even at the demonstrations' own placements); with it
+and without the tool's pose among the inputs it lifted the cup in 29 of 30 trials.
+
+**The observation** (robomimic's ``low_dim`` modality; the export's keys, :attr:`BCSettings.observations`):
+``joints`` (5,) [rad], ``gripper`` (1,) per-finger opening [m], ``time`` (1,) [s] since the start, and
+``<object>_pos`` (3,) [m] of each of the task's objects (grasp-empty: ``cup_pos``, ``trash_pos``; the
+figure eight has none). Left out by default: ``tcp_pos`` and ``tcp_quat``, a function of the joints
+(the planner's forward kinematics, :mod:`lfd_sim.envs.control`) that would give the noisy joints a
+clean twin to disagree with. ``time`` stays: without it every variant measured missed the grasp (the
+policy cannot tell the approach from the return past the cup). :attr:`BCSettings.objects` gives the
+objects relative to the tool instead of, or beside, where they were first seen. The export stores an object's *initial* position on every row
+(where the demonstration found it), so the controller gives the policy the object positions of the
+episode's first observation (as perceived), held for the episode, and ``time`` as its control steps
+times 0.01 s (a demonstration's time starts at 0, as an episode's does).
 
 **Actions** (6,): the export's, five joint position targets [rad] with the servos' lead and the
-per-finger gripper command [m]. robomimic 0.3.0 squashes every actor's output with tanh (actions in
-[-1, 1], as robosuite's delta actions are) and has no action normalisation of its own, so each action
-dimension is mapped affinely from the training actions' range onto [-:data:`ACTION_HEADROOM`,
-+ACTION_HEADROOM] in the temporary file (:func:`action_scaling`; the headroom keeps the demonstrated
-extremes reachable without saturating tanh) and mapped back in ``act``: the min-max normalisation that
-later robomimic versions apply themselves.
+per-finger gripper command [m]. robomimic 0.3.0 squashes every actor's output with tanh and has no
+action normalisation of its own, so each action dimension is mapped affinely from the training actions'
+range onto [-:data:`ACTION_HEADROOM`, +ACTION_HEADROOM] (:func:`action_scaling`) and mapped back in
+``act``: the min-max normalisation that later robomimic versions apply themselves.
 
-**Data.** All demonstrations train (``hdf5_filter_key`` None, no validation): the export's ``mask/valid``
-holds back one demonstration in ten, which of 4 would leave 3, and robomimic 0.3.0 cannot normalise
-observations while validating; the harness's trials at new placements are the test.
-
-**Hyperparameters** (:class:`BCSettings`, :data:`BC` and :data:`BC_RNN`). robomimic's defaults for
-low-dimensional BC (MLP (1024, 1024); LSTM 2 x 400, horizon 10; batch 100; Adam 1e-4; 2000 epochs of
-100 gradient steps, 200 000 steps, hours on a GPU) are sized for 200 demonstrations and a GPU. Here
-there are 4 to 20 demonstrations (about 1500 samples each at 100 Hz), a shared CPU, and the figure
-eight learns afresh for every trial, so the budget is about a minute of training per learn on one CPU
-thread (measured 60 to 80 ms a gradient step with the machine's two cores shared): BC an MLP
-(256, 256), batch 100, Adam 1e-3 (ten times robomimic's rate, for the short budget), 1000 steps (about
-16 passes over 4 demonstrations); BC-RNN an LSTM 2 x 100 with horizon 10 (= ``train.seq_length``,
-robomimic's pairing), an MLP head (256,), batch 32 sequences, Adam 1e-3, 500 steps (160 000 frames,
-25 passes). L2 loss on the actions, robomimic's default; deterministic policies (no GMM). These are
-stated choices for this budget, not tuned; each learn's cost and first and last epoch loss are in the
-controller's ``info``. At rollout robomimic's BC-RNN restarts its hidden state every ``horizon``
-steps (``BC_RNN.get_action``, 0.1 s here), as it was trained on sequences of that length.
+**Budget** (:meth:`BCSettings.steps_for`): robomimic trains low-dimensional BC for 200 000 gradient steps
+(2000 epochs of 100; MLP 1024 x 1024, Adam 1e-4, batch 100), sized for 200 demonstrations and a GPU, and
+reports the best checkpoint by rollouts. Here the budget scales with the data: :attr:`BCSettings.epochs`
+passes over the training samples, at least ``min_steps`` and at most ``max_steps`` gradient steps (BC:
+100 passes, 5 000 to 50 000 steps; a demonstration is about 1500 samples, so 4 demonstrations get 6 000
+steps and 34 or more the cap), with a smaller MLP (256, 256) and a ten times larger rate (1e-3) to fit
+the CPU: about 2.4 ms a step on one thread, two minutes at the cap. robomimic's own settings are
+:data:`BC_ROBOMIMIC` and :data:`BC_RNN_ROBOMIMIC` (``learn_robomimic(demos, BC_ROBOMIMIC)``). The last
+weights are kept: robomimic's choice by rollouts would need rollouts at training placements (a trial
+each) and must never see the test placements; the loss every 1% of the steps is in the controller's
+``info`` (``loss_curve``), with the cost.
 
 **Randomness.** Everything from the method's ``seed``: ``config.train.seed``, and torch's generator
-(weights, the loader's shuffling) seeded with it inside :func:`torch.random.fork_rng`, so that the host
+(weights, batches, noise) seeded with it inside :func:`torch.random.fork_rng`, so that the host
 process's torch state is left as it was; training runs on one CPU thread with deterministic algorithms
 (restored afterwards), so the same seed gives the same weights and the same actions.
 
@@ -66,30 +77,41 @@ import sys
 import tempfile
 import time
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from lfd_sim.core.errors import OptionalDependencyError
+from lfd_sim.core.errors import InputError, OptionalDependencyError
 from lfd_sim.envs.control import CONTROL_TIMESTEP
 
 EXTRA = "robomimic"
 INSTALL = f"pip install 'lfd_sim[{EXTRA}]'"
 ACTION_HEADROOM = 0.9  # the training actions' range maps onto [-0.9, 0.9]: tanh (-1, 1) with room to spare
 MIN_HALF_RANGE = 1e-4  # [rad or m] a dimension that never moves (the figure eight's gripper) is scaled by this
-ROBOT_OBS = ("joints", "gripper", "tcp_pos", "tcp_quat", "time")  # the export's keys (:mod:`lfd_sim.data.robomimic`)
+ROBOT_OBS = ("joints", "gripper", "time")  # the export's keys (:mod:`lfd_sim.data.robomimic`) the policy reads
+TOOL_OBS = ("tcp_pos", "tcp_quat")  # the export's tool pose, left out by default (see the module's docstring)
+OBJECTS = ("initial", "relative", "both")  # an object as where it was first seen, as seen from the tool, or both
+RELATIVE = "_rel"  # suffix of an object's position relative to the tool: <object>_pos - tcp_pos [m]
+LOSS_POINTS = 100  # points of the loss curve kept in the controller's info
 
 
 @dataclass(frozen=True)
 class BCSettings:
-    """One BC variant's robomimic hyperparameters (see the module's docstring for why these).
+    """One BC variant's robomimic hyperparameters and lfd_sim's training budget (the module's docstring says why).
 
     rnn: BC-RNN (``algo.rnn.enabled``) or BC with an MLP; actor_layer_dims: the MLP (after the RNN, if
     any); rnn_hidden_dim, rnn_num_layers, rnn_horizon: the LSTM and its unroll length (= seq_length);
-    batch_size; learning_rate: Adam's, constant; gradient_steps: in all, run as epochs of
-    ``steps_per_epoch`` (``experiment.epoch_every_n_steps``)."""
+    batch_size (samples, or sequences for BC-RNN); learning_rate: Adam's, constant; epochs: passes over
+    the training samples, clipped to [min_steps, max_steps] gradient steps (:meth:`steps_for`);
+    gradient_steps: a fixed number instead (None: from the data); steps_per_epoch: robomimic's epoch
+    (``experiment.epoch_every_n_steps``, ``on_epoch_end``); joint_noise_rad, gripper_noise_m: the standard
+    deviation of the input noise on ``joints`` [rad] and ``gripper`` [m] (0: none); observations: the
+    robot's observation keys; objects: how a task's objects are given (:data:`OBJECTS`): "initial",
+    ``<object>_pos``, where each was first seen [m]; "relative", ``<object>_rel``, that position minus the
+    tool's (believed) position now [m]; "both".
+    """
 
     rnn: bool = False
     actor_layer_dims: tuple[int, ...] = (256, 256)
@@ -98,12 +120,48 @@ class BCSettings:
     rnn_horizon: int = 10
     batch_size: int = 100
     learning_rate: float = 1e-3
-    gradient_steps: int = 1000
+    epochs: float = 100.0
+    min_steps: int = 5_000
+    max_steps: int = 50_000
+    gradient_steps: int | None = None
     steps_per_epoch: int = 100
+    joint_noise_rad: float = 0.02
+    gripper_noise_m: float = 0.001
+    observations: tuple[str, ...] = ROBOT_OBS
+    objects: str = "initial"
+
+    def __post_init__(self) -> None:
+        if self.objects not in OBJECTS:
+            raise InputError(f"BCSettings objects {self.objects!r}: expected one of {list(OBJECTS)}")
+        known = set(ROBOT_OBS) | set(TOOL_OBS)
+        bad = [k for k in self.observations if k not in known]
+        if bad or not self.observations:
+            raise InputError(f"BCSettings observations {list(self.observations)}: expected some of {sorted(known)}")
+        for name in ("batch_size", "min_steps", "max_steps", "steps_per_epoch", "rnn_horizon"):
+            if getattr(self, name) < 1:
+                raise InputError(f"BCSettings {name} {getattr(self, name)!r}: expected at least 1")
+        if self.min_steps > self.max_steps or (self.gradient_steps is not None and self.gradient_steps < 1):
+            raise InputError(f"BCSettings steps: min_steps {self.min_steps}, max_steps {self.max_steps}, "
+                             f"gradient_steps {self.gradient_steps}; expected 1 <= min_steps <= max_steps")
+        if not (self.joint_noise_rad >= 0 and self.gripper_noise_m >= 0 and self.epochs > 0):
+            raise InputError(f"BCSettings: joint_noise_rad {self.joint_noise_rad}, gripper_noise_m "
+                             f"{self.gripper_noise_m} and epochs {self.epochs}: expected >= 0, >= 0 and > 0")
+
+    def steps_for(self, samples: int) -> int:
+        """Gradient steps for ``samples`` training samples (frames, or BC-RNN's sequence starts):
+        ``gradient_steps`` if set, else ``epochs`` passes of ``batch_size``, within [min_steps, max_steps]."""
+        if self.gradient_steps is not None:
+            return int(self.gradient_steps)
+        return int(min(max(round(self.epochs * samples / self.batch_size), self.min_steps), self.max_steps))
 
 
 BC = BCSettings()
-BC_RNN = BCSettings(rnn=True, actor_layer_dims=(256,), batch_size=32, gradient_steps=500)
+BC_RNN = BCSettings(rnn=True, actor_layer_dims=(256,), batch_size=32, epochs=30.0, min_steps=2_000, max_steps=20_000)
+# robomimic's own low-dimensional settings (its config_factory("bc") defaults and the paper's budget): the
+# tool's pose among the inputs, no input noise, 200 000 steps (hours on two cores)
+BC_ROBOMIMIC = BCSettings(actor_layer_dims=(1024, 1024), learning_rate=1e-4, gradient_steps=200_000,
+                          joint_noise_rad=0.0, gripper_noise_m=0.0, observations=ROBOT_OBS[:2] + TOOL_OBS + ROBOT_OBS[2:])
+BC_RNN_ROBOMIMIC = replace(BC_ROBOMIMIC, rnn=True, rnn_hidden_dim=400, actor_layer_dims=())
 
 
 class ActionScaling(NamedTuple):
@@ -130,9 +188,13 @@ def action_scaling(actions: list[np.ndarray], headroom: float = ACTION_HEADROOM,
     return ActionScaling((lo + hi) / 2.0, half)
 
 
-def obs_keys(object_names: Any) -> list[str]:
-    """The policy's observation keys for a task with ``object_names``: :data:`ROBOT_OBS` and ``<object>_pos``."""
-    return list(ROBOT_OBS) + [f"{name}_pos" for name in object_names]
+def obs_keys(object_names: Any, observations: tuple[str, ...] = ROBOT_OBS, objects: str = "initial") -> list[str]:
+    """The policy's observation keys for a task with ``object_names``: ``observations`` (the robot's
+    keys, :data:`ROBOT_OBS` by default), then ``<object>_pos`` and/or ``<object>_rel`` of each object
+    (``objects``, :attr:`BCSettings.objects`)."""
+    initial = [f"{name}_pos" for name in object_names] if objects in ("initial", "both") else []
+    relative = [f"{name}{RELATIVE}" for name in object_names] if objects in ("relative", "both") else []
+    return list(observations) + initial + relative
 
 
 def _hide_triton_beside_mesa() -> None:
@@ -196,14 +258,13 @@ def _config(path: Path, keys: list[str], settings: BCSettings, seed: int) -> Any
         config.train.cuda = False
         config.train.seed = int(seed)
         config.train.num_data_workers = 0
-        config.train.hdf5_cache_mode = "low_dim"  # "all" caches items normalised by 0.3.0 (see _normalising_collate)
-        config.train.hdf5_normalize_obs = True
+        config.train.hdf5_cache_mode = "low_dim"
+        config.train.hdf5_normalize_obs = True  # the dataset computes robomimic's statistics as it is built
         config.train.hdf5_filter_key = None
         config.train.hdf5_validation_filter_key = None
         config.train.dataset_keys = ("actions",)
         config.train.batch_size = settings.batch_size
         config.train.seq_length = settings.rnn_horizon if settings.rnn else 1
-        config.train.num_epochs = -(-settings.gradient_steps // settings.steps_per_epoch)
         config.experiment.validate = False
         config.experiment.epoch_every_n_steps = settings.steps_per_epoch
         config.experiment.rollout.enabled = False
@@ -224,45 +285,80 @@ def _config(path: Path, keys: list[str], settings: BCSettings, seed: int) -> Any
 
 
 def _export(demos: Any, path: Path) -> ActionScaling:
-    """lfd_sim's robomimic export of ``demos`` to ``path``, its actions then scaled for tanh in place; without
-    the replayed states, which training does not read (they cost a replay of every demonstration: about
-    ten minutes for 200)."""
+    """lfd_sim's robomimic export of ``demos`` to ``path``, its actions then scaled for tanh in place and each
+    object's position relative to the tool added (``<object>_rel``, (T, 3) [m]), so that robomimic's dataset
+    reads and normalises it as it does the export's own keys; without the replayed states, which training
+    does not read (they cost a replay of every demonstration: about ten minutes for 200)."""
     import h5py
 
     from lfd_sim.data.robomimic import export_robomimic
 
     export_robomimic(demos, path, replayed=False)
     with h5py.File(path, "r+") as f:
-        names = sorted(f["data"].keys(), key=lambda n: int(n.split("_")[1]))
+        names = _demo_names(f)
         raw = {n: f[f"data/{n}/actions"][()] for n in names}  # each (T_i, 6)
         scaling = action_scaling(list(raw.values()))
         for n in names:
             del f[f"data/{n}/actions"]
             f[f"data/{n}"].create_dataset("actions", data=scaling.to_policy(raw[n]))
+            obs = f[f"data/{n}/obs"]
+            for name in demos.object_names:
+                obs.create_dataset(f"{name}{RELATIVE}", data=obs[f"{name}_pos"][()] - obs["tcp_pos"][()])
     return scaling
 
 
-def _normalising_collate(stats: dict[str, dict[str, np.ndarray]]) -> Any:
-    """torch's default collate, then robomimic's observation normalisation ``(obs - mean) / std`` of the
-    batch's ``obs`` (B, [T,] D) with ``stats`` (each (1, D)), once.
+def _demo_names(f: Any) -> list[str]:
+    return sorted(f["data"].keys(), key=lambda n: int(n.split("_")[1]))
 
-    robomimic 0.3.0 itself normalises twice (in ``SequenceDataset.__getitem__`` and again in
-    ``Algo.postprocess_batch_for_training``), and its ``ObsUtils.normalize_obs`` asserts that the
-    observation has the statistics' shape (1, D), so a batch, or a BC-RNN sequence (T, D), fails; fixed
-    upstream after 0.3.0 (robomimic pull request 81, "fix obs norm": normalise once, in the batch's
-    post-processing, with leading batch dimensions). This is that fix, outside robomimic; at rollout
-    robomimic's ``RolloutPolicy`` normalises the single observation (D,) with the same statistics."""
+
+class Batches:
+    """The training file in memory, and robomimic-shaped batches drawn from it (see the module's docstring).
+
+    obs: key -> (N, D) float32 tensor, normalised with robomimic's statistics; actions: (N, 6) the scaled
+    actions; starts: (S,) the frames a sample starts at; ends: (S,) the index one past its
+    demonstration's last frame; horizon: frames per sample (1: BC); noise: key -> (D,) the input noise's
+    standard deviation in normalised units (keys without noise absent)."""
+
+    def __init__(self, obs: dict[str, Any], actions: Any, starts: Any, ends: Any, horizon: int,
+                 noise: dict[str, Any]) -> None:
+        self.obs, self.actions, self.starts, self.ends = obs, actions, starts, ends
+        self.horizon, self.noise = horizon, noise
+
+    def __len__(self) -> int:
+        return int(self.starts.shape[0])
+
+    def draw(self, batch_size: int, generator: Any) -> dict[str, Any]:
+        """A batch ``{"obs": {key: (B, horizon, D)}, "actions": (B, horizon, 6)}``: samples drawn uniformly
+        with replacement, frames past a demonstration's end repeating its last (robomimic's padding)."""
+        import torch
+
+        pick = torch.randint(len(self), (batch_size,), generator=generator)
+        frames = self.starts[pick, None] + torch.arange(self.horizon)[None, :]  # (B, H)
+        frames = torch.minimum(frames, self.ends[pick, None] - 1)
+        obs = {k: v[frames] for k, v in self.obs.items()}
+        for k, sigma in self.noise.items():
+            obs[k] = obs[k] + sigma * torch.randn(obs[k].shape, generator=generator)
+        return {"obs": obs, "actions": self.actions[frames]}
+
+
+def _batches(path: Path, keys: list[str], stats: dict[str, dict[str, np.ndarray]], settings: BCSettings) -> Batches:
+    """Read the training file's observations ``keys`` and actions into :class:`Batches`."""
+    import h5py
     import torch
-    from torch.utils.data import default_collate
 
-    tensors = {k: (torch.as_tensor(v["mean"]), torch.as_tensor(v["std"])) for k, v in stats.items()}
-
-    def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
-        batch = default_collate(items)
-        batch["obs"] = {k: (v - tensors[k][0]) / tensors[k][1] for k, v in batch["obs"].items()}
-        return batch
-
-    return collate
+    with h5py.File(path, "r") as f:
+        names = _demo_names(f)
+        lengths = [int(f[f"data/{n}/actions"].shape[0]) for n in names]
+        obs = {k: np.concatenate([f[f"data/{n}/obs/{k}"][()] for n in names]) for k in keys}  # (N, D)
+        actions = np.concatenate([f[f"data/{n}/actions"][()] for n in names])  # (N, 6)
+    ends = np.repeat(np.cumsum(lengths), lengths)  # (N,) one past each frame's demonstration
+    normed = {k: torch.as_tensor(((v - stats[k]["mean"]) / stats[k]["std"]).astype(np.float32)) for k, v in obs.items()}
+    sigma = {"joints": settings.joint_noise_rad, "gripper": settings.gripper_noise_m}
+    noise = {k: torch.as_tensor((sigma[k] / stats[k]["std"][0]).astype(np.float32))
+             for k in keys if sigma.get(k, 0.0) > 0.0}
+    horizon = settings.rnn_horizon if settings.rnn else 1
+    return Batches(normed, torch.as_tensor(actions.astype(np.float32)), torch.arange(len(actions)),
+                   torch.as_tensor(ends), horizon, noise)
 
 
 class RobomimicController:
@@ -282,13 +378,28 @@ class RobomimicController:
     def reset(self, observation: Mapping[str, np.ndarray]) -> None:
         self.policy.start_episode()  # eval mode; BC-RNN's hidden state cleared
         self._step = 0
-        self._objects = {k: np.array(observation[k], dtype=np.float64) for k in self.keys
-                         if k.endswith("_pos") and k != "tcp_pos"}  # where the objects were first seen, held
+        names = {k[:-len(RELATIVE)] for k in self.keys if k.endswith(RELATIVE)}
+        names |= {k[:-4] for k in self.keys if k.endswith("_pos") and k != "tcp_pos"}
+        # where the objects were first seen (as perceived), held for the episode, as the export stores them
+        self._objects = {f"{n}_pos": np.array(observation[f"{n}_pos"], dtype=np.float64) for n in names}
+
+    def observe(self, observation: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """The policy's observation (its :attr:`keys`) from the environment's, at the current step."""
+        tcp = np.asarray(observation["tcp_pos"], dtype=np.float64)
+        ob = {}
+        for k in self.keys:
+            if k == "time":
+                ob[k] = np.array([self._step * CONTROL_TIMESTEP])
+            elif k.endswith(RELATIVE):
+                ob[k] = self._objects[k[:-len(RELATIVE)] + "_pos"] - tcp
+            elif k in self._objects:
+                ob[k] = self._objects[k]
+            else:
+                ob[k] = np.asarray(observation[k], dtype=np.float64)
+        return ob
 
     def act(self, observation: Mapping[str, np.ndarray]) -> np.ndarray:
-        ob = {k: np.array([self._step * CONTROL_TIMESTEP]) if k == "time" else
-              self._objects[k] if k in self._objects else np.asarray(observation[k], dtype=np.float64)
-              for k in self.keys}
+        ob = self.observe(observation)
         self._step += 1
         import torch
 
@@ -305,13 +416,14 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
     log = io.StringIO()  # robomimic prints its progress bars and notes: kept, not shown
     with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         _robomimic()  # robomimic's import prints a warning about its macros file
+    import robomimic
     import robomimic.utils.file_utils as FileUtils
     import robomimic.utils.obs_utils as ObsUtils
     import robomimic.utils.train_utils as TrainUtils
     import torch
     from robomimic.algo import RolloutPolicy, algo_factory
 
-    keys = obs_keys(demos.object_names)
+    keys = obs_keys(demos.object_names, settings.observations, settings.objects)
     with tempfile.TemporaryDirectory(prefix="lfd_sim_bc_") as tmp, _torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         path = Path(tmp) / "demos.hdf5"
@@ -324,25 +436,29 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
                              ac_dim=shape_meta["ac_dim"], device=torch.device("cpu"))
         trainset, _ = TrainUtils.load_data_for_training(config, obs_keys=shape_meta["all_obs_keys"])
         stats = trainset.get_obs_normalization_stats()  # robomimic's (computed as the dataset is built)
-        trainset.hdf5_normalize_obs = False  # normalised once per batch instead (_normalising_collate)
-        loader = torch.utils.data.DataLoader(trainset, batch_size=config.train.batch_size, shuffle=True,
-                                             num_workers=0, drop_last=True, collate_fn=_normalising_collate(stats))
-        losses, timing = [], {"Time_Data_Loading": 0.0, "Time_Train_Batch": 0.0}
-        for epoch in range(1, config.train.num_epochs + 1):
-            steps = min(settings.steps_per_epoch, settings.gradient_steps - (epoch - 1) * settings.steps_per_epoch)
-            step_log = TrainUtils.run_epoch(model=model, data_loader=loader, epoch=epoch, num_steps=steps,
-                                            obs_normalization_stats=None)
-            model.on_epoch_end(epoch)
-            losses.append(float(step_log["Loss"]))
-            timing = {k: v + 60.0 * float(step_log[k]) for k, v in timing.items()}  # robomimic logs minutes
         trainset.close_and_delete_hdf5_handle()
-    import robomimic
-
+        batches = _batches(path, keys, stats, settings)
+        steps = settings.steps_for(len(batches))
+        generator = torch.Generator().manual_seed(int(seed))
+        loaded = time.perf_counter()
+        curve, every, epoch = [], max(1, steps // LOSS_POINTS), 1
+        model.set_train()
+        for step in range(1, steps + 1):  # robomimic's TrainUtils.run_epoch, its batches from memory
+            batch = model.process_batch_for_training(batches.draw(settings.batch_size, generator))
+            batch = model.postprocess_batch_for_training(batch, obs_normalization_stats=None)  # normalised already
+            step_info = model.train_on_batch(batch, epoch, validate=False)
+            if step % every == 0 or step == steps:
+                curve.append([step, float(model.log_info(step_info)["Loss"])])
+            if step % settings.steps_per_epoch == 0 or step == steps:
+                model.on_epoch_end(epoch)
+                epoch += 1
+        trained = time.perf_counter()
     info = {"robomimic_version": robomimic.__version__, "torch_version": torch.__version__,
-            "algo": "bc-rnn" if settings.rnn else "bc", "gradient_steps": settings.gradient_steps,
-            "train_samples": len(trainset), "first_epoch_loss": losses[0], "last_epoch_loss": losses[-1],
-            "export_s": exported - start, "train_s": time.perf_counter() - exported,
-            "data_loading_s": timing["Time_Data_Loading"], "train_batch_s": timing["Time_Train_Batch"]}
+            "algo": "bc-rnn" if settings.rnn else "bc", "gradient_steps": steps, "train_samples": len(batches),
+            "observations": keys, "objects": settings.objects, "joint_noise_rad": settings.joint_noise_rad,
+            "gripper_noise_m": settings.gripper_noise_m, "first_loss": curve[0][1], "last_loss": curve[-1][1],
+            "loss_curve": curve, "export_s": exported - start, "load_s": loaded - exported,
+            "train_s": trained - loaded, "step_ms": 1e3 * (trained - loaded) / steps}
     return RobomimicController(RolloutPolicy(model, obs_normalization_stats=stats), keys, scaling, info)
 
 
