@@ -54,6 +54,7 @@ nav:
       - The thesis's experiments: results/experiments.md
       - Methods compared: results/methods.md
       - Behaviour cloning (robomimic): results/behaviour-cloning.md
+      - Action chunking (LeRobot ACT, Diffusion Policy): results/action-chunking.md
       - How much data each method needs: results/data-efficiency.md
       - Which conditions tell methods apart: results/discrimination.md
       - Verdicts over demonstration sets: results/verdicts.md

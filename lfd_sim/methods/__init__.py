@@ -110,6 +110,10 @@ BUILTIN: dict[str, Method] = {m.name: m for m in (
            optional="robomimic"),
     Method("replay-ceiling", f"{_BASELINES}:learn_nearest_demo", "each demonstration replayed at its own placement",
            conditions="demonstrated"),
+    Method("act", "lfd_sim.methods.lerobot_policies:learn_act",
+           "LeRobot's ACT, action chunks with temporal ensembling on the state (closed loop)", optional="lerobot"),
+    Method("diffusion", "lfd_sim.methods.lerobot_policies:learn_diffusion",
+           "LeRobot's Diffusion Policy, DDIM action chunks on the state (closed loop)", optional="lerobot"),
 )}
 
 

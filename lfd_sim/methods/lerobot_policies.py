@@ -1,0 +1,389 @@
+"""Action chunking through LeRobot's own code: the methods ``act`` (ACT) and ``diffusion`` (Diffusion Policy).
+
+Nothing of either policy is re-written here. :func:`learn_lerobot` exports the demonstrations with
+lfd_sim's own LeRobot v3.0 exporter (:func:`lfd_sim.data.lerobot.export_lerobot`, to a temporary folder),
+opens the folder with LeRobot 0.6.1's ``LeRobotDataset`` with the ``delta_timestamps`` of the policy's
+config (``resolve_delta_timestamps``, as ``lerobot_train`` does), builds the policy from LeRobot's config
+classes (``ACTConfig``, ``DiffusionConfig``) with ``make_policy``, LeRobot's own pre- and post-processors
+(``make_pre_post_processors``: the normalisation from the dataset's ``meta/stats.json``) and optimiser
+presets (``get_optimizer_preset``, Diffusion's ``get_scheduler_preset``), and trains with
+``policy.forward`` on preprocessed batches and LeRobot's gradient clipping (norm 10, its
+``OptimizerConfig`` default), as ``lerobot_train.update_policy`` does, on the CPU.
+
+**Inputs** (state only, no images): ``observation.state`` (6,), the five joint angles [rad] and the
+per-finger gripper opening [m]; ``observation.environment_state``, the objects' positions (3 per object
+[m], grasp-empty: cup then trash) as the export stores them, the *initial* positions on every row. Both
+policies need an environment state or an image (their ``validate_features``): a task without objects
+(the figure eight) gets the time since the start [s] (the export's ``observation.time``) as its
+environment state, and :attr:`ACTSettings.time_input` adds it after the objects' positions for a task
+with objects (on in :data:`ACT` and :data:`DIFFUSION`: without it, ACT trained on grasp-empty came to rest
+10 to 15 cm from the cup, docs/results/action-chunking.md; the statistics of the combined feature are
+the dataset's own for each part, concatenated). **Output**: ``action`` (6,), the export's five joint
+targets [rad] with the servos' lead and the gripper command [m] (:mod:`lfd_sim.envs.rollout`).
+
+**Batches from memory.** LeRobot's ``__getitem__`` costs milliseconds an item on this CPU (a batch of 64
+took 0.49 s of Diffusion's 0.68 s step, measured), so the dataset's columns are read once from its
+``hf_dataset`` into tensors and each batch is gathered from them with LeRobot's own indexing
+(``DatasetReader._get_query_indices``: every delta index clamped into its episode, ``<key>_is_pad``
+where it falls outside) and LeRobot's sampler's rule (``EpisodeAwareSampler``: the last
+``drop_n_last_frames`` of every episode never start an item; a fresh permutation every pass). The
+items are LeRobot's, bit for bit (tests/test_lerobot_policies.py compares them with ``dataset[i]``).
+
+**Play** (:class:`LeRobotController`): every control step (100 Hz) the observation goes through the
+preprocessor, LeRobot's ``select_action`` and the postprocessor, with the objects' positions of the
+episode's first observation held (as the export stores them) and the time as steps x 0.01 s where it is
+an input. ACT runs as its authors run it, a chunk predicted every step and the overlapping chunks
+averaged (``temporal_ensemble_coeff`` 0.01, ``n_action_steps`` 1: ``ACTTemporalEnsembler``); Diffusion
+Policy executes ``n_action_steps`` of every chunk it samples, as Chi et al., with DDIM and fewer
+denoising steps than it trained with (``num_inference_steps``). Diffusion's sampling noise comes from a
+generator seeded with the method's seed at every ``reset``, so an episode is reproducible.
+
+**Hyperparameters** (:data:`ACT`, :data:`DIFFUSION`), scaled from the authors' for a shared CPU and
+4 to 20 demonstrations, each stated with its cost in docs/results/action-chunking.md: ACT with
+``dim_model`` 128, 4 heads, feed-forward 512, 2 encoder layers, 1 decoder layer, no VAE (one mode per
+state here: the teacher is deterministic), chunks of 50 (0.5 s), batch 32, AdamW 3e-4 (ACTConfig's
+1e-5 is for fine-tuning over days), 3000 steps (0.67 M parameters, 0.14 to 0.25 s a step); Diffusion
+with ``down_dims`` (64, 128, 256), observation horizon 2, horizon 16, 8 action steps (Chi et al.'s
+state-based setting), batch 64, Adam 3e-4 with LeRobot's cosine schedule (100 warm-up steps), 2000
+steps (4.5 M parameters, 0.72 s a step), DDIM with 10 inference steps. Neither reaches its authors'
+precision at this budget (docs/results/action-chunking.md).
+
+**Randomness.** Everything from the method's ``seed``: the weights, the batches and the diffusion
+noise, with torch seeded inside :func:`torch.random.fork_rng` on one thread with deterministic
+algorithms (restored afterwards, :mod:`lfd_sim.methods.bc`), so the same seed gives the same actions.
+
+lerobot 0.6.1 (Python >= 3.12) is the optional extra ``pip install 'lfd_sim[lerobot]'``; without it the
+methods are skipped by the harness with that reason, and the learn functions raise
+:class:`~lfd_sim.core.errors.OptionalDependencyError` naming the extra.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import io
+import tempfile
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.core.errors import InputError, OptionalDependencyError
+from lfd_sim.envs.control import CONTROL_TIMESTEP
+from lfd_sim.methods.bc import _hide_triton_beside_mesa, _one_thread, _torch_session
+
+# torch and lerobot, the optional extra, are imported where they are used (after _lerobot() has checked
+# them), so that the registry and this module import without them.
+
+EXTRA = "lerobot"
+INSTALL = f"pip install 'lfd_sim[{EXTRA}]'"
+STATE = "observation.state"
+ENV_STATE = "observation.environment_state"
+TIME = "observation.time"
+ACTION = "action"
+REPO_ID = "local/lfd_sim"  # LeRobotDataset's name for a local folder (never fetched)
+
+
+@dataclass(frozen=True)
+class ACTSettings:
+    """ACT's LeRobot configuration for a CPU (``lerobot.policies.act.ACTConfig``) and its training budget.
+
+    dim_model, n_heads, dim_feedforward, n_encoder_layers, n_decoder_layers, use_vae, latent_dim,
+    n_vae_encoder_layers, kl_weight, dropout: ACTConfig's fields; chunk_size [control steps of 0.01 s];
+    temporal_ensemble_coeff: the ensembling weights' exponent (None: execute ``n_action_steps`` of each
+    chunk instead); batch_size; learning_rate: AdamW's (ACTConfig ``optimizer_lr``); gradient_steps;
+    time_input: the time since the start [s] after the objects in ``observation.environment_state``."""
+
+    dim_model: int = 128
+    n_heads: int = 4
+    dim_feedforward: int = 512
+    n_encoder_layers: int = 2
+    n_decoder_layers: int = 1
+    use_vae: bool = False
+    latent_dim: int = 32
+    n_vae_encoder_layers: int = 2
+    kl_weight: float = 10.0
+    dropout: float = 0.1
+    chunk_size: int = 50
+    n_action_steps: int = 1
+    temporal_ensemble_coeff: float | None = 0.01
+    batch_size: int = 32
+    learning_rate: float = 3e-4
+    gradient_steps: int = 3000
+    time_input: bool = True
+
+    def policy_config(self) -> Any:
+        """The ``ACTConfig`` of these settings (features unset), on the CPU, without an image backbone."""
+        from lerobot.policies.act.configuration_act import ACTConfig
+
+        return ACTConfig(device="cpu", chunk_size=self.chunk_size, n_action_steps=self.n_action_steps,
+                         temporal_ensemble_coeff=self.temporal_ensemble_coeff, dim_model=self.dim_model,
+                         n_heads=self.n_heads, dim_feedforward=self.dim_feedforward,
+                         n_encoder_layers=self.n_encoder_layers, n_decoder_layers=self.n_decoder_layers,
+                         use_vae=self.use_vae, latent_dim=self.latent_dim,
+                         n_vae_encoder_layers=self.n_vae_encoder_layers, kl_weight=self.kl_weight,
+                         dropout=self.dropout, optimizer_lr=self.learning_rate, pretrained_backbone_weights=None,
+                         push_to_hub=False)
+
+
+@dataclass(frozen=True)
+class DiffusionSettings:
+    """Diffusion Policy's LeRobot configuration for a CPU (``lerobot.policies.diffusion.DiffusionConfig``).
+
+    n_obs_steps, horizon, n_action_steps [control steps of 0.01 s]; down_dims: the 1-D U-Net's widths
+    (``horizon`` a multiple of 2 ** len(down_dims)); kernel_size, diffusion_step_embed_dim;
+    num_train_timesteps; noise_scheduler_type "DDPM" or "DDIM" and num_inference_steps at play;
+    batch_size; learning_rate: Adam's (cosine schedule with ``warmup_steps``); gradient_steps;
+    time_input: as :class:`ACTSettings`."""
+
+    n_obs_steps: int = 2
+    horizon: int = 16
+    n_action_steps: int = 8
+    down_dims: tuple[int, ...] = (64, 128, 256)
+    kernel_size: int = 5
+    diffusion_step_embed_dim: int = 128
+    num_train_timesteps: int = 100
+    noise_scheduler_type: str = "DDIM"
+    num_inference_steps: int = 10
+    batch_size: int = 64
+    learning_rate: float = 3e-4
+    warmup_steps: int = 100
+    gradient_steps: int = 2000
+    time_input: bool = True
+
+    def policy_config(self) -> Any:
+        """The ``DiffusionConfig`` of these settings (features unset), on the CPU, without an image backbone."""
+        from lerobot.policies.diffusion.configuration_diffusion import DiffusionConfig
+
+        return DiffusionConfig(device="cpu", n_obs_steps=self.n_obs_steps, horizon=self.horizon,
+                               n_action_steps=self.n_action_steps,
+                               drop_n_last_frames=self.horizon - self.n_action_steps - self.n_obs_steps + 1,
+                               down_dims=tuple(self.down_dims), kernel_size=self.kernel_size,
+                               diffusion_step_embed_dim=self.diffusion_step_embed_dim,
+                               num_train_timesteps=self.num_train_timesteps,
+                               noise_scheduler_type=self.noise_scheduler_type,
+                               num_inference_steps=self.num_inference_steps, optimizer_lr=self.learning_rate,
+                               scheduler_warmup_steps=self.warmup_steps, pretrained_backbone_weights=None,
+                               push_to_hub=False)
+
+
+ACT = ACTSettings()
+DIFFUSION = DiffusionSettings()
+Settings = ACTSettings | DiffusionSettings
+
+
+def _lerobot() -> None:
+    """Import torch and lerobot's policies, or :class:`OptionalDependencyError` naming the extra."""
+    _hide_triton_beside_mesa()
+    try:
+        importlib.import_module("torch")
+        importlib.import_module("lerobot.policies")
+        importlib.import_module("lerobot.datasets")
+    except ImportError as exc:
+        raise OptionalDependencyError(f"methods act and diffusion train with lerobot 0.6.1 (Python >= 3.12) and "
+                                      f"torch, which are not installed ({exc}): {INSTALL}") from None
+
+
+class MemoryBatches:
+    """A LeRobotDataset's items, read once into tensors, gathered into batches as LeRobot builds them.
+
+    dataset: the ``LeRobotDataset`` (with its ``delta_timestamps``); keys: the features to give (each
+    (N, ...) float32, in dataset order); env_parts: the columns ``observation.environment_state`` is made
+    of (the dataset's own, then ``observation.time``); drop_n_last_frames: as ``EpisodeAwareSampler``.
+    :meth:`item` is ``dataset[i]`` for those keys; :meth:`batch` the collated items of indices (B,)."""
+
+    def __init__(self, dataset: Any, keys: list[str], env_parts: list[str], drop_n_last_frames: int = 0) -> None:
+        import torch
+
+        hf = dataset.hf_dataset
+        self.columns: dict[str, Any] = {}
+        for key in keys:
+            parts = env_parts if key == ENV_STATE else [key]
+            cols = [torch.stack(list(hf[p])).float() for p in parts]  # each (N,) or (N, w)
+            self.columns[key] = (torch.cat([c.reshape(len(hf), -1) for c in cols], dim=1) if key == ENV_STATE
+                                 else cols[0])
+        episodes = dataset.meta.episodes
+        self.start = torch.as_tensor(np.asarray(episodes["dataset_from_index"]), dtype=torch.long)  # (E,)
+        self.end = torch.as_tensor(np.asarray(episodes["dataset_to_index"]), dtype=torch.long)
+        self.episode = torch.as_tensor(np.asarray(hf["episode_index"]), dtype=torch.long)  # (N,)
+        deltas = dataset.reader.delta_indices or {}  # LeRobot's (get_delta_indices of its delta_timestamps)
+        source = {k: env_parts[0] if k == ENV_STATE else k for k in keys}  # an environment state's deltas: its parts'
+        self.deltas = {k: torch.as_tensor(deltas[source[k]], dtype=torch.long) for k in keys if source[k] in deltas}
+        self.starts = torch.cat([torch.arange(int(s), int(e) - drop_n_last_frames)
+                                 for s, e in zip(self.start, self.end)])  # the indices an item may start at
+
+    def batch(self, index: Any) -> dict[str, Any]:
+        """The items at ``index`` (B,) collated: each key (B, [len(deltas),] width), and ``<key>_is_pad``."""
+        import torch
+
+        ep = self.episode[index]
+        lo, hi = self.start[ep][:, None], self.end[ep][:, None]  # (B, 1)
+        out: dict[str, Any] = {}
+        for key, col in self.columns.items():
+            if key not in self.deltas:
+                out[key] = col[index]
+                continue
+            query = index[:, None] + self.deltas[key][None, :]  # (B, len(deltas))
+            out[key] = col[torch.minimum(torch.maximum(query, lo), hi - 1)]
+            out[f"{key}_is_pad"] = (query < lo) | (query >= hi)
+        return out
+
+    def item(self, i: int) -> dict[str, Any]:
+        """What ``dataset[i]`` holds for these keys (without the batch dimension)."""
+        import torch
+
+        return {k: v[0] for k, v in self.batch(torch.tensor([int(i)])).items()}
+
+    def sampler(self, batch_size: int, generator: Any) -> Any:
+        """Batches of start indices (B,) for ever: a fresh permutation of :attr:`starts` every pass."""
+        import torch
+
+        while True:
+            order = self.starts[torch.randperm(len(self.starts), generator=generator)]
+            for b in range(0, len(order) - batch_size + 1, batch_size):  # drop_last, as lerobot_train
+                yield order[b:b + batch_size]
+
+
+class LeRobotController:
+    """A trained LeRobot policy as an lfd_sim controller (see the module's docstring for what it observes).
+
+    policy: the ``PreTrainedPolicy`` (ACT or Diffusion); preprocessor, postprocessor: LeRobot's pipelines;
+    object_names: the task's objects, in the environment state's order; time_input: whether the time
+    since the start [s] follows them; seed: the play noise's generator seed; info: what was learned and
+    what it cost (JSON-ready)."""
+
+    def __init__(self, policy: Any, preprocessor: Any, postprocessor: Any, object_names: list[str],
+                 time_input: bool, seed: int, info: dict[str, Any]) -> None:
+        self.policy = policy
+        self.preprocessor = preprocessor
+        self.postprocessor = postprocessor
+        self.object_names = list(object_names)
+        self.time_input = bool(time_input)
+        self.seed = int(seed)
+        self.info = info
+        self._step = 0
+        self._objects = np.zeros(0)
+        self._rng: Any = None
+
+    def reset(self, observation: Mapping[str, np.ndarray]) -> None:
+        import torch
+
+        self.policy.reset()  # ACT's ensemble or Diffusion's queues emptied
+        self._step = 0
+        self._objects = np.concatenate([np.asarray(observation[f"{o}_pos"], dtype=np.float64)
+                                        for o in self.object_names] or [np.zeros(0)])  # first seen, held
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(self.seed)
+            self._rng = torch.random.get_rng_state()
+
+    def act(self, observation: Mapping[str, np.ndarray]) -> np.ndarray:
+        import torch
+
+        state = np.concatenate([np.asarray(observation["joints"], dtype=np.float64),
+                                np.asarray(observation["gripper"], dtype=np.float64).reshape(1)])  # (6,)
+        env = self._objects if not self.time_input else np.append(self._objects, self._step * CONTROL_TIMESTEP)
+        batch = {STATE: torch.from_numpy(state.astype(np.float32)), ENV_STATE: torch.from_numpy(env.astype(np.float32))}
+        self._step += 1
+        with torch.no_grad(), torch.random.fork_rng(devices=[]), _one_thread():
+            torch.random.set_rng_state(self._rng)  # Diffusion's noise: the episode's own generator
+            action = self.postprocessor(self.policy.select_action(self.preprocessor(batch)))
+            self._rng = torch.random.get_rng_state()
+        return np.asarray(action, dtype=np.float64).reshape(6)
+
+
+def _features(dataset: Any, object_names: list[str],
+              time_input: bool) -> tuple[dict[str, Any], dict[str, Any], list[str], dict[str, Any]]:
+    """LeRobot's policy features of the dataset (``dataset_to_policy_features``) for the inputs and output,
+    the dataset's statistics with ``observation.environment_state``'s made of its parts, and those parts."""
+    import torch
+    from lerobot.configs.types import FeatureType, PolicyFeature
+    from lerobot.utils.feature_utils import dataset_to_policy_features
+
+    features = dataset_to_policy_features(dataset.meta.features)
+    parts = ([ENV_STATE] if object_names else []) + ([TIME] if time_input or not object_names else [])
+    stats = {k: dict(v) for k, v in dataset.meta.stats.items()}
+    width = sum(int(np.prod(features[p].shape)) for p in parts)
+    stats[ENV_STATE] = {s: torch.cat([torch.as_tensor(stats[p][s]).reshape(-1).float() for p in parts])
+                        for s in ("min", "max", "mean", "std")}
+    inputs = {STATE: features[STATE], ENV_STATE: PolicyFeature(type=FeatureType.ENV, shape=(width,))}
+    return inputs, {ACTION: features[ACTION]}, parts, stats
+
+
+def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotController:
+    """Train LeRobot's ACT or Diffusion Policy (by the type of ``settings``) on ``demos``; the controller."""
+    if not isinstance(settings, (ACTSettings, DiffusionSettings)):
+        raise InputError(f"settings {settings!r}: expected ACTSettings or DiffusionSettings")
+    if len(demos) < 1:
+        raise InputError("demos: expected at least one demonstration, got none")
+    start = time.perf_counter()
+    log = io.StringIO()  # LeRobot's notes while importing and loading (torchcodec's absent FFmpeg): kept, not shown
+    with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+        _lerobot()
+    import lerobot
+    import torch
+    from lerobot.datasets import LeRobotDataset, resolve_delta_timestamps
+    from lerobot.policies.factory import make_policy, make_pre_post_processors
+
+    from lfd_sim.data.lerobot import export_lerobot
+
+    names = list(demos.object_names)
+    with tempfile.TemporaryDirectory(prefix="lfd_sim_lerobot_") as tmp, _torch_session(seed), \
+            contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+        folder = export_lerobot(demos, Path(tmp) / "dataset")
+        exported = time.perf_counter()
+        config = settings.policy_config()
+        meta = LeRobotDataset(repo_id=REPO_ID, root=folder).meta
+        dataset = LeRobotDataset(repo_id=REPO_ID, root=folder, delta_timestamps=resolve_delta_timestamps(config, meta))
+        config.input_features, config.output_features, parts, stats = _features(dataset, names, settings.time_input)
+        policy = make_policy(cfg=config, ds_meta=dataset.meta)
+        preprocessor, postprocessor = make_pre_post_processors(policy_cfg=config, dataset_stats=stats)
+        drop = getattr(config, "drop_n_last_frames", 0)
+        batches = MemoryBatches(dataset, [STATE, ENV_STATE, ACTION], parts, drop)
+        if len(batches.starts) < settings.batch_size:
+            raise InputError(f"settings.batch_size {settings.batch_size}: expected at most the {len(batches.starts)} "
+                             f"samples an item may start at in {len(demos)} demonstrations")
+        loaded = time.perf_counter()
+        optimizer = config.get_optimizer_preset().build(policy.get_optim_params())
+        scheduler_config = config.get_scheduler_preset()
+        scheduler = None if scheduler_config is None else scheduler_config.build(optimizer, settings.gradient_steps)
+        clip = config.get_optimizer_preset().grad_clip_norm
+        generator = torch.Generator().manual_seed(seed)
+        policy.train()
+        losses = []
+        for _, index in zip(range(settings.gradient_steps), batches.sampler(settings.batch_size, generator)):
+            loss, _ = policy.forward(preprocessor(batches.batch(index)))
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), clip)
+            optimizer.step()
+            optimizer.zero_grad()
+            if scheduler is not None:
+                scheduler.step()
+            losses.append(float(loss.detach()))
+        policy.eval()
+    trained = time.perf_counter()
+    tenth = max(1, len(losses) // 10)
+    info = {"lerobot_version": lerobot.__version__, "torch_version": torch.__version__, "policy": config.type,
+            "parameters": sum(p.numel() for p in policy.parameters()), "gradient_steps": settings.gradient_steps,
+            "batch_size": settings.batch_size, "train_samples": len(batches.starts), "inputs": parts,
+            "first_loss": float(np.mean(losses[:tenth])), "last_loss": float(np.mean(losses[-tenth:])),
+            "loss_curve": [float(np.mean(losses[i:i + tenth])) for i in range(0, len(losses), tenth)][:10],
+            "export_s": exported - start, "load_s": loaded - exported, "train_s": trained - loaded,
+            "s_per_step": (trained - loaded) / max(1, settings.gradient_steps)}
+    return LeRobotController(policy, preprocessor, postprocessor, names, TIME in parts, seed, info)
+
+
+def learn_act(demos: Any, seed: int = 0) -> LeRobotController:
+    """LeRobot's ACT (:data:`ACT`, temporal ensembling at play) as a controller; see the module's docstring."""
+    return learn_lerobot(demos, ACT, seed)
+
+
+def learn_diffusion(demos: Any, seed: int = 0) -> LeRobotController:
+    """LeRobot's Diffusion Policy (:data:`DIFFUSION`, DDIM) as a controller; see the module's docstring."""
+    return learn_lerobot(demos, DIFFUSION, seed)
+
+
+__all__ = ["ACT", "ACTSettings", "DIFFUSION", "DiffusionSettings", "LeRobotController", "MemoryBatches",
+           "learn_act", "learn_diffusion", "learn_lerobot"]

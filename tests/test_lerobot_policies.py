@@ -1,0 +1,112 @@
+"""The action-chunking methods act and diffusion (LeRobot's own ACT and Diffusion Policy,
+:mod:`lfd_sim.methods.lerobot_policies`): the clear error without lerobot (runs everywhere), and, where
+lerobot 0.6.1 is installed (``pip install 'lfd_sim[lerobot]'``, Python >= 3.12): the in-memory batches are
+LeRobot's own items, and a tiny training run of each policy gives a controller whose actions are finite
+(6,), the same for the same seed and different for another, and which plays through an episode."""
+
+import importlib.util
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lfd_sim import OptionalDependencyError, methods, tasks
+from lfd_sim.data.demofile import load_demonstrations
+from lfd_sim.methods import lerobot_policies as lp
+
+HAVE_LEROBOT = importlib.util.find_spec("lerobot") is not None and importlib.util.find_spec("torch") is not None
+needs_lerobot = pytest.mark.skipif(not HAVE_LEROBOT, reason=(
+    "lerobot is not installed (lerobot==0.6.1 needs Python >= 3.12 and torch: pip install 'lfd_sim[lerobot]')"))
+# a few dozen gradient steps of tiny networks: seconds, a check of the plumbing and not of learning
+TINY_ACT = replace(lp.ACT, dim_model=16, n_heads=2, dim_feedforward=32, n_encoder_layers=1, chunk_size=10,
+                   batch_size=8, gradient_steps=24, time_input=False)  # the objects alone (lp.ACT adds the time)
+TINY_DIFFUSION = replace(lp.DIFFUSION, down_dims=(8, 16), horizon=8, n_action_steps=4, diffusion_step_embed_dim=8,
+                         batch_size=8, gradient_steps=24, num_inference_steps=3, warmup_steps=4)
+
+
+def test_without_lerobot_the_methods_say_which_extra_to_install(monkeypatch, recorded):
+    for name in ("lerobot", "lerobot.policies", "lerobot.datasets"):
+        monkeypatch.setitem(sys.modules, name, None)  # importing it raises ImportError, as where absent
+    for name in ("act", "diffusion"):
+        why = methods.get(name).available()
+        assert why is not None and "pip install 'lfd_sim[lerobot]'" in why  # the harness skips with this
+    demos = load_demonstrations(recorded("figure-eight", 2, 0))
+    for learn in (lp.learn_act, lp.learn_diffusion):
+        with pytest.raises(OptionalDependencyError, match=r"pip install 'lfd_sim\[lerobot\]'"):
+            learn(demos, seed=0)
+
+
+@pytest.fixture(scope="module")
+def grasp_empty(recorded):
+    return tasks.get("grasp-empty"), load_demonstrations(recorded("grasp-empty", 2, 2))
+
+
+@pytest.fixture(scope="module")
+def figure_eight(recorded):
+    return tasks.get("figure-eight"), load_demonstrations(recorded("figure-eight", 2, 0))
+
+
+@needs_lerobot
+def test_the_batches_from_memory_are_lerobots_items(grasp_empty, tmp_path):
+    import torch
+    from lerobot.datasets import LeRobotDataset, resolve_delta_timestamps
+
+    from lfd_sim.data.lerobot import export_lerobot
+
+    _, demos = grasp_empty
+    folder = export_lerobot(demos, tmp_path / "dataset")
+    config = TINY_DIFFUSION.policy_config()  # deltas into the past (n_obs_steps 2) and the future (horizon)
+    meta = LeRobotDataset(repo_id=lp.REPO_ID, root=folder).meta
+    dataset = LeRobotDataset(repo_id=lp.REPO_ID, root=folder, delta_timestamps=resolve_delta_timestamps(config, meta))
+    keys = [lp.STATE, lp.ENV_STATE, lp.ACTION]
+    batches = lp.MemoryBatches(dataset, keys, [lp.ENV_STATE], drop_n_last_frames=3)
+    n0 = len(demos.demos[0].time)
+    for i in (0, 1, n0 - 2, n0, len(dataset) - 1):  # padded at both ends of both episodes
+        mine, theirs = batches.item(i), dataset[i]
+        for k in keys + [f"{k}_is_pad" for k in keys]:
+            assert torch.equal(mine[k], theirs[k]), (i, k)
+    assert batches.item(0)[f"{lp.STATE}_is_pad"].tolist() == [True, False]
+    assert len(batches.starts) == len(dataset) - 2 * 3  # EpisodeAwareSampler's drop_n_last_frames
+
+
+def _actions(controller, task, steps=12):
+    from lfd_sim.envs import load
+
+    env = load(task)
+    ts = env.reset()
+    controller.reset(ts.observation)
+    out = []
+    for _ in range(steps):
+        a = controller.act(ts.observation)
+        out.append(a)
+        ts = env.step(a)
+    return np.array(out)  # (steps, 6)
+
+
+@needs_lerobot
+@pytest.mark.parametrize("settings, which", [(TINY_ACT, "grasp_empty"), (TINY_DIFFUSION, "figure_eight")],
+                         ids=["act-grasp-empty", "diffusion-figure-eight"])
+def test_a_tiny_lerobot_run_gives_a_seeded_controller_that_plays(request, settings, which):
+    import torch
+
+    from lfd_sim.envs.controller import run_controller
+
+    task, demos = request.getfixturevalue(which)
+    before = torch.random.get_rng_state(), torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    c = lp.learn_lerobot(demos, settings, seed=0)
+    after = torch.random.get_rng_state(), torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    assert torch.equal(after[0], before[0]) and after[1:] == before[1:]  # the host's torch untouched
+    assert c.info["policy"] == ("act" if isinstance(settings, lp.ACTSettings) else "diffusion")
+    assert c.info["gradient_steps"] == settings.gradient_steps and np.isfinite(c.info["last_loss"])
+    # grasp-empty's objects are the environment state (and the time, where asked); the figure eight has none,
+    # so the time is
+    objects = bool(demos.object_names)
+    assert c.info["inputs"] == [lp.ENV_STATE] * objects + [lp.TIME] * (settings.time_input or not objects)
+    a = _actions(c, task)
+    assert a.shape == (12, 6) and np.all(np.isfinite(a))
+    np.testing.assert_array_equal(_actions(c, task), a)  # reset restarts the ensemble, queues and noise
+    np.testing.assert_array_equal(_actions(lp.learn_lerobot(demos, settings, seed=0), task), a)
+    assert not np.array_equal(_actions(lp.learn_lerobot(demos, settings, seed=1), task), a)
+    episode = run_controller(task, c, task.nominal_condition(), demos, steps=30)
+    assert episode.steps == 30 and "success" in episode.scored
