@@ -151,10 +151,10 @@ def names() -> tuple[str, ...]:
 def get(name: str) -> Method:
     """The method called ``name``: built-in, an entry point, or an import path ``module:function``.
 
-    ``<method>@demonstrated`` is that method played at its demonstrations' own placements and start
-    postures, one trial per demonstration (``conditions="demonstrated"``, as ``replay-ceiling``): a
-    learner's positive control, where a low rate at new placements would otherwise not tell a method's
-    limit from a fault in its plumbing."""
+    ``<method>@demonstrated`` is that method played at its demonstrations' own placements, one trial
+    per demonstration (``conditions="demonstrated"``, as ``replay-ceiling``; a plan starts where it
+    starts, a controller at the task's start posture): a learner's positive control, where a low rate
+    at new placements would otherwise not tell a method's limit from a fault in its plumbing."""
     if isinstance(name, Method):
         return name
     base, at, where = name.rpartition("@")
