@@ -39,6 +39,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     from lfd_sim import methods as method_registry
     from lfd_sim import tasks
     from lfd_sim.eval.harness import EvalConfig, evaluate
+    from lfd_sim.tasks.grasp_scene import NOVELTY, NOVELTY_DEMOS
 
     defaults = "; ".join(f"{t}: {' '.join(tasks.get(t).default_methods)}" for t in tasks.names())
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -64,7 +65,9 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--scheduler", default=None,
                         help="run on Dask: 'local' (a LocalCluster of --workers) or a scheduler address tcp://host:port")
     parser.add_argument("--demos", type=demos_arg, default=4,
-                        help="number of demonstrations to record, or a .npz file (default 4; figure-eight: per trial)")
+                        help="number of demonstrations to record, or a .npz file (default 4; figure-eight: per trial); "
+                             f"trial placements keep each object at least {100 * NOVELTY:.0f} cm from where it stood in the "
+                             f"set's first {NOVELTY_DEMOS} (the novelty rule)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures and the report's videos")
     parser.add_argument("--report-videos", type=int, default=2,
                         help="successes with a video in report.html (default 2; each failure reason gets one too; 0: none)")

@@ -8,10 +8,10 @@ retries a failed slot with a seed that depends on the set's size, so the first n
 n that ``task.demonstrations(n, seed)`` records alone; the file says which it is, ``subset_of``.)
 
 The trial placements of set k are the same at every n: ``trials`` drawn by the task
-(:meth:`~lfd_sim.tasks.base.Task.conditions`) away from set k's first demonstration, the one every n
-holds. The task's novelty rule (3 cm from every demonstrated placement) cannot hold for 200
-demonstrations, which cover the regions; at large n a placement lies among demonstrated ones, as it
-would in use.
+(:meth:`~lfd_sim.tasks.base.Task.conditions`) under the novelty rule
+(:data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`) with n the study's smallest count: new to set k's first
+``min(counts[0], NOVELTY_DEMOS)`` demonstrations, which every n holds (its first one for the default
+counts). At larger n a placement may lie among demonstrated ones, as it would in use.
 
 Each (level, n, method, set) is one *group*: the method learns once (timed: ``learn_s``) and plays the
 set's placements (each trial timed: ``wall_time_s``). Records go to ``out/<level>/n<NNN>/trials.jsonl``
@@ -161,19 +161,26 @@ def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None
     return changed
 
 
+def set_conditions(study: Study, level: Level, largest: Any, seed: int) -> list[dict[str, Any]]:
+    """The ``trials`` conditions of the set whose largest demonstrations are ``largest`` (teacher seed
+    ``seed``), played at every n: new to its first ``counts[0]`` demonstrations (the novelty rule,
+    :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`, keeps them new to at most that many).
+    ``largest``: a :class:`~lfd_sim.data.demofile.DemonstrationSet`."""
+    common = replace(largest, demos=tuple(largest.demos[:study.counts[0]]))
+    return task_registry.get(study.task).conditions(study.trials, seed, common, level)
+
+
 def plan_groups(study: Study, level: Level, out: Path, done: dict[int, set]) -> list[Group]:
     """Every (n, method, set) group of ``level`` with the trials not yet in ``done`` (n -> keys on file)."""
     from lfd_sim.data.demofile import load_demonstrations
     from lfd_sim.eval.harness import set_seed
-    from lfd_sim.eval.sweeps import subset
 
-    task = task_registry.get(study.task)
     top = study.counts[-1]
     groups = []
     for k in range(study.demo_sets):
         seed = set_seed(study.seed, k)
         largest = load_demonstrations(level_folder(out, level) / f"set{k:02d}_n{top:03d}.npz")
-        conditions = task.conditions(study.trials, seed, subset(largest, 1), level)
+        conditions = set_conditions(study, level, largest, seed)
         for n in study.counts:
             path = level_folder(out, level) / f"set{k:02d}_n{n:03d}.npz"
             for m in study.methods:

@@ -137,8 +137,33 @@ def place_cup(model: mujoco.MjModel, data: mujoco.MjData, ids: SceneIds, cup_xy:
 
 FIXED_PLACEMENT = Placement(np.array([0.53 * np.cos(np.deg2rad(24.0)), 0.53 * np.sin(np.deg2rad(24.0))]),
                             np.array([0.54 * np.cos(np.deg2rad(-24.0)), 0.54 * np.sin(np.deg2rad(-24.0))]))
-NOVELTY = 0.03  # [m] a new placement's cup and bin each lie at least this far from every demonstrated one
+NOVELTY = 0.03  # [m] a new placement's objects each lie at least this far from where they were demonstrated
+NOVELTY_DEMOS = 8
+"""The novelty rule: how many demonstrations a trial's placement is new to.
+
+A trial's placement is drawn from the regions (trial i from its own child of the seed) and drawn again
+while any of its objects lies within :data:`NOVELTY` (3 cm) of where that object stood in one of the
+first ``min(n, NOVELTY_DEMOS)`` demonstrations of the set (:func:`novelty_reference`), n being the
+demonstrations the placements must be new to: the set's size in an evaluation
+(:meth:`~lfd_sim.tasks.base.Task.conditions`), and in the data-efficiency study the smallest count,
+the demonstrations every count holds (1 for its default counts: :mod:`lfd_sim.eval.data_efficiency`).
+A set of up to ``NOVELTY_DEMOS`` gets the placements it got when they were new to every demonstration;
+a larger one's may lie near its later demonstrations, as a placement in use would.
+
+Why 8: the largest size at which every table-top task draws its placements quickly, with margin.
+Measured on 1000 stand-in sets a size, placed as the teacher places its demonstrations (the table in
+``docs/topics/conditions.md``, ``benchmarks/bench_novelty.py``): at 8 a placement takes 5.1 draws on
+average on the tasks with two objects and 51 on two-cups (three objects, each to be new), the worst set
+11 and 328 draws, 30 times under :data:`MAX_REDRAWS`; at 10 two-cups' worst set takes 3077 and one
+placement in 20 000 exhausts :data:`MAX_REDRAWS`; at 30 one in 200 does on every task.
+"""
 MAX_REDRAWS = 10_000  # draws of one new placement before the demonstrated ones count as covering the regions
+
+
+def novelty_reference(demos: Any) -> tuple[Any, ...]:
+    """The demonstrations a trial's placement must be new to under the novelty rule
+    (:data:`NOVELTY_DEMOS`): the first ``NOVELTY_DEMOS`` of ``demos.demos`` (all of a smaller set)."""
+    return tuple(demos.demos[:NOVELTY_DEMOS])
 
 
 def novel_draw(draw: Callable[[], Any], is_novel: Callable[[Any], bool], used: int) -> Any:
@@ -149,8 +174,9 @@ def novel_draw(draw: Callable[[], Any], is_novel: Callable[[Any], bool], used: i
         if is_novel(p):
             return p
     raise InputError(f"no new placement {100 * NOVELTY:.0f} cm from each of the {used} demonstrated ones in "
-                     f"{MAX_REDRAWS} draws: so many demonstrations cover the regions (evaluate with fewer, or on "
-                     f"placements of your own: Task.condition_at)")
+                     f"{MAX_REDRAWS} draws: they cover the regions (the novelty rule keeps a placement new to a "
+                     f"set's first {NOVELTY_DEMOS} demonstrations, lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS; "
+                     f"evaluate on placements of your own instead: Task.condition_at)")
 
 
 def placement_of(demo: Any) -> Placement:
@@ -162,9 +188,9 @@ def trial_placements(n: int, seed: int, randomize: bool, demos: Any) -> list[Pla
     """New placements: drawn from the regions (each trial from its own child of ``seed``) or one fixed.
 
     Never near one used by a demonstration: a draw whose cup or bin lies within :data:`NOVELTY` of a
-    demonstrated cup or bin is redrawn.
+    demonstrated cup or bin is redrawn (the novelty rule, :data:`NOVELTY_DEMOS`).
     """
-    used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in demos.demos]
+    used = [(d.objects["cup"][:2], d.objects["trash"][:2]) for d in novelty_reference(demos)]
     if not randomize:
         return [FIXED_PLACEMENT] * n
     out = []

@@ -16,7 +16,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw
+from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
 from lfd_sim.tasks.pick_place_scene import COASTER_REGION
 
 SCENE = "peg_hole"
@@ -115,8 +115,9 @@ def placement_of(demo: Any) -> Placement:
 def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
     """New placements drawn from the regions, trial i from its own child of SeedSequence([seed, 1]);
     a draw whose peg or block lies within :data:`~lfd_sim.tasks.grasp_scene.NOVELTY` of a demonstrated
-    one is redrawn (grasp-empty's rule; the yaw is drawn anew with every draw)."""
-    used = [placement_of(d) for d in demos.demos]
+    one is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`; the yaw
+    is drawn anew with every draw)."""
+    used = [placement_of(d) for d in novelty_reference(demos)]
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
         rng = np.random.default_rng(child)

@@ -16,7 +16,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id, geom_id, resized
-from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw
+from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
 
 SCENE = "cup_coaster"
 WALL_SCENE = "cup_coaster_wall"  # the same scene with a wall between the cup and the coaster
@@ -115,8 +115,8 @@ def placement_of(demo: Any) -> Placement:
 def trial_placements(n: int, seed: int, demos: Any, wall: bool = False) -> list[Placement]:
     """New placements drawn from the regions, trial i from its own child of SeedSequence([seed, 1]);
     a draw whose cup or coaster lies within :data:`~lfd_sim.tasks.grasp_scene.NOVELTY` of a demonstrated
-    one is redrawn (as grasp-empty's)."""
-    used = [placement_of(d) for d in demos.demos]
+    one is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`)."""
+    used = [placement_of(d) for d in novelty_reference(demos)]
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
         rng = np.random.default_rng(child)

@@ -15,7 +15,8 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_scene import NOVELTY, Placement as CupPlacement, Region, SceneIds, place_cup
+from lfd_sim.tasks.grasp_scene import (NOVELTY, Placement as CupPlacement, Region, SceneIds, novel_draw,
+                                       novelty_reference, place_cup)
 
 SCENE = "two_cups"
 CUPS = ("cup_a", "cup_b")  # body names, in the order the teacher empties them
@@ -92,16 +93,14 @@ def placement_of(demo: Any) -> Placement:
 def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
     """New placements drawn from the regions, trial i from its own child of SeedSequence([seed, 1]);
     a draw with any object within :data:`~lfd_sim.tasks.grasp_scene.NOVELTY` of where it stood in a
-    demonstration is redrawn (as grasp-empty's)."""
-    used = [placement_of(d) for d in demos.demos]
+    demonstration is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`)."""
+    used = [placement_of(d) for d in novelty_reference(demos)]
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
         rng = np.random.default_rng(child)
-        while True:
-            p = sample_placement(rng)
-            if all(min(np.linalg.norm(a - b) for a, b in zip(p, u)) >= NOVELTY for u in used):
-                break
-        out.append(p)
+        out.append(novel_draw(lambda: sample_placement(rng),
+                              lambda p: all(min(np.linalg.norm(a - b) for a, b in zip(p, u)) >= NOVELTY for u in used),
+                              len(used)))
     return out
 
 
