@@ -12,6 +12,7 @@ import pytest
 
 from lfd_sim import InputError, OptionalDependencyError, methods, tasks
 from lfd_sim.methods import bc
+from rollouts import controller_actions  # tests/rollouts.py
 
 HAVE_ROBOMIMIC = importlib.util.find_spec("robomimic") is not None and importlib.util.find_spec("torch") is not None
 needs_robomimic = pytest.mark.skipif(not HAVE_ROBOMIMIC, reason=(
@@ -82,17 +83,7 @@ def figure_eight():
 
 
 def _actions(controller, task, steps=5):
-    from lfd_sim.envs import load
-
-    env = load(task)
-    ts = env.reset()
-    controller.reset(ts.observation)
-    out = []
-    for _ in range(steps):
-        a = controller.act(ts.observation)
-        out.append(a)
-        ts = env.step(a)
-    return np.array(out)  # (steps, 6)
+    return controller_actions(controller, task, steps)
 
 
 @needs_robomimic

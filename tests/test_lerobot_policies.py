@@ -14,6 +14,7 @@ import pytest
 from lfd_sim import OptionalDependencyError, methods, tasks
 from lfd_sim.data.demofile import load_demonstrations
 from lfd_sim.methods import lerobot_policies as lp
+from rollouts import controller_actions  # tests/rollouts.py
 
 HAVE_LEROBOT = importlib.util.find_spec("lerobot") is not None and importlib.util.find_spec("torch") is not None
 needs_lerobot = pytest.mark.skipif(not HAVE_LEROBOT, reason=(
@@ -71,17 +72,7 @@ def test_the_batches_from_memory_are_lerobots_items(grasp_empty, tmp_path):
 
 
 def _actions(controller, task, steps=12):
-    from lfd_sim.envs import load
-
-    env = load(task)
-    ts = env.reset()
-    controller.reset(ts.observation)
-    out = []
-    for _ in range(steps):
-        a = controller.act(ts.observation)
-        out.append(a)
-        ts = env.step(a)
-    return np.array(out)  # (steps, 6)
+    return controller_actions(controller, task, steps)
 
 
 @needs_lerobot
