@@ -72,11 +72,9 @@ from __future__ import annotations
 import contextlib
 import importlib
 import io
-import os
-import sys
 import tempfile
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -85,6 +83,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError, OptionalDependencyError
 from lfd_sim.envs.control import CONTROL_TIMESTEP
+from lfd_sim.methods.torch_session import hide_triton_beside_mesa, one_thread, torch_session
 
 EXTRA = "robomimic"
 INSTALL = f"pip install 'lfd_sim[{EXTRA}]'"
@@ -197,55 +196,14 @@ def obs_keys(object_names: Any, observations: tuple[str, ...] = ROBOT_OBS, objec
     return list(observations) + initial + relative
 
 
-def _hide_triton_beside_mesa() -> None:
-    """Keep torch from importing triton where MuJoCo renders through Mesa (``MUJOCO_GL`` egl or osmesa).
-
-    dm_control opens its EGL display when it is imported, and triton's compiled LLVM (``triton._C``),
-    which torchvision's import pulls in through torch, then segfaults on loading beside Mesa's llvmpipe
-    (measured with torch 2.14.1 and triton in robomimic's venv: ``import lfd_sim.envs; import torchvision``
-    crashes; imported before MuJoCo, or without triton, it does not). Training here runs on the CPU and
-    never uses triton (the GPU kernel compiler), so, if triton is not imported yet, ``import triton`` is
-    made to fail for this process (``sys.modules["triton"] = None``), which torch treats as triton absent."""
-    if os.environ.get("MUJOCO_GL", "").strip().lower() in ("egl", "osmesa") and "triton" not in sys.modules:
-        sys.modules["triton"] = None  # type: ignore[assignment]
-
-
 def _robomimic() -> None:
-    _hide_triton_beside_mesa()
+    hide_triton_beside_mesa()
     try:
         importlib.import_module("torch")
         importlib.import_module("robomimic")
     except ImportError as exc:
         raise OptionalDependencyError(f"methods bc and bc-rnn train with robomimic 0.3.0 and torch, which are not "
                                       f"installed ({exc}): {INSTALL}") from None
-
-
-@contextlib.contextmanager
-def _one_thread() -> Iterator[None]:
-    """Torch on one CPU thread, the host's thread count restored after."""
-    import torch
-
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(threads)
-
-
-@contextlib.contextmanager
-def _torch_session(seed: int) -> Iterator[None]:
-    """Torch seeded with ``seed`` on one deterministic CPU thread; the host's torch state restored after."""
-    import torch
-
-    deterministic = torch.are_deterministic_algorithms_enabled()
-    with torch.random.fork_rng(devices=[]), _one_thread():
-        torch.manual_seed(seed)
-        torch.use_deterministic_algorithms(True)
-        try:
-            yield
-        finally:
-            torch.use_deterministic_algorithms(deterministic)
 
 
 def _config(path: Path, keys: list[str], settings: BCSettings, seed: int) -> Any:
@@ -405,7 +363,7 @@ class RobomimicController:
 
         # inference: BC-RNN's hidden state then holds no graph (and deep-copies); one thread, as trained
         # (torch.lstm of one step took 100 ms on two busy cores with torch's two threads, 4.5 ms with one)
-        with torch.no_grad(), _one_thread():
+        with torch.no_grad(), one_thread():
             scaled = np.asarray(self.policy(ob), dtype=np.float64)  # (6,) in (-1, 1)
         return self.scaling.to_action(scaled)
 
@@ -424,7 +382,7 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
     from robomimic.algo import RolloutPolicy, algo_factory
 
     keys = obs_keys(demos.object_names, settings.observations, settings.objects)
-    with tempfile.TemporaryDirectory(prefix="lfd_sim_bc_") as tmp, _torch_session(seed), \
+    with tempfile.TemporaryDirectory(prefix="lfd_sim_bc_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         path = Path(tmp) / "demos.hdf5"
         scaling = _export(demos, path)

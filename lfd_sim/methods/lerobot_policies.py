@@ -73,7 +73,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError, OptionalDependencyError
 from lfd_sim.envs.control import CONTROL_TIMESTEP
-from lfd_sim.methods.bc import _hide_triton_beside_mesa, _one_thread, _torch_session
+from lfd_sim.methods.torch_session import hide_triton_beside_mesa, one_thread, torch_session
 
 # torch and lerobot, the optional extra, are imported where they are used (after _lerobot() has checked
 # them), so that the registry and this module import without them.
@@ -177,7 +177,7 @@ Settings = ACTSettings | DiffusionSettings
 
 def _lerobot() -> None:
     """Import torch and lerobot's policies, or :class:`OptionalDependencyError` naming the extra."""
-    _hide_triton_beside_mesa()
+    hide_triton_beside_mesa()
     try:
         importlib.import_module("torch")
         importlib.import_module("lerobot.policies")
@@ -287,7 +287,7 @@ class LeRobotController:
         env = self._objects if not self.time_input else np.append(self._objects, self._step * CONTROL_TIMESTEP)
         batch = {STATE: torch.from_numpy(state.astype(np.float32)), ENV_STATE: torch.from_numpy(env.astype(np.float32))}
         self._step += 1
-        with torch.no_grad(), torch.random.fork_rng(devices=[]), _one_thread():
+        with torch.no_grad(), torch.random.fork_rng(devices=[]), one_thread():
             torch.random.set_rng_state(self._rng)  # Diffusion's noise: the episode's own generator
             action = self.postprocessor(self.policy.select_action(self.preprocessor(batch)))
             self._rng = torch.random.get_rng_state()
@@ -330,7 +330,7 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
     from lfd_sim.data.lerobot import export_lerobot
 
     names = list(demos.object_names)
-    with tempfile.TemporaryDirectory(prefix="lfd_sim_lerobot_") as tmp, _torch_session(seed), \
+    with tempfile.TemporaryDirectory(prefix="lfd_sim_lerobot_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         folder = export_lerobot(demos, Path(tmp) / "dataset")
         exported = time.perf_counter()
