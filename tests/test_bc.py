@@ -50,14 +50,14 @@ def test_batches_are_drawn_from_memory_padded_past_a_demonstration_and_noisy_onl
     obs = {"joints": torch.arange(10.0)[:, None].repeat(1, 5), "time": torch.arange(10.0)[:, None]}
     actions = torch.arange(10.0)[:, None].repeat(1, 6)
     ends = torch.tensor([4] * 4 + [10] * 6)  # two demonstrations: frames 0-3 and 4-9
-    clean = bc.Batches(obs, actions, torch.arange(10), ends, 3, {})
+    clean = bc.Batches(obs, actions, ends, 3, {})
     b = clean.draw(64, torch.Generator().manual_seed(0))
     assert b["obs"]["joints"].shape == (64, 3, 5) and b["actions"].shape == (64, 3, 6)
     first = b["obs"]["time"][:, 0, 0]
     expected = torch.minimum(first[:, None] + torch.arange(3.0), torch.where(first < 4, 3.0, 9.0)[:, None])
     assert torch.equal(b["obs"]["time"][:, :, 0], expected)  # a window never crosses into the next demonstration
     assert torch.equal(b["actions"][:, :, 0], expected)
-    noisy = bc.Batches(obs, actions, torch.arange(10), ends, 3, {"joints": torch.full((5,), 0.5)})
+    noisy = bc.Batches(obs, actions, ends, 3, {"joints": torch.full((5,), 0.5)})
     n = noisy.draw(64, torch.Generator().manual_seed(0))
     assert torch.equal(n["obs"]["time"], b["obs"]["time"]) and torch.equal(n["actions"], b["actions"])  # labels clean
     spread = float((n["obs"]["joints"] - b["obs"]["joints"]).std())

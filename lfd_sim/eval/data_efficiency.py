@@ -166,8 +166,9 @@ def set_conditions(study: Study, level: Level, largest: Any, seed: int) -> list[
     ``seed``), played at every n: new to its first ``counts[0]`` demonstrations (the novelty rule,
     :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`, keeps them new to at most that many).
     ``largest``: a :class:`~lfd_sim.data.demofile.DemonstrationSet`."""
-    common = replace(largest, demos=tuple(largest.demos[:study.counts[0]]))
-    return task_registry.get(study.task).conditions(study.trials, seed, common, level)
+    from lfd_sim.eval.sweeps import subset
+
+    return task_registry.get(study.task).conditions(study.trials, seed, subset(largest, study.counts[0]), level)
 
 
 def plan_groups(study: Study, level: Level, out: Path, done: dict[int, set]) -> list[Group]:

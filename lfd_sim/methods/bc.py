@@ -242,11 +242,12 @@ def _config(path: Path, keys: list[str], settings: BCSettings, seed: int) -> Any
     return config
 
 
-def _export(demos: Any, path: Path) -> ActionScaling:
-    """lfd_sim's robomimic export of ``demos`` to ``path``, its actions then scaled for tanh in place and each
-    object's position relative to the tool added (``<object>_rel``, (T, 3) [m]), so that robomimic's dataset
-    reads and normalises it as it does the export's own keys; without the replayed states, which training
-    does not read (they cost a replay of every demonstration: about ten minutes for 200)."""
+def _export(demos: Any, path: Path, relative: bool = False) -> ActionScaling:
+    """lfd_sim's robomimic export of ``demos`` to ``path``, its actions then scaled for tanh in place and, if
+    ``relative``, each object's position relative to the tool added (``<object>_rel``, (T, 3) [m]), so that
+    robomimic's dataset reads and normalises it as it does the export's own keys; without the replayed
+    states, which training does not read (they cost a replay of every demonstration: about ten minutes
+    for 200)."""
     import h5py
 
     from lfd_sim.data.robomimic import export_robomimic
@@ -260,7 +261,7 @@ def _export(demos: Any, path: Path) -> ActionScaling:
             del f[f"data/{n}/actions"]
             f[f"data/{n}"].create_dataset("actions", data=scaling.to_policy(raw[n]))
             obs = f[f"data/{n}/obs"]
-            for name in demos.object_names:
+            for name in demos.object_names if relative else ():
                 obs.create_dataset(f"{name}{RELATIVE}", data=obs[f"{name}_pos"][()] - obs["tcp_pos"][()])
     return scaling
 
@@ -273,17 +274,16 @@ class Batches:
     """The training file in memory, and robomimic-shaped batches drawn from it (see the module's docstring).
 
     obs: key -> (N, D) float32 tensor, normalised with robomimic's statistics; actions: (N, 6) the scaled
-    actions; starts: (S,) the frames a sample starts at; ends: (S,) the index one past its
-    demonstration's last frame; horizon: frames per sample (1: BC); noise: key -> (D,) the input noise's
-    standard deviation in normalised units (keys without noise absent)."""
+    actions; ends: (N,) the index one past each frame's demonstration (a sample starts at every frame, as
+    robomimic's ``SequenceDataset`` indexes them); horizon: frames per sample (1: BC); noise: key -> (D,)
+    the input noise's standard deviation in normalised units (keys without noise absent)."""
 
-    def __init__(self, obs: dict[str, Any], actions: Any, starts: Any, ends: Any, horizon: int,
-                 noise: dict[str, Any]) -> None:
-        self.obs, self.actions, self.starts, self.ends = obs, actions, starts, ends
+    def __init__(self, obs: dict[str, Any], actions: Any, ends: Any, horizon: int, noise: dict[str, Any]) -> None:
+        self.obs, self.actions, self.ends = obs, actions, ends
         self.horizon, self.noise = horizon, noise
 
     def __len__(self) -> int:
-        return int(self.starts.shape[0])
+        return int(self.ends.shape[0])
 
     def draw(self, batch_size: int, generator: Any) -> dict[str, Any]:
         """A batch ``{"obs": {key: (B, horizon, D)}, "actions": (B, horizon, 6)}``: samples drawn uniformly
@@ -291,7 +291,7 @@ class Batches:
         import torch
 
         pick = torch.randint(len(self), (batch_size,), generator=generator)
-        frames = self.starts[pick, None] + torch.arange(self.horizon)[None, :]  # (B, H)
+        frames = pick[:, None] + torch.arange(self.horizon)[None, :]  # (B, H)
         frames = torch.minimum(frames, self.ends[pick, None] - 1)
         obs = {k: v[frames] for k, v in self.obs.items()}
         for k, sigma in self.noise.items():
@@ -315,8 +315,7 @@ def _batches(path: Path, keys: list[str], stats: dict[str, dict[str, np.ndarray]
     noise = {k: torch.as_tensor((sigma[k] / stats[k]["std"][0]).astype(np.float32))
              for k in keys if sigma.get(k, 0.0) > 0.0}
     horizon = settings.rnn_horizon if settings.rnn else 1
-    return Batches(normed, torch.as_tensor(actions.astype(np.float32)), torch.arange(len(actions)),
-                   torch.as_tensor(ends), horizon, noise)
+    return Batches(normed, torch.as_tensor(actions.astype(np.float32)), torch.as_tensor(ends), horizon, noise)
 
 
 class RobomimicController:
@@ -385,7 +384,7 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
     with tempfile.TemporaryDirectory(prefix="lfd_sim_bc_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         path = Path(tmp) / "demos.hdf5"
-        scaling = _export(demos, path)
+        scaling = _export(demos, path, relative=settings.objects != "initial")
         exported = time.perf_counter()
         config = _config(path, keys, settings, seed)
         ObsUtils.initialize_obs_utils_with_config(config)

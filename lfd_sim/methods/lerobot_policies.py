@@ -324,7 +324,7 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
         _lerobot()
     import lerobot
     import torch
-    from lerobot.datasets import LeRobotDataset, resolve_delta_timestamps
+    from lerobot.datasets import LeRobotDataset, LeRobotDatasetMetadata, resolve_delta_timestamps
     from lerobot.policies.factory import make_policy, make_pre_post_processors
 
     from lfd_sim.data.lerobot import export_lerobot
@@ -335,7 +335,7 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
         folder = export_lerobot(demos, Path(tmp) / "dataset")
         exported = time.perf_counter()
         config = settings.policy_config()
-        meta = LeRobotDataset(repo_id=REPO_ID, root=folder).meta
+        meta = LeRobotDatasetMetadata(REPO_ID, root=folder)  # as lerobot's make_dataset, before the dataset
         dataset = LeRobotDataset(repo_id=REPO_ID, root=folder, delta_timestamps=resolve_delta_timestamps(config, meta))
         config.input_features, config.output_features, parts, stats = _features(dataset, names, settings.time_input)
         policy = make_policy(cfg=config, ds_meta=dataset.meta)
@@ -346,10 +346,11 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
             raise InputError(f"settings.batch_size {settings.batch_size}: expected at most the {len(batches.starts)} "
                              f"samples an item may start at in {len(demos)} demonstrations")
         loaded = time.perf_counter()
-        optimizer = config.get_optimizer_preset().build(policy.get_optim_params())
+        optimizer_config = config.get_optimizer_preset()
+        optimizer = optimizer_config.build(policy.get_optim_params())
         scheduler_config = config.get_scheduler_preset()
         scheduler = None if scheduler_config is None else scheduler_config.build(optimizer, settings.gradient_steps)
-        clip = config.get_optimizer_preset().grad_clip_norm
+        clip = optimizer_config.grad_clip_norm
         generator = torch.Generator().manual_seed(seed)
         policy.train()
         losses = []
