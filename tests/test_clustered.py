@@ -3,6 +3,8 @@
 References: statsmodels' Clopper-Pearson and Mantel-Haenszel, scipy's t-test; coverage by simulation.
 """
 
+import re
+
 import numpy as np
 import pytest
 from statsmodels.stats.contingency_tables import StratifiedTable
@@ -81,9 +83,19 @@ def test_t_over_sets_is_scipys_and_handles_equal_differences():
     d = [0.0, 0.1, -0.1, 0.2, 0.6]
     r = set_t_test(d)
     assert r.p_value == pytest.approx(ttest_1samp(d, 0.0).pvalue) and r.low < np.mean(d) < r.high
-    assert set_t_test([0.0, 0.0, 0.0]) == (1.0, 0.0, 0.0)
-    with pytest.raises(InputError, match="at least 2"):
-        set_t_test([0.1])
+    with pytest.raises(InputError, match="finite"):
+        set_t_test([0.1, float("nan")])
+
+
+@pytest.mark.parametrize("d, why", [([0.0, 0.0, 0.0], "same difference \\(\\+0 pp\\)"),
+                                    ([0.4, 0.4], "same difference \\(\\+40 pp\\)"),
+                                    ([0.1], "needs at least 2")])
+def test_t_over_sets_says_when_the_sets_cannot_tell(d, why):
+    """No between-set variance (every set the same difference) or one set: no p of 0 or 1 and no
+    interval of zero width, but None and the reason."""
+    r = set_t_test(d)
+    assert (r.p_value, r.low, r.high) == (None, None, None)
+    assert re.search(why, r.reason)
 
 
 def test_between_set_spread_by_moments():
@@ -112,3 +124,5 @@ def test_method_summary_over_sets():
     assert s["interval95"][0] < s["wilson95"][0] and s["interval95"][1] > s["wilson95"][1]
     one = method_summary(recs([7]))
     assert one["interval95"] == one["wilson95"] and one["per_set"] == [0.7]
+    two = method_summary(recs([10, 10]))  # two sets: an interval over sets would span 0-100%, 10/10 included
+    assert two["interval95"] is None and "needs 3" in two["interval95_why"] and two["per_set"] == [1.0, 1.0]

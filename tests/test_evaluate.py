@@ -180,9 +180,11 @@ def test_every_method_is_played_on_every_set_and_the_summary_gives_each_sets_rat
     for name, m in s["methods"].items():
         assert len(m["per_set"]) == 2 and m["per_set_n"] == [1, 1]
         assert np.isclose(np.mean(m["per_set"]), m["rate"])  # equal sets: the pooled rate is their mean
-        assert m["interval95"][0] <= m["rate"] <= m["interval95"][1]
+        assert m["interval95"] is None and "too few for an interval over sets" in m["interval95_why"]  # 2 sets
     cmp = s["vs_full"]["nearest-demo"]
-    assert len(cmp["per_set_difference"]) == 2 and 0 <= cmp["cmh_p"] <= 1 and 0 <= cmp["t_p_over_sets"] <= 1
+    assert len(cmp["per_set_difference"]) == 2 and 0 <= cmp["cmh_p"] <= 1
+    t_p = cmp["t_p_over_sets"]  # one trial a set: the sets' differences may agree, and then the test says so
+    assert (t_p is None and cmp["t_over_sets_why"]) or 0 < t_p <= 1
     assert s["versions"]["mujoco"] and "per set" in (out / "summary.md").read_text()
     assert (out / "demos.npz").exists() and (out / "demos_set01.npz").exists()
 

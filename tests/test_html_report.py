@@ -55,8 +55,11 @@ def test_report_is_offline_and_links_every_trial(run):
     assert "http://" not in text and "https://" not in text and "<script" not in text  # offline, no scripts
     assert text.count("<tr class=") == 2  # a row per trial, each with its rerun command
     for i in (0, 1):
-        assert (f"lfd-sim evaluate --task grasp-empty --methods nearest-demo --seed 1 --demos {config.demos} "
+        assert (f"python -m lfd_sim evaluate --task grasp-empty --methods nearest-demo --seed 1 --demos {config.demos} "
                 f"--trials {i + 1} --only-trial {i}") in text
+    assert f"--out {result.out.resolve()}/rerun/nearest-demo_trial{i}" in text  # beside the run, not in the cwd
+    assert (f"Rerun everything: <code>python -m lfd_sim evaluate --task grasp-empty --methods nearest-demo --trials 2 "
+            f"--seed 1 --demos {config.demos} --out {result.out.resolve()}_rerun</code>") in text
     assert text.count("cup at (") == 2 and "cup_xy" not in text  # each row's condition, readable
     if plots:
         assert "data:image/png;base64," in text and '<video src="report/' in text
@@ -75,7 +78,7 @@ def test_a_rows_rerun_command_reproduces_that_trial_alone(run, tmp_path):
 
     result, config, _ = run
     text = (result.out / "report.html").read_text()
-    commands = [html.unescape(c.split("</code>")[0]) for c in text.split("<code>lfd-sim evaluate ")[1:]]
+    commands = [html.unescape(c.split("</code>")[0]) for c in text.split("<code>python -m lfd_sim evaluate ")[1:]]
     command = next(c for c in commands if "--only-trial 1" in c)  # the second trial's row
     args = shlex.split(command)
     args[args.index("--out") + 1] = str(tmp_path / "rerun")

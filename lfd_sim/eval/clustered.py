@@ -16,6 +16,17 @@ demonstrations), and every method is played on the same sets and placements.
 - :func:`set_t_test`: the sets as replicates (scipy's one-sample t-test of the per-set differences):
   does the difference hold for sets not yet drawn. With K sets it has K - 1 degrees of freedom; it is
   the stricter of the two.
+
+What each needs (:data:`MIN_SETS`), and what the harness reports where it is not met (None with the
+reason, never a p of 0 or an interval of zero width):
+
+- the interval over sets: at least :data:`MIN_SETS_FOR_INTERVAL` (3) sets. With 2 its variance has one
+  degree of freedom (t_1 = 12.7 against 1.96) and the interval spans about 0-100% whatever the rates,
+  10/10 in both sets included; with 1 set the trials are one set's and Wilson's interval is the one;
+- the t-test over sets: at least 2 sets *and* per-set differences that are not all equal. Where every
+  set gives the same difference the spread between sets is estimated as 0 and the t statistic is 0/0
+  or infinite: the test cannot say whether the difference holds for sets not drawn;
+- CMH: one set or more, of which one is informative (both methods neither always nor never successful).
 - :func:`power`: how often each test finds a difference of a given size with K sets of N trials,
   simulated from a measured between-set spread (:func:`between_set_sd`).
 
@@ -24,7 +35,7 @@ Pure numpy/scipy/statsmodels; statsmodels is imported where it is used.
 
 from __future__ import annotations
 
-from typing import NamedTuple, Sequence
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
@@ -34,6 +45,31 @@ KG_METHOD = ("Korn-Graubard (1998): Clopper-Pearson at the effective sample size
              "between-set variance, at least 1), degrees of freedom K - 1")
 CMH_METHOD = "Cochran-Mantel-Haenszel test stratified by demonstration set (statsmodels StratifiedTable)"
 T_METHOD = "one-sample t-test of the per-set differences (scipy.stats.ttest_1samp), K - 1 degrees of freedom"
+
+MIN_SETS_FOR_INTERVAL = 3
+"""The fewest demonstration sets for which the harness gives an interval over sets (Korn-Graubard)."""
+MIN_SETS = {"interval over sets (Korn-Graubard)": MIN_SETS_FOR_INTERVAL,
+            "t-test over sets": 2, "Cochran-Mantel-Haenszel": 1}
+"""The fewest sets each statistic needs (the t-test also needs per-set differences that differ)."""
+
+
+def too_few_sets_for_interval(sets: int) -> str:
+    """Why there is no interval over ``sets`` (< :data:`MIN_SETS_FOR_INTERVAL`) sets, in a sentence."""
+    return (f"{sets} demonstration sets: too few for an interval over sets (it needs {MIN_SETS_FOR_INTERVAL}; with 2 "
+            "the between-set variance has one degree of freedom and the interval spans about 0-100% whatever the rates)")
+
+
+def rate_interval(s: dict[str, Any]) -> list[float] | None:
+    """The interval a table shows for a method's summary ``s``: over sets, Wilson's for one set (or a
+    summary from before the sets), None where there are too few sets (``interval95_why`` says why)."""
+    return s["interval95"] if "interval95" in s else s["wilson95"]
+
+
+def interval_cell(s: dict[str, Any], unit: str = "%") -> str:
+    """``rate_interval`` as "lo-hi%" (``unit`` after it) for the tables, or "no interval: K sets" where
+    there is none."""
+    ci = rate_interval(s)
+    return f"{100 * ci[0]:.0f}-{100 * ci[1]:.0f}{unit}" if ci is not None else f"no interval: {s.get('sets', '?')} sets"
 
 
 class ClusteredInterval(NamedTuple):
@@ -47,11 +83,13 @@ class ClusteredInterval(NamedTuple):
 
 
 class SetTest(NamedTuple):
-    """A test over sets: the p-value and, for the t-test, the mean difference's interval."""
+    """The t-test over sets: the p-value and the mean difference's interval, or None for all three with
+    ``reason`` saying why the sets cannot tell (too few, or no between-set variance to estimate)."""
 
-    p_value: float
-    low: float
-    high: float
+    p_value: float | None
+    low: float | None
+    high: float | None
+    reason: str | None = None
 
 
 def _per_set(successes: Sequence[int], trials: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
@@ -162,18 +200,26 @@ def _cmh_p_many(tables: np.ndarray) -> np.ndarray:
 
 def set_t_test(differences: Sequence[float], confidence: float = 0.95) -> SetTest:
     """The sets as replicates: the two-sided p-value of the mean per-set difference being 0 and its
-    t interval (mean +- t_{K-1} sd / sqrt(K), clipped to [-1, 1]). Needs K >= 2; where every set gives
-    the same difference the p-value is 1 if that difference is 0, else 0, and the interval a point."""
+    t interval (mean +- t_{K-1} sd / sqrt(K), clipped to [-1, 1]).
+
+    With fewer than 2 sets, or where every set gives the same difference (no between-set variance to
+    estimate: the statistic is 0/0 or infinite), the sets cannot tell: p-value and interval are None and
+    ``reason`` says why. Raises :class:`InputError` for differences that are not a 1-D finite sequence.
+    """
     from scipy.stats import t as student_t
     from scipy.stats import ttest_1samp
 
     d = np.asarray(differences, dtype=float)
-    if d.ndim != 1 or d.size < 2 or not np.all(np.isfinite(d)):
-        raise InputError(f"set_t_test: expected at least 2 finite per-set differences, got {d.tolist()}")
+    if d.ndim != 1 or not np.all(np.isfinite(d)):
+        raise InputError(f"set_t_test: expected a 1-D sequence of finite per-set differences, got {d.tolist()}")
+    if d.size < 2:
+        return SetTest(None, None, None, f"{d.size} demonstration set: the t-test over sets needs at least 2")
     mean = float(d.mean())
     sd = float(d.std(ddof=1))
     if sd == 0.0:
-        return SetTest(1.0 if mean == 0.0 else 0.0, mean, mean)
+        return SetTest(None, None, None,
+                       f"every one of the {d.size} sets gave the same difference ({100 * mean:+.0f} pp): no "
+                       "between-set variance to estimate, so the t-test cannot say whether it holds for new sets")
     half = float(student_t.ppf(0.5 + confidence / 2.0, d.size - 1)) * sd / np.sqrt(d.size)
     p = float(ttest_1samp(d, 0.0).pvalue)
     return SetTest(p, float(max(-1.0, mean - half)), float(min(1.0, mean + half)))
@@ -233,5 +279,5 @@ def power(reference_rate: float, difference: float, sd_between: float, sets: int
     d = (b - a) / trials  # (S, K) per-set differences
     mean, sd = d.mean(axis=1), d.std(axis=1, ddof=1)
     t = np.abs(mean) / np.where(sd > 0, sd, 1.0) * np.sqrt(sets)  # set_t_test's statistic, all studies at once
-    p_t = np.where(sd > 0, 2.0 * student_t.sf(t, sets - 1), np.where(mean == 0, 1.0, 0.0))
+    p_t = np.where(sd > 0, 2.0 * student_t.sf(t, sets - 1), 1.0)  # no spread: the test cannot tell (set_t_test: None)
     return Power(float(found_cmh), float(np.mean(p_t < alpha)), sets, trials)

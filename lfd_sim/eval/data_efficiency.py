@@ -31,13 +31,11 @@ import numpy as np
 from lfd_sim import methods as method_registry
 from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
+from lfd_sim.eval.clustered import MIN_SETS_FOR_INTERVAL  # noqa: F401  (re-exported: the study's tables use it)
 from lfd_sim.tasks.conditions import Level
 
 COUNTS = (1, 3, 10, 30, 100, 200)  # log-spaced from 1 to 200 (about half a decade apart)
 METHODS = ("full", "task-only", "gmr", "examples.dmp:learn", "bc", "bc-rnn")
-# Sets from which the table and the figure give the interval over sets; with fewer, Korn-Graubard's
-# interval has one degree of freedom and spans 0-100%, so they give each set's rate instead.
-MIN_SETS_FOR_INTERVAL = 3
 MAX_COUNT = 1000
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.eval.clustered import interval_cell
 from lfd_sim.tasks.conditions import HARD, KNOBS, REALISTIC, TEACHERS, Level, level
 
 # the knobs of each factor (every knob of a level belongs to exactly one)
@@ -168,8 +169,7 @@ def markdown(results: dict[str, Any]) -> str:
                 if s is None or not s["n"]:
                     cells.append("-")
                     continue
-                lo, hi = s.get("interval95", s["wilson95"])
-                cell = f"{s['successes']}/{s['n']} ({100 * lo:.0f}-{100 * hi:.0f}%)"
+                cell = f"{s['successes']}/{s['n']} ({interval_cell(s)})"
                 pv = (p.get("cmh_vs_full") or p["mcnemar_vs_full"]).get(m)
                 if factor == "levels" and pv is not None:
                     cell += f", p={pv:.2g}"

@@ -1,9 +1,11 @@
 """``report.html``: the harness's results to look at, in one offline page.
 
 The summary table, the plots (embedded PNG), and short videos (MP4, 320x240, rendered with EGL from
-the trial's saved MuJoCo states, :mod:`lfd_sim.eval.replay`) of a sample of successes and of one trial
-per failure reason; every trial row gives its condition, its seed and the command that reruns it, and
-links its video and states file where it has them. No external script, style sheet or font: the page
+the trial's saved MuJoCo states, :mod:`lfd_sim.eval.replay`) of a sample of successes and of the first
+trial of each method's each failure reason (at most :data:`MAX_FAILURE_VIDEOS`); the command that reruns
+the whole run, every flag included; every trial row gives its condition, its seed and the command that
+reruns it alone (``python -m lfd_sim evaluate``, into a folder beside the run's), and links its video and
+states file where it has them. No external script, style sheet or font: the page
 opens from the disk with the network off. Videos and states files go to ``report/`` beside it.
 """
 
@@ -16,10 +18,11 @@ from typing import Any
 
 from lfd_sim.core.cli import atomic_write_text
 from lfd_sim.core.errors import LfdSimError
+from lfd_sim.eval.report import headline, table
 
 REPORT_FILE = "report.html"
 MEDIA_DIR = "report"
-DEFAULT_VIDEOS = 2  # successes with a video; every failure reason gets one more
+DEFAULT_VIDEOS = 2  # successes with a video; each method's failure reasons get one each (capped)
 
 _STYLE = """
 body { font-family: sans-serif; margin: 1.5em; color: #222; max-width: 1200px; }
@@ -38,21 +41,53 @@ def _key(record: dict[str, Any]) -> tuple[str, int, int]:
     return (record["method"], int(record.get("set", 0)), int(record["trial"]))
 
 
-def _rerun(config: Any, record: dict[str, Any]) -> str:
+RERUN = "python -m lfd_sim evaluate"  # the console script's own entry, needing no lfd-sim on the PATH
+
+
+def _shell(word: str) -> str:
+    import shlex
+
+    return shlex.quote(word)
+
+
+def rerun_all(config: Any, out: Path) -> str:
+    """The command that reruns the whole run: every flag that shapes a record (task, methods, trials,
+    seed, demonstrations, sets, the level with every changed knob), into ``OUT_rerun`` beside it."""
+    from lfd_sim.tasks.conditions import command_args
+
+    words = ["--task", config.task, "--methods", *config.methods, "--trials", str(config.trials),
+             "--seed", str(config.seed), "--demos", str(config.demos)]
+    if getattr(config, "demo_sets", 1) > 1:
+        words += ["--demo-sets", str(config.demo_sets)]
+    if getattr(config, "only_trial", None) is not None:
+        words += ["--only-trial", str(config.only_trial)]
+    words += command_args(config.condition)
+    words += ["--out", str(Path(out).resolve().parent / f"{Path(out).resolve().name}_rerun")]
+    return RERUN + " " + " ".join(_shell(w) for w in words)
+
+
+def _rerun(config: Any, record: dict[str, Any], out: Path) -> str:
     """The command that runs this trial alone and exactly: its method, its demonstration set's seed (set k
-    of a run is the one-set run at that seed), trial i alone, the run's level with every changed knob."""
+    of a run is the one-set run at that seed), trial i alone, the run's level with every changed knob;
+    into a folder beside the run's (``OUT/rerun/...``), whatever the working folder."""
     from lfd_sim.tasks.conditions import command_args
 
     i = int(record["trial"])
     where = f"_set{record['set']}" if record.get("set") else ""
-    level = " ".join(command_args(config.condition))
-    return (f"lfd-sim evaluate --task {config.task} --methods {record['method']} --seed {record['seed']} "
-            f"--demos {config.demos} --trials {i + 1} --only-trial {i}" + (f" {level}" if level else "") +
-            f" --out results/rerun_{record['method'].replace(':', '_')}{where}_trial{i}")
+    words = ["--task", config.task, "--methods", record["method"], "--seed", str(record["seed"]),
+             "--demos", str(config.demos), "--trials", str(i + 1), "--only-trial", str(i), *command_args(config.condition),
+             "--out", str(Path(out).resolve() / "rerun" / f"{record['method'].replace(':', '_')}{where}_trial{i}")]
+    return RERUN + " " + " ".join(_shell(w) for w in words)
 
 
-def choose(records: list[dict[str, Any]], n_successes: int) -> list[dict[str, Any]]:
-    """Up to ``n_successes`` successes (spread over the methods) and the first trial of each failure reason."""
+MAX_FAILURE_VIDEOS = 12  # a cap on the failure videos: one per method and reason, the first ones met
+
+
+def choose(records: list[dict[str, Any]], n_successes: int,
+           max_failures: int = MAX_FAILURE_VIDEOS) -> list[dict[str, Any]]:
+    """Up to ``n_successes`` successes (spread over the methods) and the first trial of each (method,
+    failure reason), at most ``max_failures`` of those (taken in turn over the methods, so that each
+    method's failures are filmed before any method's second reason)."""
     by_method: dict[str, list[dict[str, Any]]] = {}
     for r in records:
         if r["success"]:
@@ -63,12 +98,16 @@ def choose(records: list[dict[str, Any]], n_successes: int) -> list[dict[str, An
         for rs in by_method.values():
             if i < len(rs) and len(picked) < n_successes:
                 picked.append(rs[i])
-    seen: set[str] = set()
+    firsts: dict[str, list[dict[str, Any]]] = {}
+    seen: set[tuple[str, str]] = set()
     for r in records:
-        if not r["success"] and r["failure"] not in seen:
-            seen.add(r["failure"])
-            picked.append(r)
-    return picked
+        if not r["success"] and (r["method"], r["failure"]) not in seen:
+            seen.add((r["method"], r["failure"]))
+            firsts.setdefault(r["method"], []).append(r)
+    failures: list[dict[str, Any]] = []
+    for i in range(max((len(v) for v in firsts.values()), default=0)):
+        failures += [rs[i] for rs in firsts.values() if i < len(rs)]
+    return picked + failures[:max_failures]
 
 
 def render_videos(out: Path, chosen: list[dict[str, Any]],
@@ -112,30 +151,21 @@ def _png(path: Path) -> str:
 
 
 def _summary_table(summary: dict[str, Any]) -> str:
-    sets = summary.get("demo_sets", 1)
-    interval = f"95% over {sets} sets (Korn-Graubard)" if sets > 1 else "95% Wilson"
-    rows = [f"<tr><th>method</th><th>trials</th><th>successes</th><th>rate</th><th>{interval}</th>"
-            "<th>vs full (pp, 95% CI)</th><th>McNemar p</th><th>failures</th></tr>"]
-    for name, s in summary["methods"].items():
-        cmp = summary["vs_full"].get(name)
-        pct = lambda x: "-" if x is None or x != x else f"{100 * x:.0f}%"  # noqa: E731
-        diff = (f"{100 * cmp['difference']:+.0f} [{100 * cmp['difference95'][0]:+.0f}, {100 * cmp['difference95'][1]:+.0f}]"
-                if cmp else "-")
-        fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
-        p_value = f"{cmp['mcnemar_exact_p']:.3g}" if cmp else "-"
-        rows.append(f"<tr><td>{html.escape(name)}</td><td>{s['n']}</td><td>{s['successes']}</td><td>{pct(s['rate'])}</td>"
-                    f"<td>{pct(s.get('interval95', s['wilson95'])[0])}-{pct(s.get('interval95', s['wilson95'])[1])}</td><td>{diff}</td>"
-                    f"<td>{p_value}</td><td>{html.escape(fails)}</td></tr>")
-    for name, why in summary["skipped"].items():
-        rows.append(f"<tr><td>{html.escape(name)}</td><td colspan=7>skipped: {html.escape(why)}</td></tr>")
-    return "<table>" + "".join(rows) + "</table>"
+    """summary.md's table (:func:`lfd_sim.eval.report.table`, the same cells) as HTML, its footnotes below."""
+    t = table(summary)
+    rows = ["<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in t.header) + "</tr>"]
+    rows += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in t.rows]
+    rows += [f"<tr><td>{html.escape(name)}</td><td>0</td><td colspan={len(t.header) - 2}>skipped: {html.escape(why)}</td></tr>"
+             for name, why in t.skipped]
+    notes = "".join(f"<p class=note>[{i}] {html.escape(why)}.</p>" for i, why in enumerate(t.notes, 1))
+    return f"<p>{html.escape(headline(summary))}</p><table>" + "".join(rows) + "</table>" + notes
 
 
 def write_html_report(out: Path, config: Any, summary: dict[str, Any], records: list[dict[str, Any]],
                       specs: dict[tuple[str, int, int], Any], videos: int = DEFAULT_VIDEOS,
                       no_videos: str | None = None) -> Path:
     """Write ``out/report.html`` (and its videos under ``out/report/``). ``videos``: successes to film
-    (each failure reason gets one too; 0: none); ``no_videos``: why there are none (said on the page)."""
+    (each method's failure reasons get one each, at most MAX_FAILURE_VIDEOS; 0: none); ``no_videos``: why there are none (said on the page)."""
     out = Path(out)
     media: dict[tuple[str, int, int], dict[str, str]] = {}
     why = no_videos
@@ -150,8 +180,7 @@ def write_html_report(out: Path, config: Any, summary: dict[str, Any], records: 
              f"<h1>Evaluation of {html.escape(summary['task'])}</h1>",
              f"<p>seed {summary['seed']}, demonstrations {html.escape(str(summary['demos']))}, "
              f"{summary['trials_per_method']} trials per method. Rerun everything: "
-             f"<code>lfd-sim evaluate --task {html.escape(config.task)} --methods {' '.join(map(html.escape, config.methods))} "
-             f"--trials {config.trials} --seed {config.seed} --demos {html.escape(str(config.demos))}</code></p>",
+             f"<code>{html.escape(rerun_all(config, out))}</code></p>",
              "<h2>Summary</h2>", _summary_table(summary), "<h2>Plots</h2>"]
     parts.append("".join(_png(p) for p in plots) if plots else '<p class=note>no plots (run without --no-plots)</p>')
     parts.append("<h2>Videos</h2>")
@@ -180,6 +209,6 @@ def write_html_report(out: Path, config: Any, summary: dict[str, Any], records: 
                      f"<td class=verdict>{html.escape(result)}</td><td>{html.escape(str(r.get('detail') or ''))[:200]}</td>"
                      f"<td>{html.escape(str(r.get('method_note') or ''))[:200]}</td>"
                      f"<td>{html.escape(_condition(config, spec))}</td><td>{r['seed']}</td>"
-                     f"<td>{link}</td><td><code>{html.escape(_rerun(config, r))}</code></td></tr>")
+                     f"<td>{link}</td><td><code>{html.escape(_rerun(config, r, out))}</code></td></tr>")
     parts.append("</table></body></html>\n")
     return atomic_write_text(out / REPORT_FILE, "".join(parts))

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 from collections import Counter
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from lfd_sim.core.cli import atomic_write_json, atomic_write_text
-from lfd_sim.eval.clustered import CMH_METHOD, KG_METHOD, T_METHOD, clustered_interval, cmh_test, set_t_test
+from lfd_sim.eval.clustered import (CMH_METHOD, KG_METHOD, MIN_SETS_FOR_INTERVAL, T_METHOD, clustered_interval, cmh_test,
+                                    rate_interval, set_t_test, too_few_sets_for_interval)
 from lfd_sim.eval.stats import compare_paired, wilson_interval
 
 REFERENCE = "full"
@@ -30,20 +31,24 @@ def _sets(records: list[dict[str, Any]]) -> list[list[dict[str, Any]]]:
 
 def method_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     """n, successes, rate (every trial pooled), Wilson 95% interval (the trials as one set's), per set
-    (rates and trial counts in set order), the interval over sets and placements, failure counts by
-    reason, mean wall time [s] (and path errors)."""
+    (rates and trial counts in set order), the interval over sets and placements (None with
+    ``interval95_why`` from 2 to :data:`~lfd_sim.eval.clustered.MIN_SETS_FOR_INTERVAL` - 1 sets; Wilson's
+    with one set), failure counts by reason, mean wall time [s] (and path errors)."""
     n = len(records)
     k = sum(bool(r["success"]) for r in records)
     ci = wilson_interval(k, n)
     sets = _sets(records)
     per_k = [sum(bool(r["success"]) for r in rs) for rs in sets]
     per_n = [len(rs) for rs in sets]
-    if len(sets) >= 2:
+    extra: dict[str, Any] = {}
+    if len(sets) >= MIN_SETS_FOR_INTERVAL:
         kg = clustered_interval(per_k, per_n)
         interval = [kg.low, kg.high]
         extra = {"design_effect": kg.design_effect, "effective_n": kg.effective_n}
+    elif len(sets) >= 2:
+        interval, extra = None, {"interval95_why": too_few_sets_for_interval(len(sets))}
     else:
-        interval, extra = [ci.low, ci.high], {}
+        interval = [ci.low, ci.high]
     out: dict[str, Any] = {
         "n": n, "successes": k, "rate": ci.estimate if n else None, "wilson95": [ci.low, ci.high],
         "sets": len(sets), "per_set": [kk / nn for kk, nn in zip(per_k, per_n)], "per_set_n": per_n,
@@ -86,7 +91,9 @@ def pairwise(by_method: dict[str, list[dict[str, Any]]], paired: set[str]) -> di
             diffs = [float(np.mean(bb) - np.mean(aa)) for aa, bb in zip(a, b)]
             t = set_t_test(diffs)
             entry.update({"per_set_difference": diffs, "cmh_p": cmh_test(a, b), "t_p_over_sets": t.p_value,
-                          "difference95_over_sets": [t.low, t.high]})
+                          "difference95_over_sets": None if t.reason else [t.low, t.high]})
+            if t.reason:
+                entry["t_over_sets_why"] = t.reason
         out[name] = entry
     return out
 
@@ -110,67 +117,113 @@ def summarize(config: Any, records: list[dict[str, Any]], skipped: dict[str, str
         "notes": {"wilson95": "95% Wilson score interval of the success rate, every trial taken as independent "
                               "(exact for one demonstration set)",
                   "interval95": "95% interval of the rate over demonstration sets and placements: " + KG_METHOD
-                                + " (with one set: wilson95)",
+                                + f" (with one set: wilson95; with 2 to {MIN_SETS_FOR_INTERVAL - 1} sets: null, "
+                                  "the reason in interval95_why)",
                   "per_set": "success rate of each demonstration set, in set order (set_seeds)",
                   "trials_per_method": "trials per demonstration set",
                   "vs_full": "paired on the same sets and placements; McNemar's exact test (two-sided binomial on "
                              "the discordant pairs) and " + INTERVAL_METHOD + " on the pooled pairs; with several "
-                             "sets: cmh_p, " + CMH_METHOD + "; t_p_over_sets and difference95_over_sets, " + T_METHOD,
+                             "sets: cmh_p, " + CMH_METHOD + "; t_p_over_sets and difference95_over_sets, " + T_METHOD
+                             + " (null where the sets cannot tell, the reason in t_over_sets_why)",
                   "demonstrated": "methods run under the demonstrations' own conditions (the replay ceiling): "
                                   "one trial per demonstration, not paired with the others"},
     }
 
 
-def _pct(x: float | None) -> str:
+def pct(x: float | None) -> str:
+    """A rate as a whole percentage ("-" for none)."""
     return "-" if x is None or x != x else f"{100 * x:.0f}%"
 
 
-def _p(x: float | None) -> str:
+def p_value(x: float | None) -> str:
+    """A p-value to two significant digits ("-" for none)."""
     return "-" if x is None else f"{x:.2g}"
 
 
-def markdown(summary: dict[str, Any]) -> str:
-    """The results table: one row per method (with several demonstration sets, the per-set rates, the
-    interval over sets and the stratified tests)."""
+def pp(x: float) -> str:
+    """A difference of rates in signed percentage points."""
+    return f"{100 * x:+.0f}"
+
+
+class Table(NamedTuple):
+    """The results table as plain-text cells, every number formatted once: ``summary.md`` writes it as
+    Markdown, ``report.html`` as HTML (:func:`table`). ``notes``: the footnotes the cells point to
+    (why a statistic is missing), numbered from 1; ``skipped``: (method, why)."""
+
+    header: list[str]
+    rows: list[list[str]]
+    notes: list[str]
+    skipped: list[tuple[str, str]]
+
+
+def table(summary: dict[str, Any]) -> Table:
+    """The results table of a summary: one row per method; with several demonstration sets the per-set
+    rates, the interval over sets, the difference from ``full`` with its interval over sets and the
+    stratified tests. A statistic the sets cannot give is "-" with a footnote saying why."""
     sets = summary.get("demo_sets", 1)
+    notes: list[str] = []
+
+    def note(why: str) -> str:
+        if why not in notes:
+            notes.append(why)
+        return f"- [{notes.index(why) + 1}]"
+
     if sets > 1:
-        rows = ["| method | sets x trials | success | per set | 95% over sets | vs full: difference [95% over sets] "
-                "| CMH p | t p over sets | McNemar p | failures | s/trial |", "|---" * 11 + "|"]
+        header = ["method", "sets x trials", "success", "per set", "95% over sets",
+                  "vs full: difference [95% over sets]", "CMH p", "t p over sets", "McNemar p", "failures", "s/trial"]
     else:
-        rows = ["| method | trials | success | 95% Wilson | vs full: difference [95% CI] | McNemar p | failures | s/trial |",
-                "|---|---|---|---|---|---|---|---|"]
+        header = ["method", "trials", "success", "95% Wilson", "vs full: difference [95% CI]", "McNemar p",
+                  "failures", "s/trial"]
+    rows = []
     for name, s in summary["methods"].items():
         cmp = summary["vs_full"].get(name)
         fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
         wall = f"{s['mean_wall_time_s']:.1f}" if s["mean_wall_time_s"] is not None else "-"
         path = (f" (mean RMS {1e3 * s['mean_rms_error_m']:.1f} mm, Hausdorff {1e3 * s['mean_hausdorff_m']:.1f} mm)"
                 if "mean_rms_error_m" in s else "")
-        success = f"{s['successes']}/{s['n']} ({_pct(s['rate'])}){path}"
-        if sets > 1:
-            per = " ".join(f"{100 * r:.0f}" for r in s.get("per_set", []))
-            lo, hi = s.get("interval95", s["wilson95"])
-            diff = "-"
-            if cmp and "difference95_over_sets" in cmp:
-                d_lo, d_hi = cmp["difference95_over_sets"]
-                diff = f"{100 * cmp['difference']:+.0f} pp [{100 * d_lo:+.0f}, {100 * d_hi:+.0f}]"
-            rows.append(f"| {name} | {s.get('sets', 1)} x {max(s.get('per_set_n', [s['n']]))} | {success} | {per} | "
-                        f"{_pct(lo)}-{_pct(hi)} | {diff} | {_p(cmp.get('cmh_p') if cmp else None)} | "
-                        f"{_p(cmp.get('t_p_over_sets') if cmp else None)} | "
-                        f"{_p(cmp['mcnemar_exact_p'] if cmp else None)} | {fails} | {wall} |")
+        success = f"{s['successes']}/{s['n']} ({pct(s['rate'])}){path}"
+        mcnemar = p_value(cmp["mcnemar_exact_p"] if cmp else None)
+        if sets == 1:
+            diff = (f"{pp(cmp['difference'])} pp [{pp(cmp['difference95'][0])}, {pp(cmp['difference95'][1])}]"
+                    if cmp else "-")
+            rows.append([name, str(s["n"]), success, f"{pct(s['wilson95'][0])}-{pct(s['wilson95'][1])}", diff,
+                         mcnemar, fails, wall])
             continue
-        diff = (f"{100 * cmp['difference']:+.0f} pp [{100 * cmp['difference95'][0]:+.0f}, "
-                f"{100 * cmp['difference95'][1]:+.0f}]" if cmp else "-")
-        p = f"{cmp['mcnemar_exact_p']:.3g}" if cmp else "-"
-        rows.append(f"| {name} | {s['n']} | {success} | "
-                    f"{_pct(s['wilson95'][0])}-{_pct(s['wilson95'][1])} | {diff} | {p} | {fails} | {wall} |")
-    for name, why in summary["skipped"].items():
-        rows.append(f"| {name} | 0 | skipped: {why} |" + " |" * (8 if sets > 1 else 5))
+        per = " ".join(f"{100 * r:.0f}" for r in s.get("per_set", []))
+        interval = rate_interval(s)
+        spread = (f"{pct(interval[0])}-{pct(interval[1])}" if interval is not None
+                  else note(s.get("interval95_why") or too_few_sets_for_interval(s.get("sets", sets))))
+        diff, t_p = "-", "-"
+        if cmp and "per_set_difference" in cmp:
+            d95 = cmp.get("difference95_over_sets")
+            why = cmp.get("t_over_sets_why")
+            diff = (f"{pp(cmp['difference'])} pp [{pp(d95[0])}, {pp(d95[1])}]" if d95 is not None
+                    else f"{pp(cmp['difference'])} pp {note(why or 'the sets cannot tell')}")
+            t_p = p_value(cmp.get("t_p_over_sets")) if cmp.get("t_p_over_sets") is not None else note(why or "")
+        rows.append([name, f"{s.get('sets', 1)} x {max(s.get('per_set_n', [s['n']]))}", success, per, spread, diff,
+                     p_value(cmp.get("cmh_p") if cmp else None), t_p, mcnemar, fails, wall])
+    return Table(header, rows, notes, list(summary["skipped"].items()))
+
+
+def headline(summary: dict[str, Any]) -> str:
+    """One sentence: the task, seed, demonstrations, condition, sets and MuJoCo's version."""
+    sets = summary.get("demo_sets", 1)
     level = summary.get("condition", {}).get("name", "nominal")
     head = f"Task {summary['task']}, seed {summary['seed']}, demonstrations {summary['demos']}, condition {level}"
     if sets > 1:
         head += f", {sets} demonstration sets of {summary['trials_per_method']} placements each"
     mj = summary.get("versions", {}).get("mujoco")
-    return head + (f" (MuJoCo {mj})" if mj else "") + ".\n\n" + "\n".join(rows) + "\n"
+    return head + (f" (MuJoCo {mj})" if mj else "") + "."
+
+
+def markdown(summary: dict[str, Any]) -> str:
+    """``summary.md``: the headline and :func:`table` as Markdown, its footnotes below."""
+    t = table(summary)
+    lines = ["| " + " | ".join(t.header) + " |", "|---" * len(t.header) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in t.rows]
+    lines += [f"| {name} | 0 | skipped: {why} |" + " |" * (len(t.header) - 3) for name, why in t.skipped]
+    foot = "".join(f"\n[{i}] {why}." for i, why in enumerate(t.notes, 1))
+    return headline(summary) + "\n\n" + "\n".join(lines) + "\n" + ("\n" + foot.lstrip("\n") + "\n" if foot else "")
 
 
 def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
@@ -183,9 +236,9 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
         return []
     ms = summary["methods"]
     rates = np.array([ms[m]["rate"] or 0.0 for m in names])
-    key = "interval95" if all("interval95" in ms[m] for m in names) else "wilson95"
-    lo = np.array([ms[m][key][0] for m in names])
-    hi = np.array([ms[m][key][1] for m in names])
+    bounds = [rate_interval(ms[m]) or [np.nan, np.nan] for m in names]  # None: too few sets
+    lo = np.array([b[0] for b in bounds], dtype=float)
+    hi = np.array([b[1] for b in bounds], dtype=float)
     fig, ax = subplots(figsize=(1.1 * len(names) + 2, 3.2))
     x = np.arange(len(names))
     ax.bar(x, rates, color="C0", alpha=0.6)
@@ -198,7 +251,8 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
                 ax.scatter(i + np.linspace(-0.25, 0.25, per.size), per, s=12, color="C3", zorder=3,
                            label="one demonstration set" if i == 0 else None)
         ax.legend(loc="lower right", fontsize=7, frameon=False)
-    what = f"over {sets} demonstration sets (Korn-Graubard)" if sets > 1 else "Wilson"
+    what = (f"over {sets} demonstration sets (Korn-Graubard)" if sets >= MIN_SETS_FOR_INTERVAL else
+            f"none: {sets} sets, an interval needs {MIN_SETS_FOR_INTERVAL}" if sets > 1 else "Wilson")
     ax.set(ylabel="success rate", ylim=(0, 1.05), title=f"{summary['task']}: success, 95% intervals {what}")
     ax.set_xticks(x, names, rotation=30, ha="right")
     paths = [save(fig, out / "success.png")]

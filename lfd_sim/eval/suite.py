@@ -17,6 +17,7 @@ import numpy as np
 
 from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
+from lfd_sim.eval.clustered import interval_cell
 from lfd_sim.tasks.conditions import Level
 
 
@@ -90,9 +91,8 @@ def markdown(results: dict[str, Any]) -> str:
             elif not c.get("applies", True):
                 cells.append("n/a")
             else:
-                lo, hi = c.get("interval95", c["wilson95"])
                 p = f", p={c['cmh_p']:.2g}" if c.get("cmh_p") is not None else ""
-                cells.append(f"{100 * c['rate']:.0f}% ({100 * lo:.0f}-{100 * hi:.0f}){p}")
+                cells.append(f"{100 * c['rate']:.0f}% ({interval_cell(c, unit='')}){p}")
         mean = results["mean_over_tasks"][m]
         cells.append("-" if mean["mean_rate"] is None else f"{100 * mean['mean_rate']:.0f}% ({mean['tasks']} tasks)")
         lines.append(f"| {m} | " + " | ".join(cells) + " |")

@@ -7,6 +7,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from lfd_sim.eval.clustered import MIN_SETS_FOR_INTERVAL, rate_interval
 from lfd_sim.viz.plots import save, subplots
 
 
@@ -124,8 +125,9 @@ def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
                 continue
             xi = x[[i for i, _ in rows_m]] + shift
             rate = np.array([s["rate"] for _, s in rows_m])
-            lo = np.array([s.get("interval95", s["wilson95"])[0] for _, s in rows_m])
-            hi = np.array([s.get("interval95", s["wilson95"])[1] for _, s in rows_m])
+            bounds = [rate_interval(s) or (np.nan, np.nan) for _, s in rows_m]  # None: too few sets, no bar
+            lo = np.array([b[0] for b in bounds], dtype=float)
+            hi = np.array([b[1] for b in bounds], dtype=float)
             colour = f"C{methods.index(m) % 10}"
             ax.errorbar(xi, rate, yerr=np.clip([rate - lo, hi - rate], 0.0, None), fmt="o-", ms=3, lw=1.2,
                         capsize=2, color=colour, label=m.split(":")[0].split(".")[-1])
@@ -166,9 +168,11 @@ def plot_sets(points: list[dict[str, Any]], path: Path) -> Path:
             if not s or not s["n"]:
                 continue
             per = np.asarray(s.get("per_set", [s["rate"]]), dtype=float)
-            lo, hi = s.get("interval95", s["wilson95"])
             ax.bar(x[i], s["rate"], color=f"C{i % 10}", alpha=0.35, width=0.7)
-            ax.errorbar(x[i], s["rate"], yerr=[[s["rate"] - lo], [hi - s["rate"]]], fmt="none", ecolor="k", capsize=3)
+            ci = rate_interval(s)
+            if ci is not None:  # none: too few sets for an interval over sets
+                ax.errorbar(x[i], s["rate"], yerr=[[s["rate"] - ci[0]], [ci[1] - s["rate"]]], fmt="none", ecolor="k",
+                            capsize=3)
             ax.scatter(x[i] + rng.uniform(-0.2, 0.2, per.size), per, s=14, color=f"C{i % 10}", edgecolor="k",
                        linewidth=0.4, zorder=3)
         sets = int(p.get("demo_sets", 1))
@@ -233,11 +237,8 @@ def plot_placements(records: list[dict[str, Any]], objects: tuple[str, ...], pat
 def plot_data_efficiency(found: dict[str, Any], path: Path) -> Path:
     """Success against the number of demonstrations (log scale), a panel per level: each method's rate over
     sets and placements, each set's rate as a small mark, and from
-    :data:`~lfd_sim.eval.data_efficiency.MIN_SETS_FOR_INTERVAL` sets on
-    the 95% interval over sets (:mod:`lfd_sim.eval.data_efficiency`); fewer sets give an interval over
-    sets that spans 0-100% (Korn-Graubard with one degree of freedom), which would hide the marks."""
-    from lfd_sim.eval.data_efficiency import MIN_SETS_FOR_INTERVAL
-
+    :data:`~lfd_sim.eval.clustered.MIN_SETS_FOR_INTERVAL` sets on
+    the 95% interval over sets (:mod:`lfd_sim.eval.data_efficiency`); with fewer sets there is none."""
     levels = list(found["results"])
     methods = found["methods"]
     bars = found["demo_sets"] >= MIN_SETS_FOR_INTERVAL
