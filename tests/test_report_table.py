@@ -84,3 +84,33 @@ def test_rerun_everything_gives_every_flag_of_the_run(tmp_path):
     assert command.startswith("python -m lfd_sim evaluate --task pick-place --methods full gmr --trials 7 --seed 3 "
                               "--demos 10 --demo-sets 4 --condition realistic --set perception_sigma_m=0.004")
     assert command.endswith(f"--out {tmp_path.resolve()}/run_rerun")
+
+
+def test_recording_and_rendering_each_give_a_progress_line(monkeypatch, tmp_path):
+    """The two steps that were silent for 40-100 s: the harness's recording of demonstrations and the
+    report's videos (the task's teacher and the rendering replaced by stand-ins that call back)."""
+    from types import SimpleNamespace
+
+    from lfd_sim.data import demofile
+    from lfd_sim.eval import harness, html_report
+
+    def demonstrations(n, seed, progress=None, **teacher):
+        for i in range(1, n + 1):
+            progress(i, n)
+        return SimpleNamespace(demos=[None] * n)
+
+    config = EvalConfig(task="grasp-empty", methods=("full",), demos=3, demo_sets=2)
+    task = SimpleNamespace(trial_demonstrations=False, teacher_options=lambda level: {}, demonstrations=demonstrations)
+    monkeypatch.setattr(harness.task_registry, "get", lambda name: task)
+    monkeypatch.setattr(demofile, "save_demonstrations", lambda path, demos: path)
+    lines: list[str] = []
+    harness.prepare_demos(config, tmp_path, log=lines.append)
+    assert [line.split(",")[0] for line in lines if line.startswith("[teach]")] == ["[teach] 1/3", "[teach] 2/3",
+                                                                                    "[teach] 3/3"] * 2
+    monkeypatch.setattr("lfd_sim.eval.trials.record_trial_states", lambda spec, path: path.write_bytes(b"x"))
+    monkeypatch.setattr("lfd_sim.eval.replay.render_states", lambda states, video: video.write_bytes(b"x"))
+    told: list[tuple] = []
+    records = _records("full", [1])[:2]
+    specs = {("full", 0, i): None for i in (0, 1)}
+    html_report.render_videos(tmp_path, records, specs, progress=lambda i, n, extra: told.append((i, n, extra)))
+    assert told == [(1, 2, "full trial 0"), (2, 2, "full trial 1")]

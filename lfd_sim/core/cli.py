@@ -89,16 +89,21 @@ def atomic_write_json(path: Path, obj: Any) -> Path:
 
 
 class Progress:
-    """A progress line on stderr: done/total, elapsed and estimated time left."""
+    """A progress line on stderr (or through ``log``, a function of the line): done/total, elapsed and
+    estimated time left."""
 
-    def __init__(self, label: str, total: int, stream: Any = None) -> None:
+    def __init__(self, label: str, total: int, stream: Any = None, log: Any = None) -> None:
         self.label, self.total, self.start = label, total, time.perf_counter()
         self.stream = stream if stream is not None else sys.stderr
+        self.log = log
 
     def __call__(self, done: int, total: int | None = None, extra: str = "") -> None:
         total = total or self.total
         elapsed = time.perf_counter() - self.start
         left = elapsed / done * (total - done) if done else float("nan")
         tail = f", {extra}" if extra else ""
-        print(f"[{self.label}] {done}/{total}{tail}, {elapsed:.1f} s elapsed, ~{left:.1f} s left",
-              file=self.stream, flush=True)
+        line = f"[{self.label}] {done}/{total}{tail}, {elapsed:.1f} s elapsed, ~{left:.1f} s left"
+        if self.log is not None:
+            self.log(line)
+        else:
+            print(line, file=self.stream, flush=True)

@@ -223,7 +223,7 @@ def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> 
                 continue
         which = f"set {k + 1}/{config.demo_sets}: " if config.demo_sets > 1 else ""
         log(f"[evaluate] {which}recording {config.demos} demonstrations (seed {seed}, teacher {profile})")
-        demos = task.demonstrations(config.demos, seed=seed, **teacher)
+        demos = task.demonstrations(config.demos, seed=seed, progress=Progress("teach", config.demos, log=log), **teacher)
         out_sets.append((str(save_demonstrations(path, demos).resolve()), demos))
     return out_sets
 

@@ -16,7 +16,7 @@ import html
 from pathlib import Path
 from typing import Any
 
-from lfd_sim.core.cli import atomic_write_text
+from lfd_sim.core.cli import Progress, atomic_write_text
 from lfd_sim.core.errors import LfdSimError
 from lfd_sim.eval.report import headline, table
 
@@ -110,16 +110,18 @@ def choose(records: list[dict[str, Any]], n_successes: int,
     return picked + failures[:max_failures]
 
 
-def render_videos(out: Path, chosen: list[dict[str, Any]],
-                  specs: dict[tuple[str, int, int], Any]) -> dict[tuple[str, int, int], dict[str, str]]:
-    """Re-run each chosen trial saving its states, render them; key -> {"video", "states"} or {"why"}."""
+def render_videos(out: Path, chosen: list[dict[str, Any]], specs: dict[tuple[str, int, int], Any],
+                  progress: Any = None) -> dict[tuple[str, int, int], dict[str, str]]:
+    """Re-run each chosen trial saving its states, render them; key -> {"video", "states"} or {"why"}.
+    ``progress(done, total, extra=)``: called after each video (default: a line on stderr)."""
     from lfd_sim.eval.replay import render_states
     from lfd_sim.eval.trials import record_trial_states
 
     media = out / MEDIA_DIR
     media.mkdir(parents=True, exist_ok=True)
     done: dict[tuple[str, int, int], dict[str, str]] = {}
-    for r in chosen:
+    progress = progress or Progress("videos", len(chosen))
+    for i, r in enumerate(chosen, start=1):
         key = _key(r)
         where = f"_set{key[1]:02d}" if key[1] else ""
         stem = f"{r['method'].replace(':', '_').replace('/', '_')}{where}_trial{r['trial']:03d}"
@@ -130,6 +132,7 @@ def render_videos(out: Path, chosen: list[dict[str, Any]],
             continue
         render_states(states, media / f"{stem}.mp4")
         done[key] = {"video": f"{MEDIA_DIR}/{stem}.mp4", "states": f"{MEDIA_DIR}/{stem}.npz"}
+        progress(i, len(chosen), extra=f"{r['method']} trial {_trial_label(r)}")
     return done
 
 

@@ -81,6 +81,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from lfd_sim.core.cli import Progress
 from lfd_sim.core.errors import InputError, OptionalDependencyError
 from lfd_sim.envs.control import CONTROL_TIMESTEP
 from lfd_sim.methods.torch_session import hide_triton_beside_mesa, one_thread, torch_session
@@ -94,6 +95,7 @@ TOOL_OBS = ("tcp_pos", "tcp_quat")  # the export's tool pose, left out by defaul
 OBJECTS = ("initial", "relative", "both")  # an object as where it was first seen, as seen from the tool, or both
 RELATIVE = "_rel"  # suffix of an object's position relative to the tool: <object>_pos - tcp_pos [m]
 LOSS_POINTS = 100  # points of the loss curve kept in the controller's info
+PROGRESS_LINES = 10  # progress lines on stderr per learn (one every tenth of the gradient steps)
 
 
 @dataclass(frozen=True)
@@ -381,6 +383,7 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
     from robomimic.algo import RolloutPolicy, algo_factory
 
     keys = obs_keys(demos.object_names, settings.observations, settings.objects)
+    progress = Progress("bc-rnn" if settings.rnn else "bc", 0)  # on stderr as it is now, before robomimic's is kept
     with tempfile.TemporaryDirectory(prefix="lfd_sim_bc_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         path = Path(tmp) / "demos.hdf5"
@@ -399,6 +402,7 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
         generator = torch.Generator().manual_seed(int(seed))
         loaded = time.perf_counter()
         curve, every, epoch = [], max(1, steps // LOSS_POINTS), 1
+        tell = max(1, steps // PROGRESS_LINES)
         model.set_train()
         for step in range(1, steps + 1):  # robomimic's TrainUtils.run_epoch, its batches from memory
             batch = model.process_batch_for_training(batches.draw(settings.batch_size, generator))
@@ -406,6 +410,8 @@ def learn_robomimic(demos: Any, settings: BCSettings, seed: int = 0) -> Robomimi
             step_info = model.train_on_batch(batch, epoch, validate=False)
             if step % every == 0 or step == steps:
                 curve.append([step, float(model.log_info(step_info)["Loss"])])
+            if step % tell == 0 or step == steps:
+                progress(step, steps, extra=f"gradient steps, loss {curve[-1][1]:.3g}")
             if step % settings.steps_per_epoch == 0 or step == steps:
                 model.on_epoch_end(epoch)
                 epoch += 1

@@ -71,6 +71,7 @@ from typing import Any
 
 import numpy as np
 
+from lfd_sim.core.cli import Progress
 from lfd_sim.core.errors import InputError, OptionalDependencyError
 from lfd_sim.envs.control import CONTROL_TIMESTEP
 from lfd_sim.methods.torch_session import hide_triton_beside_mesa, one_thread, torch_session
@@ -330,6 +331,7 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
     from lfd_sim.data.lerobot import export_lerobot
 
     names = list(demos.object_names)
+    progress = Progress("act" if isinstance(settings, ACTSettings) else "diffusion", 0)  # on stderr as it is now, before LeRobot's notes are kept
     with tempfile.TemporaryDirectory(prefix="lfd_sim_lerobot_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         folder = export_lerobot(demos, Path(tmp) / "dataset")
@@ -363,6 +365,8 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
             if scheduler is not None:
                 scheduler.step()
             losses.append(float(loss.detach()))
+            if len(losses) % max(1, settings.gradient_steps // 10) == 0:  # ten progress lines a learn
+                progress(len(losses), settings.gradient_steps, extra=f"gradient steps, loss {losses[-1]:.3g}")
         policy.eval()
     trained = time.perf_counter()
     tenth = max(1, len(losses) // 10)
