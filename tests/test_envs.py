@@ -152,3 +152,17 @@ def test_under_calibration_error_the_tool_is_observed_as_the_robot_believes_it(n
         assert np.array_equal(o["tcp_quat"], _quat(pose.rotation))
     gap = np.linalg.norm(obs[-1]["tcp_pos"] - data.site_xpos[tcp])
     assert gap > 1e-3, f"believed and true tool point only {gap * 1e3:.2f} mm apart under the calibration error"
+
+
+def test_importing_the_environments_without_mujoco_gl_prints_no_glfw_warning():
+    """Without MUJOCO_GL and without a display, dm_control would try GLFW and warn "DISPLAY missing";
+    lfd_sim.envs chooses EGL first, as the command lines do."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}
+    proc = subprocess.run([sys.executable, "-c", "import lfd_sim.envs, os; print(os.environ['MUJOCO_GL'])"],
+                          capture_output=True, text=True, env=env, timeout=120, check=True)
+    assert "GLFW" not in proc.stderr and "DISPLAY" not in proc.stderr, proc.stderr
+    assert proc.stdout.strip() in ("egl", "disable")  # egl, or disable where no EGL library loads

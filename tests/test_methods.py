@@ -38,6 +38,21 @@ def test_import_paths_that_do_not_resolve_say_why(name, message):
         methods.get(name)
 
 
+def test_a_module_outside_the_current_folder_is_found_through_method_path(tmp_path, monkeypatch):
+    """The import path of an outside method no longer depends silently on the working folder: the error
+    says where lfd_sim looked and how to point it elsewhere; --method-path (the environment variable
+    the worker processes inherit) finds it."""
+    (tmp_path / "lfd_sim_test_outside_method.py").write_text("def learn(demos, **kw):\n    return None\n")
+    monkeypatch.delenv(methods.METHOD_PATH_ENV, raising=False)
+    monkeypatch.setattr("sys.path", list(__import__("sys").path))
+    with pytest.raises(InputError, match=r"looked in the installed packages and in .*--method-path DIR"):
+        methods.get("lfd_sim_test_outside_method:learn")
+    methods.add_method_path([str(tmp_path)])
+    assert methods.get("lfd_sim_test_outside_method:learn").available() is None
+    with pytest.raises(InputError, match="not a folder"):
+        methods.add_method_path([str(tmp_path / "absent")])
+
+
 def test_an_import_path_is_a_method():
     m = methods.get("plugin_methods:learn_mean")
     assert m.name == "plugin_methods:learn_mean" and m.conditions == "new" and m.available() is None

@@ -1,4 +1,4 @@
-"""``--condition LEVEL`` and ``--set knob=value``: the shared options of the experiments and the harness."""
+"""The shared options of the experiments and the harness: ``--condition LEVEL`` and ``--set knob=value``, and ``--method-path DIR``."""
 
 from __future__ import annotations
 
@@ -25,5 +25,24 @@ def condition_from_args(args: argparse.Namespace) -> Any:
 
     try:
         return level(args.condition, args.settings)
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+
+
+def add_method_path_arg(parser: argparse.ArgumentParser) -> None:
+    """``--method-path DIR`` (repeatable): where an outside method's module is looked for, besides the
+    current folder and the installed packages."""
+    parser.add_argument("--method-path", action="append", default=[], metavar="DIR",
+                        help="a folder that holds an outside method's module (repeatable; besides the current folder "
+                             "and the installed packages; the environment variable LFD_SIM_METHOD_PATH does the same)")
+
+
+def use_method_path(args: argparse.Namespace) -> None:
+    """Make ``--method-path``'s folders searched, here and in the worker processes (a CliError names a
+    folder that does not exist)."""
+    from lfd_sim.methods import add_method_path
+
+    try:
+        add_method_path(args.method_path)
     except InputError as exc:
         raise CliError(str(exc)) from None

@@ -1,10 +1,13 @@
 """Evaluate methods on many trials with confidence intervals: baselines and ablations in one harness.
 
-    python experiments/evaluate.py [--task grasp-empty|figure-eight] [--methods M ...] [--trials N]
+    python experiments/evaluate.py [--task TASK] [--methods M ...] [--trials N]
                                    [--seed S] [--workers W] [--out DIR] [--resume | --fresh]
                                    [--scheduler local|tcp://host:port] [--demos N|FILE] [--report-videos N]
-                                   [--condition nominal|realistic|hard] [--set KNOB=VALUE ...]
-                                   [--demo-sets K] [--only-trial I]
+                                   [--condition LEVEL] [--set KNOB=VALUE ...]
+                                   [--demo-sets K] [--only-trial I] [--method-path DIR ...]
+
+TASK: any registered task (the --task choices below; ``lfd-sim list``); LEVEL: a named level
+(the --condition choices below), each knob changed from it with --set.
 
 Writes DIR/trials.jsonl (one line per finished trial), DIR/summary.json, DIR/summary.md,
 DIR/success.png, DIR/failures.png and DIR/report.html (the table, the plots, videos of N successes
@@ -20,7 +23,7 @@ import argparse
 from pathlib import Path
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.commands.condition import add_condition_args, condition_from_args
+from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path
 from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir
 
 RESULTS = Path("results")  # relative to the working folder; the experiments/ scripts pass the repository's
@@ -73,7 +76,9 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
                         help="successes with a video in report.html (default 2; each failure reason gets one too; 0: none)")
     add_condition_args(parser)
     add_debug_flag(parser)
+    add_method_path_arg(parser)
     args = parser.parse_args(argv)
+    use_method_path(args)
     condition = condition_from_args(args)
     methods = args.methods or list(tasks.get(args.task).default_methods)
     for m in methods:

@@ -17,6 +17,7 @@ import argparse
 import json
 from pathlib import Path
 
+from lfd_sim.commands.condition import add_method_path_arg, use_method_path
 from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
 from lfd_sim.core.errors import InputError
 
@@ -44,7 +45,9 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
                         help="where factors.json, factors.md and factors.png go (default OUT; the docs': docs/figures)")
     parser.add_argument("--fresh", action="store_true", help="rerun every point instead of resuming")
     add_debug_flag(parser)
+    add_method_path_arg(parser)
     args = parser.parse_args(argv)
+    use_method_path(args)
     bad = [f for f in args.factors if f not in FACTORS]
     if bad:
         raise CliError(f"--factors: unknown {bad}; valid: {list(FACTORS)}")

@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_condition_args, condition_from_args
+from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path
 from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
 from lfd_sim.core.errors import InputError
 
@@ -43,7 +43,9 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--fresh", action="store_true", help="rerun every task instead of resuming")
     add_condition_args(parser)
     add_debug_flag(parser)
+    add_method_path_arg(parser)
     args = parser.parse_args(argv)
+    use_method_path(args)
     condition = condition_from_args(args)
     for name, value, low in (("--demo-sets", args.demo_sets, 1), ("--trials", args.trials, 1),
                              ("--seed", args.seed, 0), ("--workers", args.workers, 1)):

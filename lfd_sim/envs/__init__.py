@@ -17,9 +17,13 @@ import json
 from collections.abc import Mapping
 from typing import Any
 
-from lfd_sim.core.errors import InputError
+from lfd_sim.core import gl
+
+gl.configure()  # before dm_control loads MuJoCo: EGL without a display, not GLFW's "DISPLAY missing" warning
+
+from lfd_sim.core.errors import InputError  # noqa: E402
 from lfd_sim.envs.control import CONTROL_TIMESTEP, EpisodeTask, actions_for, load
-from lfd_sim.tasks import names as _task_names
+from lfd_sim.tasks import names as _task_names  # noqa: E402
 
 __all__ = ["CONTROL_TIMESTEP", "EpisodeTask", "actions_for", "load", "gym_ids", "from_env_args"]
 

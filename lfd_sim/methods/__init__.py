@@ -117,16 +117,45 @@ BUILTIN: dict[str, Method] = {m.name: m for m in (
 )}
 
 
+METHOD_PATH_ENV = "LFD_SIM_METHOD_PATH"
+"""Folders (``os.pathsep``-separated) where an import path ``module:function`` is looked for, besides
+the current folder and the installed packages; the CLIs' ``--method-path DIR`` sets it, so that the
+harness's worker processes, which inherit the environment, find the module too."""
+
+
+def method_folders() -> list[str]:
+    """Where a method's module is looked for beyond ``sys.path``: the current folder, then
+    :data:`METHOD_PATH_ENV`'s folders."""
+    extra = [d for d in os.environ.get(METHOD_PATH_ENV, "").split(os.pathsep) if d]
+    return [os.getcwd(), *(os.path.abspath(d) for d in extra)]
+
+
+def add_method_path(folders: list[str]) -> None:
+    """Look for methods' modules in ``folders`` too, in this process and in the processes it starts.
+    A folder that does not exist is an :class:`InputError` naming it."""
+    for d in folders:
+        if not os.path.isdir(d):
+            raise InputError(f"--method-path {d!r}: not a folder; expected the folder that holds your method's module")
+    old = [d for d in os.environ.get(METHOD_PATH_ENV, "").split(os.pathsep) if d]
+    os.environ[METHOD_PATH_ENV] = os.pathsep.join([*old, *(os.path.abspath(d) for d in folders)])
+
+
 def _resolve(path: str, name: str) -> Callable[..., Any]:
     module_name, _, attr = path.partition(":")
     if not module_name or not attr:
         raise InputError(f"method {name!r}: {path!r} is not an import path; expected 'package.module:function'")
-    if os.getcwd() not in sys.path:  # a user's own module beside where they run the command
-        sys.path.append(os.getcwd())
+    folders = method_folders()
+    for d in folders:  # a user's own module beside where they run the command, or in --method-path
+        if d not in sys.path:
+            sys.path.append(d)
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        raise InputError(f"method {name!r}: cannot import module {module_name!r} ({exc})") from exc
+        top = module_name.split(".")[0]
+        hint = (f"; lfd_sim looked in the installed packages and in {', '.join(folders)}: run from the folder that "
+                f"holds {top}/ or {top}.py, or pass --method-path DIR (or set {METHOD_PATH_ENV})"
+                if getattr(exc, "name", None) == top else "")
+        raise InputError(f"method {name!r}: cannot import module {module_name!r} ({exc}){hint}") from exc
     obj = module
     for part in attr.split("."):
         if not hasattr(obj, part):

@@ -42,8 +42,15 @@ def _as_slice(index: np.ndarray) -> slice | np.ndarray:
 
 
 class Pose(NamedTuple):
-    position: np.ndarray  # (3,) [m], world frame
-    rotation: np.ndarray  # (3, 3) tcp frame axes as columns, world frame
+    """The tool centre point's pose, as :meth:`Kinematics.pose` gives it.
+
+    Attributes:
+        position: (3,) [m], in the world frame.
+        rotation: (3, 3), the tool frame's axes as columns, in the world frame.
+    """
+
+    position: np.ndarray
+    rotation: np.ndarray
 
 
 class Kinematics:

@@ -34,29 +34,38 @@ ARM_BODIES = ("link1", "link2", "link3", "link4", "link5", "finger_left", "finge
 class Level:
     """The conditions of a trial at reproduction time (all zero / 1.0: the nominal, ideal testbed).
 
-    perception_sigma_m: standard deviation [m] per horizontal axis of the error on each object position
-        a method is told (grasp-empty; the true positions are unchanged).
-    bin_yaw_max_deg: the bin is turned about its vertical axis by an angle drawn uniformly from
-        [-max, max], in degrees.
-    cup_size_rel, bin_size_rel: the cup's diameter (bin's inner width) is scaled by 1 + U(-r, r).
-    cup_mass_rel: the cup's mass (and inertia) is scaled by 1 + U(-r, r).
-    friction_rel: the friction of the finger pads on the cup is scaled by 1 + U(-r, r).
-    link_length_sigma_m: each link length (shoulder height, L1, L2, wrist) of the simulated arm differs
-        from the planning model's by N(0, sigma^2) [m].
-    joint_zero_sigma_deg: each joint's zero of the simulated arm differs from the planning model's by
-        N(0, sigma^2) [deg] (an encoder calibration error).
-    gravcomp: fraction of the moving links' weight that is compensated (1: weightless, today's model;
-        0: the servos carry the arm's whole weight).
-    teacher: the profile of the person who demonstrates (:mod:`lfd_sim.teach.profiles`: proficient,
-        okay, worse, mixed).
+    The last four attributes are perturbations during a trial (:mod:`lfd_sim.tasks.perturbations`;
+    0: none, and nothing drawn). A knob acts on the tasks that have what it changes: the object knobs on
+    the tabletop tasks (grasp-and-empty, pick-and-place with and without the wall, peg-in-hole, two
+    cups), the robot's knobs on every task; the figure eight and LASA writing have no objects.
 
-    Perturbations during a trial (:mod:`lfd_sim.tasks.perturbations`; 0: none, and nothing drawn):
-    push_force_n, push_duration_s: a horizontal force of this size [N], in a direction drawn uniformly,
-        on the wrist for this long [s], starting at a moment drawn uniformly from the task's
-        ``push_window_s`` (a person bumping the arm).
-    cup_shift_m: the cup, at rest on the table, is moved this far [m] in a drawn direction at a drawn
-        moment before the demonstrated grasp (grasp-empty: someone nudging it or bumping the table).
-    bin_shift_m: the bin is moved this far [m] in a drawn direction during the carry (grasp-empty).
+    Attributes:
+        name: the level's name ("nominal", "realistic", "hard", "perturbed", or a base level with the
+            knobs changed from it, as ``hard+perception_sigma_m=0.004``).
+        perception_sigma_m: standard deviation [m] per horizontal axis of the error on each object
+            position a method is told (every tabletop task; the true positions are unchanged).
+        bin_yaw_max_deg: the bin is turned about its vertical axis by an angle drawn uniformly from
+            [-max, max], in degrees.
+        cup_size_rel: the cup's diameter is scaled by 1 + U(-r, r).
+        bin_size_rel: the bin's inner width is scaled by 1 + U(-r, r).
+        cup_mass_rel: the cup's mass (and inertia) is scaled by 1 + U(-r, r).
+        friction_rel: the friction of the finger pads on the grasped object is scaled by 1 + U(-r, r).
+        link_length_sigma_m: each link length (shoulder height, L1, L2, wrist) of the simulated arm
+            differs from the planning model's by N(0, sigma^2) [m].
+        joint_zero_sigma_deg: each joint's zero of the simulated arm differs from the planning model's by
+            N(0, sigma^2) [deg] (an encoder calibration error).
+        gravcomp: fraction of the moving links' weight that is compensated (1: weightless, today's
+            model; 0: the servos carry the arm's whole weight).
+        teacher: the profile of the person who demonstrates (:mod:`lfd_sim.teach.profiles`:
+            proficient, okay, worse, mixed).
+        push_force_n: a horizontal force of this size [N], in a direction drawn uniformly, on the wrist
+            (a person bumping the arm), starting at a moment drawn uniformly from the task's
+            ``push_window_s``.
+        push_duration_s: how long [s] the push lasts.
+        cup_shift_m: the cup, at rest on the table, is moved this far [m] in a drawn direction at a
+            drawn moment before the demonstrated grasp (grasp-empty: someone nudging it or bumping the
+            table).
+        bin_shift_m: the bin is moved this far [m] in a drawn direction during the carry (grasp-empty).
     """
 
     name: str = "nominal"
