@@ -89,6 +89,7 @@ def test_t_over_sets_is_scipys_and_handles_equal_differences():
 
 @pytest.mark.parametrize("d, why", [([0.0, 0.0, 0.0], "same difference \\(\\+0 pp\\)"),
                                     ([0.4, 0.4], "same difference \\(\\+40 pp\\)"),
+                                    ([0.4 - 1.0, 0.2 - 0.8, 0.4 - 1.0], "same difference \\(-60 pp\\)"),  # rounding
                                     ([0.1], "needs at least 2")])
 def test_t_over_sets_says_when_the_sets_cannot_tell(d, why):
     """No between-set variance (every set the same difference) or one set: no p of 0 or 1 and no

@@ -47,6 +47,7 @@ CMH_METHOD = "Cochran-Mantel-Haenszel test stratified by demonstration set (stat
 T_METHOD = "one-sample t-test of the per-set differences (scipy.stats.ttest_1samp), K - 1 degrees of freedom"
 
 MIN_SETS_FOR_INTERVAL = 3
+SAME_DIFFERENCE = 1e-9  # per-set differences whose SD is below this are the same difference (rounding aside)
 """The fewest demonstration sets for which the harness gives an interval over sets (Korn-Graubard)."""
 MIN_SETS = {"interval over sets (Korn-Graubard)": MIN_SETS_FOR_INTERVAL,
             "t-test over sets": 2, "Cochran-Mantel-Haenszel": 1}
@@ -216,7 +217,7 @@ def set_t_test(differences: Sequence[float], confidence: float = 0.95) -> SetTes
         return SetTest(None, None, None, f"{d.size} demonstration set: the t-test over sets needs at least 2")
     mean = float(d.mean())
     sd = float(d.std(ddof=1))
-    if sd == 0.0:
+    if sd <= SAME_DIFFERENCE:  # equal up to rounding: 0.4 - 1.0 and 0.2 - 0.8 differ in the 16th digit
         return SetTest(None, None, None,
                        f"every one of the {d.size} sets gave the same difference ({100 * mean:+.0f} pp): no "
                        "between-set variance to estimate, so the t-test cannot say whether it holds for new sets")
@@ -278,6 +279,7 @@ def power(reference_rate: float, difference: float, sd_between: float, sets: int
     found_cmh = np.mean(_cmh_p_many(tables) < alpha)
     d = (b - a) / trials  # (S, K) per-set differences
     mean, sd = d.mean(axis=1), d.std(axis=1, ddof=1)
-    t = np.abs(mean) / np.where(sd > 0, sd, 1.0) * np.sqrt(sets)  # set_t_test's statistic, all studies at once
-    p_t = np.where(sd > 0, 2.0 * student_t.sf(t, sets - 1), 1.0)  # no spread: the test cannot tell (set_t_test: None)
+    spread = sd > SAME_DIFFERENCE
+    t = np.abs(mean) / np.where(spread, sd, 1.0) * np.sqrt(sets)  # set_t_test's statistic, all studies at once
+    p_t = np.where(spread, 2.0 * student_t.sf(t, sets - 1), 1.0)  # no spread: the test cannot tell (set_t_test: None)
     return Power(float(found_cmh), float(np.mean(p_t < alpha)), sets, trials)

@@ -42,7 +42,7 @@ def _as_slice(index: np.ndarray) -> slice | np.ndarray:
 
 
 class Pose(NamedTuple):
-    """The tool centre point's pose, as :meth:`Kinematics.pose` gives it.
+    """The tool centre point's pose, as `Kinematics.pose` gives it.
 
     Attributes:
         position: (3,) [m], in the world frame.

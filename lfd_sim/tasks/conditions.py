@@ -34,7 +34,7 @@ ARM_BODIES = ("link1", "link2", "link3", "link4", "link5", "finger_left", "finge
 class Level:
     """The conditions of a trial at reproduction time (all zero / 1.0: the nominal, ideal testbed).
 
-    The last four attributes are perturbations during a trial (:mod:`lfd_sim.tasks.perturbations`;
+    The last four attributes are perturbations during a trial (`lfd_sim.tasks.perturbations`;
     0: none, and nothing drawn). A knob acts on the tasks that have what it changes: the object knobs on
     the tabletop tasks (grasp-and-empty, pick-and-place with and without the wall, peg-in-hole, two
     cups), the robot's knobs on every task; the figure eight and LASA writing have no objects.
@@ -56,7 +56,7 @@ class Level:
             N(0, sigma^2) [deg] (an encoder calibration error).
         gravcomp: fraction of the moving links' weight that is compensated (1: weightless, today's
             model; 0: the servos carry the arm's whole weight).
-        teacher: the profile of the person who demonstrates (:mod:`lfd_sim.teach.profiles`:
+        teacher: the profile of the person who demonstrates (`lfd_sim.teach.profiles`:
             proficient, okay, worse, mixed).
         push_force_n: a horizontal force of this size [N], in a direction drawn uniformly, on the wrist
             (a person bumping the arm), starting at a moment drawn uniformly from the task's
