@@ -24,7 +24,9 @@ from lfd_sim.core.atomic import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 
+BARE = "bare import of mujoco, numpy and scipy (the reference)"
 CASES = [
+    (BARE, ["-c", "import mujoco, numpy, scipy"], None),
     ("figure eight, with video", ["experiments/figure_eight.py"], None),
     ("figure eight, --no-video", ["experiments/figure_eight.py", "--no-video"], None),
     ("figure eight, --no-video --no-plots", ["experiments/figure_eight.py", "--no-video", "--no-plots"], None),
@@ -44,48 +46,82 @@ def cpu_reference(n: int = 3_000_000) -> float:
     return time.perf_counter() - t0
 
 
-def run_case(cmd: list[str], env: dict[str, str], per_trial: str | None) -> tuple[float, list[float]]:
-    """Wall time [s] of one fresh run of ``cmd`` and, for the grasp case, its trials' wall times."""
+def spin() -> None:
+    """Keep one core busy (a loop in a process of its own), as another job on a shared machine does."""
+    while True:
+        pass
+
+
+def run_case(cmd: list[str], env: dict[str, str], per_trial: str | None) -> tuple[float, list[float], dict]:
+    """Wall time [s] of one fresh run of ``cmd``, for the grasp case its trials' wall times, and the
+    stage timings its metrics.json records (start-up: the wall time less the run's own)."""
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, *cmd, "--out", out], cwd=ROOT, check=True, env=env,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run([sys.executable, *cmd, *([] if cmd[0] == "-c" else ["--out", out])], cwd=ROOT, check=True,
+                       env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         wall = time.perf_counter() - t0
-        trials = [t["wall_time_s"] for t in json.loads((Path(out) / "metrics.json").read_text())["trials"]] \
-            if per_trial else []
-    return wall, trials
+        metrics = Path(out) / "metrics.json"
+        m = json.loads(metrics.read_text()) if metrics.is_file() else {}
+        trials = [t["wall_time_s"] for t in m["trials"]] if per_trial else []
+        stages = {**m.get("timings", {}), "start_up_s": wall - m["wall_time_s"]} if "wall_time_s" in m else {}
+    return wall, trials, stages
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=5, help="rounds; each runs every case once (default 5)")
+    parser.add_argument("--busy", type=int, default=0, metavar="N",
+                        help="keep N cores busy meanwhile (a spinning process each), as on a shared machine (default 0)")
     args = parser.parse_args()
     if args.repeats < 1:
         parser.error(f"--repeats: expected >= 1, got {args.repeats}")
     # As a user's Python runs: with its bytecode cache (some sandboxes set PYTHONDONTWRITEBYTECODE, which
     # recompiles lfd_sim's modules at every start, about 0.1-0.2 s) and after one untimed warm-up run.
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    import multiprocessing
+
+    hogs = [multiprocessing.Process(target=spin, daemon=True) for _ in range(args.busy)]
+    for h in hogs:
+        h.start()
     for _, cmd, per_trial in CASES:
         run_case(cmd, env, per_trial)
     walls: dict[str, list[float]] = {label: [] for label, _, _ in CASES}
+    stages: dict[str, list[dict]] = {label: [] for label, _, _ in CASES}
     trial_times: list[float] = []
     refs = []
     # rounds, each running every case once: a slow spell of the shared machine falls on all cases alike
     for r in range(args.repeats):
         refs.append(cpu_reference())
         for label, cmd, per_trial in CASES:
-            wall, trials = run_case(cmd, env, per_trial)
+            wall, trials, stage = run_case(cmd, env, per_trial)
             walls[label].append(wall)
+            stages[label].append(stage)
             trial_times += trials
         print(f"round {r + 1}/{args.repeats}: " + ", ".join(f"{w[-1]:.2f}" for w in walls.values())
               + f" s (reference loop {refs[-1]:.3f} s)", file=sys.stderr, flush=True)
     rows = []
+    bare = statistics.median(walls[BARE])
     for label, _, per_trial in CASES:
         w = walls[label]
         extra = (f"; one trial {statistics.median(trial_times):.2f} s (median of {len(trial_times)}, "
                  f"max {max(trial_times):.2f} s)") if per_trial and trial_times else ""
-        rows.append(f"| {label} | {statistics.median(w):.2f} | {min(w):.2f}-{max(w):.2f}{extra} |")
-    table = "\n".join(["| command | median wall time [s] | range [s] |", "|---|---|---|", *rows])
+        # each round's ratio to the same round's bare import: a slow spell of the machine falls on both
+        ratios = [a / b for a, b in zip(w, walls[BARE])]
+        rows.append(f"| {label} | {statistics.median(w):.2f} | {min(w):.2f}-{max(w):.2f}{extra} | "
+                    f"{statistics.median(w) / bare:.1f} (rounds {min(ratios):.1f}-{max(ratios):.1f}) |")
+    table = "\n".join(["| command | median wall time [s] | range [s] | times the bare import |", "|---|---|---|---|", *rows])
+    for h in hogs:
+        h.terminate()
+    names = sorted({k for rs in stages.values() for r in rs for k in r})
+    where = ["| command | " + " | ".join(n.removesuffix("_s").replace("_", " ") + " [s]" for n in names) + " |",
+             "|---" * (len(names) + 1) + "|"]
+    for label, rs in stages.items():
+        if rs and rs[0]:
+            where.append(f"| {label} | " + " | ".join(f"{statistics.median(r.get(n, 0.0) for r in rs):.2f}" for n in names)
+                         + " |")
+    table += ("\n\nWhere the time goes (medians of the rounds; the stages as metrics.json times them, start-up the "
+              "wall time less the run's own; the demonstrations, the learning and the figures run in worker "
+              "processes beside the main one):\n\n" + "\n".join(where))
     import mujoco
     import numpy
 
@@ -95,10 +131,14 @@ def main() -> int:
     speed = (f"Machine speed while it ran: a fixed pure-Python loop took {statistics.median(refs):.3f} s "
              f"(median; {min(refs):.3f}-{max(refs):.3f} s over the rounds). This virtual machine's speed varies by "
              f"up to 1.5x from minute to minute; the rounds interleave the cases so that a slow spell falls on all.")
-    text = (f"# Experiment wall times\n\nCommand: `python benchmarks/bench_experiments.py --repeats {args.repeats}` "
+    busy = f" --busy {args.busy}" if args.busy else ""
+    load = (f"\n\n{args.busy} core(s) kept busy by a spinning process throughout (--busy): a shared machine."
+            if args.busy else "")
+    text = (f"# Experiment wall times\n\nCommand: `python benchmarks/bench_experiments.py --repeats {args.repeats}{busy}` "
             f"(each case a fresh process, as a user runs it: bytecode cache on, one untimed warm-up run of each "
-            f"first, then {args.repeats} rounds of every case).\n\nMachine: {machine}\n\n{speed}\n\n{table}\n")
-    atomic_write_text(ROOT / "benchmarks" / "RESULTS_experiments.md", text)
+            f"first, then {args.repeats} rounds of every case).\n\nMachine: {machine}{load}\n\n{speed}\n\n{table}\n")
+    name = f"RESULTS_experiments_busy{args.busy}.md" if args.busy else "RESULTS_experiments.md"
+    atomic_write_text(ROOT / "benchmarks" / name, text)
     print(text)
     return 0
 

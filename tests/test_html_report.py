@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from lfd_sim.core.errors import RenderError
@@ -66,6 +67,13 @@ def test_report_is_offline_and_links_every_trial(run):
         assert (result.out / "placements.png").is_file() and "alt=\"placements\"" in text
         for link in [s.split('"')[0] for s in text.split('href="')[1:]]:
             assert (result.out / link).is_file(), link
+        # each filmed trial: the plan that was played and the tool's path, and its figure against the demos
+        assert 'alt="played path"' in text
+        played = sorted((result.out / "report").glob("*.played.npz"))
+        assert played and sorted((result.out / "report").glob("*_path.png"))
+        with np.load(played[0]) as f:
+            assert f["plan_joints"].shape[1] == 5 and f["plan_time"].shape == f["plan_gripper"].shape
+            assert f["tcp_pos"].shape == (f["tcp_time"].size, 3) and f["tcp_time"][0] == 0.0
 
 
 @slow_setup

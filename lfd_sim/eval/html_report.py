@@ -4,9 +4,10 @@ The summary table, the plots (embedded PNG), and short videos (MP4, 320x240, ren
 the trial's saved MuJoCo states, :mod:`lfd_sim.eval.replay`) of a sample of successes and of the first
 trial of each method's each failure reason (at most :data:`MAX_FAILURE_VIDEOS`); the command that reruns
 the whole run, every flag included; every trial row gives its condition, its seed and the command that
-reruns it alone (``python -m lfd_sim evaluate``, into a folder beside the run's), and links its video and
-states file where it has them. No external script, style sheet or font: the page
-opens from the disk with the network off. Videos and states files go to ``report/`` beside it.
+reruns it alone (``python -m lfd_sim evaluate``, into a folder beside the run's), and links its video,
+states file, played plan and tool path (:func:`lfd_sim.eval.trials.played_path`) and the figure of that
+path against the demonstrations, where it has them. No external script, style sheet or font: the page
+opens from the disk with the network off. Videos, states, plans and figures go to ``report/`` beside it.
 """
 
 from __future__ import annotations
@@ -114,8 +115,10 @@ def render_videos(out: Path, chosen: list[dict[str, Any]], specs: dict[tuple[str
                   progress: Any = None) -> dict[tuple[str, int, int], dict[str, str]]:
     """Re-run each chosen trial saving its states, render them; key -> {"video", "states"} or {"why"}.
     ``progress(done, total, extra=)``: called after each video (default: a line on stderr)."""
+    from lfd_sim import tasks
     from lfd_sim.eval.replay import render_states
-    from lfd_sim.eval.trials import record_trial_states
+    from lfd_sim.eval.trials import _demos, played_path, record_trial_states
+    from lfd_sim.viz.plots import plot_played_path
 
     media = out / MEDIA_DIR
     media.mkdir(parents=True, exist_ok=True)
@@ -132,6 +135,15 @@ def render_videos(out: Path, chosen: list[dict[str, Any]], specs: dict[tuple[str
             continue
         render_states(states, media / f"{stem}.mp4")
         done[key] = {"video": f"{MEDIA_DIR}/{stem}.mp4", "states": f"{MEDIA_DIR}/{stem}.npz"}
+        played = played_path(states)
+        if played.exists():
+            done[key]["played"] = f"{MEDIA_DIR}/{played.name}"
+            spec = specs[key]
+            demos = _demos(tasks.get(spec.task), spec)[1]
+            if demos is not None and demos.demos and demos.demos[0].tcp_pos is not None:
+                plot_played_path(played, demos, media / f"{stem}_path.png",
+                                 title=f"{r['method']} trial {_trial_label(r)}: {_outcome(r)}")
+                done[key]["path"] = f"{MEDIA_DIR}/{stem}_path.png"
         progress(i, len(chosen), extra=f"{r['method']} trial {_trial_label(r)}")
     return done
 
@@ -143,6 +155,10 @@ def _condition(config: Any, spec: Any) -> str:
     from lfd_sim import tasks
 
     return tasks.get(config.task).describe_condition(spec.condition)
+
+
+def _outcome(record: dict[str, Any]) -> str:
+    return "success" if record["success"] else f"failure: {record['failure']}"
 
 
 def _trial_label(record: dict[str, Any]) -> str:
@@ -194,6 +210,8 @@ def write_html_report(out: Path, config: Any, summary: dict[str, Any], records: 
             label = "success" if r["success"] else f"failure: {r['failure']}"
             body = (f'<video src="{m["video"]}" width=320 height=240 controls muted preload=metadata></video>'
                     if "video" in m else f"<p class=note>{html.escape(m['why'])}</p>")
+            if "path" in m:  # the played path against the demonstrations, beside the video
+                body += f'<img alt="played path" width=400 src="{m["path"]}">'
             where = f" set {key[1]}" if key[1] else ""
             figs.append(f'<figure id="video-{html.escape(key[0])}-{key[1]}-{key[2]}">{body}<figcaption>'
                         f"{html.escape(key[0])}{where} trial {key[2]}: {html.escape(label)}</figcaption></figure>")
@@ -207,6 +225,9 @@ def write_html_report(out: Path, config: Any, summary: dict[str, Any], records: 
         spec = specs.get(key)
         m = media.get(key, {})
         link = (f'<a href="{m["video"]}">video</a> <a href="{m["states"]}">states</a>' if "video" in m else "-")
+        for what in ("played", "path"):  # the played plan and tool path; its figure
+            if what in m:
+                link += f' <a href="{m[what]}">{what}</a>'
         result = "success" if r["success"] else f"failure: {r['failure']}"
         parts.append(f"<tr class={'ok' if r['success'] else 'fail'}><td>{html.escape(r['method'])}</td><td>{_trial_label(r)}</td>"
                      f"<td class=verdict>{html.escape(result)}</td><td>{html.escape(str(r.get('detail') or ''))[:200]}</td>"

@@ -27,7 +27,10 @@ import json
 import time
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from lfd_sim import methods, tasks
 from lfd_sim.core.errors import ControllerError, InputError, KinematicsError, PlanError
@@ -106,10 +109,11 @@ def _describe(exc: BaseException) -> str:
 
 
 def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
-               on_step: Any = None) -> dict[str, Any]:
+               on_step: Any = None, on_plan: Any = None) -> dict[str, Any]:
     """Ask ``policy`` for a plan under ``condition``, check it, play it and score it: the record
     (``on_sample``: called at every sample of the playback, say a :class:`~lfd_sim.sim.states.StateRecorder`;
-    ``on_step``: before every physics step of a plan's playback).
+    ``on_step``: before every physics step of a plan's playback; ``on_plan``: called with the checked
+    plan before it is played).
 
     A controller (:func:`lfd_sim.methods.is_controller`) is played closed loop instead
     (:func:`play_controller_trial`, without ``on_step``): ``policy`` itself where the learn function
@@ -138,6 +142,8 @@ def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on
         return task.failed(condition, "policy error", _describe(exc))
     if closed_loop:
         return play_controller_trial(task, made, condition, demos, on_sample)
+    if on_plan is not None:
+        on_plan(made)
     return task.play(made, condition, demos, on_sample=on_sample, on_step=on_step).record
 
 
@@ -180,26 +186,56 @@ def run_trial_spec(spec: TrialSpec) -> dict[str, Any]:
             **record, "wall_time_s": time.perf_counter() - start}
 
 
+PLAYED_SUFFIX = ".played.npz"  # beside a states file: the plan that was played and the tool's path
+
+
+def played_path(states_path: Any) -> Path:
+    """The file :func:`record_trial_states` writes beside the states file ``states_path``."""
+    p = Path(states_path)
+    return p.with_name(p.name.removesuffix(".npz") + PLAYED_SUFFIX)
+
+
 def record_trial_states(spec: TrialSpec, path: Any, on_sample: Any = None) -> dict[str, Any]:
     """Run the trial ``spec`` again, saving its MuJoCo state at every sample to the states file ``path``
     (:func:`lfd_sim.sim.states.save_states`), with every physics step's inputs where the trial plays a plan;
     return the record (the same as the harness's, timing aside). A trial that never reached the physics
-    saves no file. ``on_sample``: a further hook (a video)."""
+    saves no file. ``on_sample``: a further hook (a video).
+
+    Beside it (:func:`played_path`) goes what was played: the plan (``plan_time`` [s], ``plan_joints``
+    [rad], ``plan_gripper`` [m]) where the method made one, and always the simulated tool point at every
+    sample (``tcp_time`` [s], ``tcp_pos`` [m], world frame), so the path can be set against the
+    demonstrations'."""
     from dataclasses import asdict
 
+    from lfd_sim.core.atomic import atomic_path
+    from lfd_sim.sim.model import TCP_SITE
     from lfd_sim.sim.states import StateRecorder, physics_info, save_states
 
     task = tasks.get(spec.task)
     demos_key, demos = _demos(task, spec)
     policy = policy_for(methods.get(spec.method), demos, demos_key, spec.seed)
     recorder = StateRecorder(task.model())
+    tcp: list[np.ndarray] = []
+    tcp_time: list[float] = []
+    plans: list[Any] = []
 
     def sample(data: Any) -> None:
         recorder(data)
+        tcp.append(np.array(data.site(TCP_SITE).xpos))
+        tcp_time.append(float(data.time))
         if on_sample is not None:
             on_sample(data)
 
-    record = play_trial(task, policy, spec.condition, demos, on_sample=sample, on_step=recorder.step)
+    record = play_trial(task, policy, spec.condition, demos, on_sample=sample, on_step=recorder.step,
+                        on_plan=plans.append)
+    if tcp:
+        arrays = {"tcp_time": np.asarray(tcp_time) - tcp_time[0], "tcp_pos": np.stack(tcp)}
+        if plans:
+            arrays.update(plan_time=np.asarray(plans[0].time), plan_joints=np.asarray(plans[0].joints),
+                          plan_gripper=np.asarray(plans[0].gripper))
+        with atomic_path(played_path(path)) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez(f, **arrays)
     if len(recorder.states):
         inputs = recorder.inputs
         save_states(path, recorder.states, demos.rate_hz,

@@ -213,3 +213,30 @@ def plot_frames(frames: list[tuple[float, np.ndarray]], title: str, path: str | 
         ax.set_axis_off()
     fig.suptitle(title, fontsize=9)
     return save(fig, path)
+
+
+def plot_played_path(played: str | Path, demos: DemonstrationSet, path: str | Path, title: str = "",
+                     max_demos: int = 20) -> Path:
+    """The tool's path in a trial against the demonstrations' (the file
+    :func:`lfd_sim.eval.trials.record_trial_states` writes beside a states file): from above (x-y) and its
+    height over time, the demonstrations in grey (at most ``max_demos``), the trial in red."""
+    with np.load(played) as f:
+        t, p = f["tcp_time"], f["tcp_pos"]
+    fig = Figure(figsize=(7.2, 3.4))
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.27, top=0.86, wspace=0.3)
+    top, side = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    shown = [d for d in demos.demos[:max_demos] if d.tcp_pos is not None]
+    for i, d in enumerate(shown):
+        label = f"demonstrations ({len(shown)} of {len(demos.demos)})" if i == 0 else None
+        top.plot(d.tcp_pos[:, 0], d.tcp_pos[:, 1], color="0.6", lw=0.7, label=label)
+        side.plot(d.time - d.time[0], d.tcp_pos[:, 2], color="0.6", lw=0.7)
+    top.plot(p[:, 0], p[:, 1], color="C3", lw=1.4, label="this trial")
+    top.scatter(p[0, 0], p[0, 1], color="C3", marker="o", s=12)
+    side.plot(t, p[:, 2], color="C3", lw=1.4)
+    top.set(xlabel="x [m]", ylabel="y [m]", title="tool point from above")
+    top.set_aspect("equal", adjustable="datalim")
+    side.set(xlabel="time [s]", ylabel="z [m]", title="tool point height")
+    fig.legend(fontsize=7, loc="lower center", ncol=2, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    return save(fig, path, tight=False)
