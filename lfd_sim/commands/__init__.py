@@ -7,6 +7,7 @@
     lfd-sim replication [options]      sets and placements a verdict needs (as python experiments/replication.py)
     lfd-sim suite [options]            every task x the methods at a level (as python experiments/suite.py)
     lfd-sim compare RUN ... | --levels L ...  methods side by side across runs or levels, one table
+    lfd-sim stale [--write] [--strict]  the results pages a change of a scene or a version makes stale
     lfd-sim data-efficiency [options]  success against the number of demonstrations (as python experiments/data_efficiency.py)
     lfd-sim lasa-writing [options]     the arm writes a LASA shape (as python experiments/lasa_writing.py)
     lfd-sim teach TASK [options]       record demonstrations (as python -m lfd_sim.teach)
@@ -35,6 +36,7 @@ SUBCOMMANDS = {
     "replication": "lfd_sim.commands.replication",
     "suite": "lfd_sim.commands.suite",
     "compare": "lfd_sim.commands.compare",
+    "stale": "lfd_sim.commands.stale",
     "data-efficiency": "lfd_sim.commands.data_efficiency",
     "lasa-writing": "lfd_sim.commands.lasa_writing",
     "teach": "lfd_sim.teach.__main__",

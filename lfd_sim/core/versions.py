@@ -8,7 +8,9 @@ records of two builds (:func:`differences`).
 
 from __future__ import annotations
 
+import hashlib
 import platform
+import re
 import subprocess
 import sys
 from functools import lru_cache
@@ -19,7 +21,7 @@ from typing import Any
 # distributions whose version changes a trial's numbers (the physics, the numerics, the environments)
 PACKAGES = ("mujoco", "dm_control", "numpy", "scipy")
 # what a resumed run must share with the run it continues (the platform may differ: same numbers)
-SAME_BUILD = ("lfd_sim", "mujoco", "numpy", "scipy")
+SAME_BUILD = ("lfd_sim", "mujoco", "numpy", "scipy", "scenes")
 
 
 def _version(dist: str) -> str | None:
@@ -42,15 +44,39 @@ def _source() -> str | None:
     return out.stdout.strip() or None
 
 
+INCLUDE = re.compile(rb'<include\s+file="([^"]+)"\s*/>')
+
+
+def _expanded(path: Path, seen: tuple[Path, ...] = ()) -> bytes:
+    """An MJCF file's bytes with every ``<include file=...>`` replaced by its file's, recursively."""
+    if path in seen:
+        raise ValueError(f"{path}: includes itself through {[p.name for p in seen]}")
+    text = path.read_bytes()
+    return INCLUDE.sub(lambda m: _expanded(path.parent / m.group(1).decode(), (*seen, path)), text)
+
+
+@lru_cache(maxsize=1)
+def scenes() -> dict[str, str]:
+    """Each shipped scene (``lfd_sim/assets/*.xml``, by stem) -> the first 12 hex digits of the SHA-256 of
+    its MJCF with the included files expanded: a change to a scene, or to a file it includes (the arm),
+    changes its hash. No MuJoCo needed."""
+    from importlib import resources
+
+    folder = Path(str(resources.files("lfd_sim") / "assets"))
+    return {p.stem: hashlib.sha256(_expanded(p)).hexdigest()[:12] for p in sorted(folder.glob("*.xml"))}
+
+
 @lru_cache(maxsize=1)
 def versions() -> dict[str, Any]:
-    """lfd_sim (its version and, in a git checkout, the commit), MuJoCo, dm_control, numpy, scipy,
-    Python and the platform, as a JSON-ready dict (computed once per process)."""
+    """lfd_sim (its version and, in a git checkout, the commit), MuJoCo, dm_control, numpy, scipy, the
+    scenes' hashes (:func:`scenes`), Python and the platform, as a JSON-ready dict (computed once per
+    process)."""
     import lfd_sim
 
     out: dict[str, Any] = {"lfd_sim": lfd_sim.__version__, "lfd_sim_source": _source()}
     for dist in PACKAGES:
         out[dist] = _version(dist)
+    out["scenes"] = scenes()
     out["python"] = platform.python_version()
     out["implementation"] = sys.implementation.name
     out["platform"] = platform.platform()

@@ -1,0 +1,164 @@
+"""Which results pages this build makes stale: each page's numbers against the build that made them.
+
+A results page declares where its numbers come from in an HTML comment, one line, anywhere in the page::
+
+    <!-- results: docs/figures/data_efficiency.json docs/figures/data_efficiency_pick_place.json -->
+
+each path relative to the repository, a JSON file that a study wrote with its ``versions``
+(:func:`lfd_sim.core.versions.versions`: ``summary.json``, ``data_efficiency.json``, ...). A page is
+**current** when every source was measured on this build: the same lfd_sim version, MuJoCo, dm_control,
+numpy and scipy, and the same scenes (the hash of each scene its task plays, includes expanded). A source
+written before the scenes' hashes were recorded is checked against the scenes at its commit
+(``lfd_sim_source``, read with ``git show`` where the checkout has git). A page is **stale** when a source
+differs (each difference named), and **unchecked** when it names no source or a source records no build:
+its numbers cannot be tied to any build. Between ``<!-- build -->`` and ``<!-- /build -->`` a page
+carries the build line that :func:`build_line` writes (``lfd-sim stale --write``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from lfd_sim.core.versions import INCLUDE, versions
+
+SOURCES = re.compile(r"<!--\s*results:\s*(?P<paths>[^>]*?)\s*-->")
+BUILD = re.compile(r"<!-- build -->.*?<!-- /build -->", re.S)
+CHECKED = ("lfd_sim", "mujoco", "dm_control", "numpy", "scipy")
+PAGES = ("README.md", "docs/results/*.md", "docs/tasks/*.md")
+
+
+@dataclass
+class Page:
+    """A results page's verdict: ``state`` "current", "stale" or "unchecked", with the reasons and its
+    sources' builds (path -> versions, or None where the source records none)."""
+
+    path: str
+    state: str
+    reasons: list[str] = field(default_factory=list)
+    sources: dict[str, dict[str, Any] | None] = field(default_factory=dict)
+
+
+def _git(root: Path, *args: str) -> bytes | None:
+    try:
+        out = subprocess.run(["git", "-C", str(root), *args], capture_output=True, timeout=30, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout if out.returncode == 0 else None
+
+
+def scenes_at(root: Path, commit: str) -> dict[str, str] | None:
+    """The scenes' hashes (as :func:`lfd_sim.core.versions.scenes`) at ``commit`` of the checkout
+    ``root``; None without git or without that commit."""
+    names = _git(root, "ls-tree", "--name-only", f"{commit}:lfd_sim/assets")
+    if names is None:
+        return None
+
+    def expanded(name: str, seen: tuple[str, ...] = ()) -> bytes:
+        text = _git(root, "show", f"{commit}:lfd_sim/assets/{name}") or b""
+        return INCLUDE.sub(lambda m: expanded(m.group(1).decode(), (*seen, name)) if name not in seen else b"", text)
+
+    return {n[:-4]: hashlib.sha256(expanded(n)).hexdigest()[:12]
+            for n in names.decode().split() if n.endswith(".xml")}
+
+
+def _tasks_of(data: Any) -> list[str]:
+    """The tasks a source's numbers are of: its ``task``, or a suite's tasks; [] where it names none."""
+    if isinstance(data, dict):
+        if isinstance(data.get("task"), str):
+            return [data["task"]]
+        if isinstance(data.get("tasks"), dict):
+            return list(data["tasks"])
+        if isinstance(data.get("tasks"), list):
+            return [t for t in data["tasks"] if isinstance(t, str)]
+    return []
+
+
+def _scenes_for(tasks: list[str]) -> list[str] | None:
+    """The scenes these tasks play; None (all scenes) where a task is unknown or none is named."""
+    from lfd_sim import tasks as registry
+
+    try:
+        return sorted({registry.get(t).scene for t in tasks}) if tasks else None
+    except Exception:  # noqa: BLE001  (a task renamed since: check every scene)
+        return None
+
+
+def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[str], dict[str, Any] | None]:
+    """("current" | "stale" | "unchecked", reasons, the source's versions) of one source file."""
+    path = root / rel
+    if not path.is_file():
+        return "unchecked", [f"{rel}: no such file"], None
+    try:
+        data = json.loads(path.read_text())
+    except ValueError as exc:
+        return "unchecked", [f"{rel}: not JSON ({exc})"], None
+    built = data.get("versions") if isinstance(data, dict) else None
+    if not isinstance(built, dict):
+        return "unchecked", [f"{rel}: records no build (no 'versions')"], None
+    reasons = [f"{rel}: {k} {built.get(k)} -> {now.get(k)}" for k in CHECKED if built.get(k) != now.get(k)]
+    then = built.get("scenes")
+    if then is None and built.get("lfd_sim_source"):
+        then = scenes_at(root, str(built["lfd_sim_source"]).removesuffix("-dirty"))
+    if then is None:
+        return "unchecked", reasons + [f"{rel}: records no scene hashes and its commit cannot be read"], built
+    wanted = _scenes_for(_tasks_of(data)) or sorted(now["scenes"])
+    reasons += [f"{rel}: scene {s} changed ({then.get(s)} -> {now['scenes'].get(s)}, since {built.get('lfd_sim_source')})"
+                for s in wanted if then.get(s) != now["scenes"].get(s)]
+    return ("stale" if reasons else "current"), reasons, built
+
+
+def check_page(root: Path, rel: str, now: dict[str, Any] | None = None) -> Page:
+    """The verdict on the page ``rel`` (relative to ``root``)."""
+    now = now or versions()
+    text = (root / rel).read_text()
+    sources = [p for m in SOURCES.finditer(text) for p in m.group("paths").split()]
+    if not sources:
+        return Page(rel, "unchecked", ["names no source (no '<!-- results: FILE ... -->' line)"])
+    page = Page(rel, "current")
+    for src in sources:
+        state, reasons, built = check_source(root, src, now)
+        page.sources[src] = built
+        page.reasons += reasons
+        if state == "stale" or (state == "unchecked" and page.state == "current"):
+            page.state = state if page.state != "stale" else "stale"
+    return page
+
+
+def pages(root: Path) -> list[str]:
+    """The pages that carry results: the README, docs/results/ and docs/tasks/."""
+    return sorted({str(p.relative_to(root)) for pattern in PAGES for p in root.glob(pattern)})
+
+
+def build_line(page: Page) -> str:
+    """The page's build, from its sources' own ``versions``, and its state against this build."""
+    parts = []
+    for src, v in page.sources.items():
+        if v is None:
+            parts.append(f"`{src}`: no build recorded")
+            continue
+        parts.append(f"`{src}`: lfd_sim {v.get('lfd_sim')} (source {v.get('lfd_sim_source')}), MuJoCo {v.get('mujoco')}, "
+                     f"numpy {v.get('numpy')}, scipy {v.get('scipy')}")
+    state = {"current": "current with this build", "stale": "stale against this build: " + "; ".join(page.reasons),
+             "unchecked": "not checked: " + "; ".join(page.reasons)}[page.state]
+    return "<!-- build -->\n**Build of these numbers** (`lfd-sim stale`): " + "; ".join(parts) + f". {state.capitalize()}.\n<!-- /build -->"
+
+
+def write_build_line(root: Path, page: Page) -> bool:
+    """Replace the page's ``<!-- build -->`` block with :func:`build_line` (atomically); False where the
+    page has no such block (nothing written)."""
+    from lfd_sim.core.cli import atomic_write_text
+
+    path = root / page.path
+    text = path.read_text()
+    if not BUILD.search(text):
+        return False
+    new = BUILD.sub(lambda m: build_line(page), text, count=1)
+    if new != text:
+        atomic_write_text(path, new)
+    return True

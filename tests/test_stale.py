@@ -1,0 +1,69 @@
+"""lfd-sim stale: which results pages a change of a scene or a version makes stale."""
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from lfd_sim.commands.stale import main
+from lfd_sim.core.versions import scenes, versions
+from lfd_sim.eval import stale
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _checkout(tmp_path: Path, sources: dict[str, dict | None], pages: dict[str, str]) -> Path:
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    (tmp_path / "docs" / "figures").mkdir()
+    for name, built in sources.items():
+        data = {"task": "grasp-empty", "results": {}}
+        if built is not None:
+            data["versions"] = built
+        (tmp_path / "docs" / "figures" / name).write_text(json.dumps(data))
+    for name, text in pages.items():
+        (tmp_path / "docs" / "results" / name).write_text(text)
+    return tmp_path
+
+
+def test_pages_are_current_stale_or_unchecked_with_the_reason(tmp_path, capsys):
+    now = versions()
+    other_physics = {**now, "mujoco": "4.0.1"}
+    other_scene = {**now, "scenes": {**now["scenes"], "cup_trash": "000000000000"}}
+    other_arm_only = {**now, "scenes": {**now["scenes"], "peg_hole": "000000000000"}}  # not a grasp-empty scene
+    root = _checkout(tmp_path, {"now.json": now, "mj.json": other_physics, "scene.json": other_scene,
+                                "peg.json": other_arm_only, "none.json": None},
+                     {"a.md": "# A\n<!-- results: docs/figures/now.json docs/figures/peg.json -->\n<!-- build -->\n<!-- /build -->\n",
+                      "b.md": "# B\n<!-- results: docs/figures/now.json docs/figures/mj.json -->\n",
+                      "c.md": "# C\n<!-- results: docs/figures/scene.json -->\n",
+                      "d.md": "# D\n<!-- results: docs/figures/none.json -->\n", "e.md": "# E\n| 10/10 |\n"})
+    got = {p.path: p for p in (stale.check_page(root, rel) for rel in stale.pages(root))}
+    assert got["docs/results/a.md"].state == "current"
+    assert got["docs/results/b.md"].state == "stale" and "mujoco 4.0.1 -> " in got["docs/results/b.md"].reasons[0]
+    assert got["docs/results/c.md"].state == "stale" and "scene cup_trash changed" in got["docs/results/c.md"].reasons[0]
+    assert got["docs/results/d.md"].state == "unchecked" and "records no build" in got["docs/results/d.md"].reasons[0]
+    assert got["docs/results/e.md"].state == "unchecked" and "names no source" in got["docs/results/e.md"].reasons[0]
+    assert main(["--root", str(root), "--strict", "--write"]) == 1
+    assert "5 pages: 1 current, 2 stale, 2 unchecked" in capsys.readouterr().out
+    page = (root / "docs" / "results" / "a.md").read_text()
+    assert f"MuJoCo {now['mujoco']}" in page and "Current with this build." in page and page.endswith("<!-- /build -->\n")
+    assert main(["--root", str(root)]) == 0  # without --strict: a report, not a failure
+
+
+def test_the_scenes_at_a_commit_are_read_from_git_as_the_build_hashes_them():
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True)
+    if head.returncode != 0:
+        pytest.skip("not a git checkout")
+    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "lfd_sim/assets"],
+                           capture_output=True, text=True).stdout.strip()
+    if dirty:
+        pytest.skip("the scenes have uncommitted changes")
+    assert stale.scenes_at(ROOT, head.stdout.strip()) == scenes()
+    assert stale.scenes_at(ROOT, "0" * 40) is None
+
+
+def test_a_root_without_docs_is_refused(tmp_path):
+    from lfd_sim.core.cli import CliError
+
+    with pytest.raises(CliError, match="has no docs/ folder"):
+        main(["--root", str(tmp_path)])
