@@ -67,3 +67,12 @@ def test_a_root_without_docs_is_refused(tmp_path):
 
     with pytest.raises(CliError, match="has no docs/ folder"):
         main(["--root", str(tmp_path)])
+
+
+def test_a_camera_or_a_comment_keeps_a_scenes_hash_and_a_physics_change_does_not():
+    from lfd_sim.core.versions import scene_hash
+
+    base = b'<mujoco><option timestep="0.002"/><worldbody><geom size="1"/></worldbody></mujoco>'
+    with_camera = base.replace(b"<worldbody>", b'<worldbody><!-- a view --><camera name="agentview" pos="1 0 1"/>')
+    assert scene_hash(with_camera) == scene_hash(base)
+    assert scene_hash(base.replace(b"0.002", b"0.001")) != scene_hash(base)

@@ -16,7 +16,7 @@ import sys
 from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 # distributions whose version changes a trial's numbers (the physics, the numerics, the environments)
 PACKAGES = ("mujoco", "dm_control", "numpy", "scipy")
@@ -45,25 +45,33 @@ def _source() -> str | None:
 
 
 INCLUDE = re.compile(rb'<include\s+file="([^"]+)"\s*/>')
+NOT_PHYSICS = re.compile(rb"<!--.*?-->|<camera\b[^>]*/>", re.S)  # comments and cameras change no trial
 
 
-def _expanded(path: Path, seen: tuple[Path, ...] = ()) -> bytes:
-    """An MJCF file's bytes with every ``<include file=...>`` replaced by its file's, recursively."""
-    if path in seen:
-        raise ValueError(f"{path}: includes itself through {[p.name for p in seen]}")
-    text = path.read_bytes()
-    return INCLUDE.sub(lambda m: _expanded(path.parent / m.group(1).decode(), (*seen, path)), text)
+def expand(name: str, read: Callable[[str], bytes], seen: tuple[str, ...] = ()) -> bytes:
+    """The MJCF file ``name`` (``read(name)`` gives its bytes) with every ``<include file=...>`` replaced by
+    that file's, recursively (the files of a scene lie in one folder)."""
+    if name in seen:
+        raise ValueError(f"{name}: includes itself through {list(seen)}")
+    return INCLUDE.sub(lambda m: expand(m.group(1).decode(), read, (*seen, name)), read(name))
+
+
+def scene_hash(expanded: bytes) -> str:
+    """The first 12 hex digits of the SHA-256 of an expanded MJCF without its comments and cameras
+    (a camera, like a comment, changes no trial: adding one for the image observations keeps the hash)."""
+    return hashlib.sha256(NOT_PHYSICS.sub(b"", expanded)).hexdigest()[:12]
 
 
 @lru_cache(maxsize=1)
 def scenes() -> dict[str, str]:
-    """Each shipped scene (``lfd_sim/assets/*.xml``, by stem) -> the first 12 hex digits of the SHA-256 of
-    its MJCF with the included files expanded: a change to a scene, or to a file it includes (the arm),
-    changes its hash. No MuJoCo needed."""
+    """Each shipped scene (``lfd_sim/assets/*.xml``, by stem) -> :func:`scene_hash` of its MJCF with the
+    included files expanded: a change to a scene, or to a file it includes (the arm), changes its hash.
+    No MuJoCo needed."""
     from importlib import resources
 
     folder = Path(str(resources.files("lfd_sim") / "assets"))
-    return {p.stem: hashlib.sha256(_expanded(p)).hexdigest()[:12] for p in sorted(folder.glob("*.xml"))}
+    return {p.stem: scene_hash(expand(p.name, lambda n: (folder / n).read_bytes()))
+            for p in sorted(folder.glob("*.xml"))}
 
 
 @lru_cache(maxsize=1)

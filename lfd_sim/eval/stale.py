@@ -17,7 +17,6 @@ carries the build line that :func:`build_line` writes (``lfd-sim stale --write``
 
 from __future__ import annotations
 
-import hashlib
 import json
 import re
 import subprocess
@@ -25,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lfd_sim.core.versions import INCLUDE, versions
+from lfd_sim.core.versions import expand, scene_hash, versions
 
 SOURCES = re.compile(r"<!--\s*results:\s*(?P<paths>[^>]*?)\s*-->")
 BUILD = re.compile(r"<!-- build -->.*?<!-- /build -->", re.S)
@@ -58,13 +57,8 @@ def scenes_at(root: Path, commit: str) -> dict[str, str] | None:
     names = _git(root, "ls-tree", "--name-only", f"{commit}:lfd_sim/assets")
     if names is None:
         return None
-
-    def expanded(name: str, seen: tuple[str, ...] = ()) -> bytes:
-        text = _git(root, "show", f"{commit}:lfd_sim/assets/{name}") or b""
-        return INCLUDE.sub(lambda m: expanded(m.group(1).decode(), (*seen, name)) if name not in seen else b"", text)
-
-    return {n[:-4]: hashlib.sha256(expanded(n)).hexdigest()[:12]
-            for n in names.decode().split() if n.endswith(".xml")}
+    read = lambda name: _git(root, "show", f"{commit}:lfd_sim/assets/{name}") or b""  # noqa: E731
+    return {n[:-4]: scene_hash(expand(n, read)) for n in names.decode().split() if n.endswith(".xml")}
 
 
 def _tasks_of(data: Any) -> list[str]:
