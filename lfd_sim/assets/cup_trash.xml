@@ -48,6 +48,7 @@
     <camera name="front" pos="1.3 -0.55 0.7" xyaxes="0.5131 0.8583 -0.0000 -0.4298 0.2569 0.8656"/>
     <camera name="side" pos="0.45 -1.2 0.55" xyaxes="0.9997 0.0250 -0.0000 -0.0088 0.3509 0.9364"/>
     <camera name="top" pos="0.45 0 1.3" xyaxes="0 -1 0 1 0 0"/>
+    <camera name="agentview" pos="1.0 0 0.75" xyaxes="0 1.0000 0 -0.7725 0 0.6350" fovy="45"/>
 
     <!-- Cup: bottom plate and staves; a free body held only by contact. -->
     <!-- generated: cup (by make_cup.py; edit the script, not these lines) -->

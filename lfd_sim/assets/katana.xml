@@ -117,6 +117,9 @@
                 </body>
                 <!-- Tool centre point: between the finger pads, L3 + L4 = 313.3 mm from joint 4. -->
                 <site name="tcp" pos="0 0 0.2033" size="0.006" rgba="1 0 0 1" group="4"/>
+                <!-- Wrist camera: on the hand's +x side, 5 cm off the roll axis, looking between the fingers
+                     past the tool centre point (fovy 75 deg, wide, as eye-in-hand cameras are). -->
+                <camera name="wrist" pos="0.05 0 0.04" xyaxes="0 1 0 0.9701 0 0.2425" fovy="75"/>
               </body>
             </body>
           </body>

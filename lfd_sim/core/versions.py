@@ -57,9 +57,10 @@ def expand(name: str, read: Callable[[str], bytes], seen: tuple[str, ...] = ()) 
 
 
 def scene_hash(expanded: bytes) -> str:
-    """The first 12 hex digits of the SHA-256 of an expanded MJCF without its comments and cameras
-    (a camera, like a comment, changes no trial: adding one for the image observations keeps the hash)."""
-    return hashlib.sha256(NOT_PHYSICS.sub(b"", expanded)).hexdigest()[:12]
+    """The first 12 hex digits of the SHA-256 of an expanded MJCF without its comments and cameras, its
+    white space collapsed (a camera, like a comment or an indent, changes no trial: adding one for the
+    image observations keeps the hash)."""
+    return hashlib.sha256(re.sub(rb"\s+", b" ", NOT_PHYSICS.sub(b"", expanded)).strip()).hexdigest()[:12]
 
 
 @lru_cache(maxsize=1)

@@ -48,6 +48,17 @@ noise, it is the body's true position. An object a perturbation moves (the condi
 :mod:`lfd_sim.tasks.perturbations`) is observed where it now is; the perturbations run before every
 physics step after the scorer's hook, in the order of a plan's playback.
 
+Images, when asked (``cameras`` of :func:`load`): ``<camera>_image`` (H, W, 3) uint8 RGB for each named
+camera, rendered after the step with EGL at ``image_size`` (84: 84 x 84; or (height, width)), after the
+low-dimensional observations. Every scene has ``agentview``, fixed, facing the robot across the table
+(its workspace and objects in view; 45 deg vertical field of view) and ``wrist``, on the hand 5 cm
+off the roll axis looking between the fingers past the tool centre point (75 deg); the videos'
+``front``, ``side`` and ``top`` can be asked too. A pinhole of vertical field of view ``fovy`` at
+height H has the focal length f = (H / 2) / tan(fovy / 2) pixels and the principal point at the
+image's centre (``lfd_sim.sim.render.intrinsics``). Rendering is deterministic: the same seed and
+actions give the same frames, byte for byte. It costs time at every step (measured:
+``benchmarks/bench_envs.py``); a camera changes no physics (a scene's hash leaves cameras out).
+
 An episode can start from a recorded state (robomimic's ``reset_to``): the option ``state``, a
 ``mj_getState(mjSTATE_INTEGRATION)`` vector such as a robomimic file's ``states[t]``, is set after the
 scene is prepared for the episode's condition (which sets the model quantities a state lacks); stepping
@@ -111,7 +122,8 @@ class EpisodeTask(control.Task):
     """
 
     def __init__(self, task: Task, condition: str | Condition = "nominal", rng: np.random.Generator | None = None,
-                 perception_noise_m: float = 0.0) -> None:
+                 perception_noise_m: float = 0.0, cameras: tuple[str, ...] = (),
+                 image_size: int | tuple[int, int] = 84) -> None:
         if not (isinstance(condition, Mapping) or condition in CONDITIONS):
             raise InputError(f"condition {condition!r}: expected one of {list(CONDITIONS)} or a condition dict of "
                              f"task {task.name!r}")
@@ -122,6 +134,9 @@ class EpisodeTask(control.Task):
             raise InputError(f"perception_noise_m {perception_noise_m!r}: expected a finite number >= 0 [m]")
         self.task = task
         self.perception_noise_m = float(perception_noise_m)
+        self.cameras, self.image_size = _check_cameras(cameras, image_size)
+        self._renderers: dict[str, Any] = {}  # camera -> lfd_sim.sim.render.Camera of the physics' model ...
+        self._renderers_for: Any = None  # ... that model (a reloaded model gets new renderers)
         self.demos: Any = None
         self._offsets: dict[str, np.ndarray] = {}  # object name -> (3,) perceived minus true [m]
         self._model_for: str | None = None  # the condition (JSON) the physics' model was built for ...
@@ -219,8 +234,27 @@ class EpisodeTask(control.Task):
                                   name="joint targets [rad] and gripper opening [m]")
 
     def observation_spec(self, physics: dm_mujoco.Physics) -> OrderedDict:
-        return OrderedDict((k, specs.Array(v.shape, np.float64, name=k))
+        return OrderedDict((k, specs.BoundedArray(v.shape, np.uint8, 0, 255, name=k) if v.dtype == np.uint8
+                            else specs.Array(v.shape, np.float64, name=k))
                            for k, v in self._observe(physics, noise=False).items())  # draws nothing
+
+    def images(self, physics: dm_mujoco.Physics) -> OrderedDict:
+        """``<camera>_image`` (H, W, 3) uint8 of each of :attr:`cameras` in the physics' state now."""
+        model = physics.model.ptr
+        if self._renderers_for is not model:
+            self.close()
+            from lfd_sim.sim.render import Camera
+
+            height, width = self.image_size
+            self._renderers = {c: Camera(model, c, width, height) for c in self.cameras}
+            self._renderers_for = model
+        return OrderedDict((f"{c}_image", r.render(physics.data.ptr)) for c, r in self._renderers.items())
+
+    def close(self) -> None:
+        """Free the cameras' OpenGL contexts (they are made again when asked)."""
+        for r in self._renderers.values():
+            r.close()
+        self._renderers, self._renderers_for = {}, None
 
     def get_observation(self, physics: dm_mujoco.Physics) -> OrderedDict:
         return self._observe(physics, noise=True)
@@ -244,7 +278,10 @@ class EpisodeTask(control.Task):
             obs[f"{name}_pos"] = pos
         obs.update(self.task.extra_observations(data))
         obs["success"] = np.array([1.0 if self.result.get("success") else 0.0])
-        return OrderedDict((k, np.asarray(v, dtype=np.float64)) for k, v in obs.items())
+        out = OrderedDict((k, np.asarray(v, dtype=np.float64)) for k, v in obs.items())
+        if self.cameras:
+            out.update(self.images(physics))
+        return out
 
     def get_reward(self, physics: dm_mujoco.Physics) -> float:
         return 1.0 if self.result.get("success") else 0.0
@@ -281,19 +318,41 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: Any) -> None:
     mujoco.mj_setState(model, data, state, STATE_SPEC)
 
 
+def _check_cameras(cameras: Any, image_size: Any) -> tuple[tuple[str, ...], tuple[int, int]]:
+    """``cameras`` as a tuple of names and ``image_size`` as (height, width); an :class:`InputError`
+    naming the value otherwise (the names themselves are checked against the scene at the first image)."""
+    if isinstance(cameras, str) or not all(isinstance(c, str) and c for c in cameras):
+        raise InputError(f"cameras {cameras!r}: expected a sequence of camera names, say ('agentview', 'wrist')")
+    if len(set(cameras)) != len(cameras):
+        raise InputError(f"cameras {list(cameras)}: a camera is named twice")
+    size = (image_size, image_size) if isinstance(image_size, (int, np.integer)) else tuple(image_size)
+    if len(size) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and 8 <= v <= 480
+                                 for v in size):
+        raise InputError(f"image_size {image_size!r}: expected an integer or (height, width), each 8 to 480 pixels")
+    return tuple(cameras), (int(size[0]), int(size[1]))
+
+
 def load(task: str | Task, condition: str | Condition = "nominal", seed: int = 0,
-         time_limit: float | None = None, perception_noise_m: float = 0.0) -> control.Environment:
+         time_limit: float | None = None, perception_noise_m: float = 0.0, cameras: tuple[str, ...] = (),
+         image_size: int | tuple[int, int] = 84) -> control.Environment:
     """A ``dm_control.rl.control.Environment`` of the registered ``task`` (see the module's docstring).
 
     condition: "nominal", "random" (drawn from ``seed``, a fresh draw every reset) or a condition dict;
     time_limit [s]: the episode's length (default the task's ``episode_seconds``); perception_noise_m
-    [m]: per-frame noise on the objects' observed positions (default 0, drawn from ``seed``'s generator).
+    [m]: per-frame noise on the objects' observed positions (default 0, drawn from ``seed``'s generator);
+    cameras: the cameras whose images join the observations (say ``("agentview", "wrist")``; default
+    none), at ``image_size`` pixels (an integer for square images, or (height, width)). A camera the
+    scene lacks is a :class:`~lfd_sim.core.errors.ModelError` listing the scene's cameras; without an
+    OpenGL back end a :class:`~lfd_sim.core.errors.RenderError` saying what to install.
     """
     task = get_task(task)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed {seed!r}: expected a non-negative integer")
-    episode = EpisodeTask(task, condition, np.random.default_rng(int(seed)), perception_noise_m)
+    episode = EpisodeTask(task, condition, np.random.default_rng(int(seed)), perception_noise_m, cameras,
+                          image_size)
     physics = episode.physics_for(dict(condition) if isinstance(condition, Mapping) else task.nominal_condition())
+    if episode.cameras:
+        episode.images(physics)  # fail now, naming the camera or the GL back end, not at the first step
     return control.Environment(physics, episode, time_limit=time_limit or task.episode_seconds,
                                control_timestep=CONTROL_TIMESTEP,
                                legacy_step=False)  # one mj_step per physics step, as lfd_sim's playback

@@ -103,3 +103,12 @@ def save_png(path: str | Path, image: np.ndarray) -> Path:
     with atomic_path(path) as tmp:
         imageio.imwrite(tmp, image, format="PNG")
     return Path(path)
+
+
+def intrinsics(model: mujoco.MjModel, camera: str, height: int, width: int) -> np.ndarray:
+    """The (3, 3) pinhole matrix of ``camera`` rendered at ``height`` x ``width``: focal length
+    f = (height / 2) / tan(fovy / 2) pixels on both axes (square pixels, as MuJoCo renders), the
+    principal point at the image's centre."""
+    fovy = np.deg2rad(model.cam_fovy[camera_id(model, camera)])
+    f = 0.5 * height / np.tan(0.5 * fovy)
+    return np.array([[f, 0.0, 0.5 * width], [0.0, f, 0.5 * height], [0.0, 0.0, 1.0]])
