@@ -68,6 +68,7 @@ nav:
   - Reference:
       - Conventions: reference/conventions.md
       - The tasks as environments: reference/environments.md
+      - Cameras: reference/cameras.md
       - Dataset formats: reference/datasets.md
       - The demonstrations file: reference/demonstrations-file.md
       - Reliability: reference/reliability.md
