@@ -76,3 +76,15 @@ def test_a_camera_or_a_comment_keeps_a_scenes_hash_and_a_physics_change_does_not
     with_camera = base.replace(b"<worldbody>", b'<worldbody><!-- a view --><camera name="agentview" pos="1 0 1"/>')
     assert scene_hash(with_camera) == scene_hash(base)
     assert scene_hash(base.replace(b"0.002", b"0.001")) != scene_hash(base)
+
+
+def test_a_source_whose_points_record_their_builds_is_checked_point_by_point(tmp_path):
+    """factors.json keeps a build per point, not one at the top: every point's is checked."""
+    now = versions()
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    (tmp_path / "docs" / "figures").mkdir()
+    points = {"levels": [{"label": "nominal", "versions": now}, {"label": "hard", "versions": {**now, "numpy": "1.26.4"}}]}
+    (tmp_path / "docs" / "figures" / "factors.json").write_text(json.dumps(points))
+    (tmp_path / "docs" / "results" / "d.md").write_text("<!-- results: docs/figures/factors.json -->\n")
+    page = stale.check_page(tmp_path, "docs/results/d.md")
+    assert page.state == "stale" and page.reasons == [f"docs/figures/factors.json: numpy 1.26.4 -> {now['numpy']}"]

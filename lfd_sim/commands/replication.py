@@ -71,6 +71,7 @@ def _summary_rows(path: Path, level: str) -> list[dict]:
 
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
+    from lfd_sim.core.versions import versions
     from lfd_sim.eval.replication import coverage_table, markdown, power_table, spread
 
     root = results.parent if results.name == "results" else Path.cwd()
@@ -117,7 +118,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     atomic_write_text(out / "replication.md", text)
     atomic_write_json(out / "replication.json", {"source": _shown(args.factors), "reference": ref, "spread": rows,
                                                   "power": powers, "coverage": coverage, "seed": args.seed,
-                                                  "studies": args.studies})
+                                                  "studies": args.studies, "versions": versions()})
     print(text, end="")
     print(f"wrote {out / 'replication.md'}, {out / 'replication.json'}")
     return 0

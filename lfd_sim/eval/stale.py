@@ -83,8 +83,31 @@ def _scenes_for(tasks: list[str]) -> list[str] | None:
         return None
 
 
+def _builds(data: Any) -> list[dict[str, Any]]:
+    """The builds a source records: its top-level ``versions``, or else every ``versions`` nested in it
+    (a factor study's points, a suite's tasks), distinct ones once."""
+    if isinstance(data, dict) and isinstance(data.get("versions"), dict):
+        return [data["versions"]]
+    found: list[dict[str, Any]] = []
+
+    def walk(x: Any) -> None:
+        if isinstance(x, dict):
+            for k, v in x.items():
+                if k == "versions" and isinstance(v, dict):
+                    if v not in found:
+                        found.append(v)
+                else:
+                    walk(v)
+        elif isinstance(x, list):
+            for v in x:
+                walk(v)
+
+    walk(data)
+    return found
+
+
 def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[str], dict[str, Any] | None]:
-    """("current" | "stale" | "unchecked", reasons, the source's versions) of one source file."""
+    """("current" | "stale" | "unchecked", reasons, the source's (first) build) of one source file."""
     path = root / rel
     if not path.is_file():
         return "unchecked", [f"{rel}: no such file"], None
@@ -92,19 +115,28 @@ def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[s
         data = json.loads(path.read_text())
     except ValueError as exc:
         return "unchecked", [f"{rel}: not JSON ({exc})"], None
-    built = data.get("versions") if isinstance(data, dict) else None
-    if not isinstance(built, dict):
+    builds = _builds(data)
+    if not builds:
         return "unchecked", [f"{rel}: records no build (no 'versions')"], None
-    reasons = [f"{rel}: {k} {built.get(k)} -> {now.get(k)}" for k in CHECKED if built.get(k) != now.get(k)]
-    then = built.get("scenes")
-    if then is None and built.get("lfd_sim_source"):
-        then = scenes_at(root, str(built["lfd_sim_source"]).removesuffix("-dirty"))
-    if then is None:
-        return "unchecked", reasons + [f"{rel}: records no scene hashes and its commit cannot be read"], built
-    wanted = _scenes_for(_tasks_of(data)) or sorted(now["scenes"])
-    reasons += [f"{rel}: scene {s} changed ({then.get(s)} -> {now['scenes'].get(s)}, since {built.get('lfd_sim_source')})"
-                for s in wanted if then.get(s) != now["scenes"].get(s)]
-    return ("stale" if reasons else "current"), reasons, built
+    reasons: list[str] = []
+    unchecked = False
+    wanted_tasks = _tasks_of(data)
+    for built in builds:
+        reasons += [f"{rel}: {k} {built.get(k)} -> {now.get(k)}" for k in CHECKED if built.get(k) != now.get(k)]
+        then = built.get("scenes")
+        if then is None and built.get("lfd_sim_source"):
+            then = scenes_at(root, str(built["lfd_sim_source"]).removesuffix("-dirty"))
+        if then is None:
+            unchecked = True
+            reasons.append(f"{rel}: records no scene hashes and its commit cannot be read")
+            continue
+        wanted = _scenes_for(wanted_tasks) or sorted(now["scenes"])
+        reasons += [f"{rel}: scene {s} changed ({then.get(s)} -> {now['scenes'].get(s)}, since "
+                    f"{built.get('lfd_sim_source')})" for s in wanted if then.get(s) != now["scenes"].get(s)]
+    reasons = list(dict.fromkeys(reasons))
+    stale = any("unchecked" not in r and "cannot be read" not in r for r in reasons)
+    state = "stale" if stale else "unchecked" if unchecked else "current"
+    return state, reasons, builds[0]
 
 
 def check_page(root: Path, rel: str, now: dict[str, Any] | None = None) -> Page:
