@@ -163,6 +163,10 @@ def pages(root: Path) -> list[str]:
 
 def build_line(page: Page) -> str:
     """The page's build, from its sources' own ``versions``, and its state against this build."""
+    if not page.sources:
+        return ("<!-- build -->\n**Build of these numbers** (`lfd-sim stale`): not recorded. This page names no "
+                "results file that records the build its numbers were measured on; read them as of the commands "
+                "and commits it quotes, and rerun those to measure them on this build.\n<!-- /build -->")
     parts = []
     for src, v in page.sources.items():
         if v is None:
