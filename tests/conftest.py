@@ -9,6 +9,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")
 
+# torch's triton segfaults when it loads after Mesa's EGL has made a context (a test module that renders,
+# collected before one that imports robomimic or LeRobot): the tests train on the CPU and never use it.
+from lfd_sim.methods.torch_session import hide_triton_beside_mesa  # noqa: E402
+
+hide_triton_beside_mesa()
+
 # Property tests draw the same examples on every run (no flaky CI, no example database to carry),
 # as everything else here is seeded.
 from hypothesis import settings  # noqa: E402

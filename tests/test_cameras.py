@@ -67,3 +67,23 @@ def test_intrinsics_follow_the_field_of_view():
     k = render.intrinsics(model, "agentview", 84, 84)
     assert k[0, 0] == pytest.approx(42 / np.tan(np.deg2rad(22.5))) and k[0, 2] == k[1, 2] == 42
     assert render.intrinsics(model, "wrist", 128, 128)[0, 0] == pytest.approx(64 / np.tan(np.deg2rad(37.5)))
+
+
+def test_a_steps_image_is_the_picture_of_the_state_after_it():
+    """Not of the body poses the step's last mj_step began from (2 ms behind): the same picture an export
+    draws of a stored state (mj_setState, mj_forward), so training images and live ones agree."""
+    import mujoco
+
+    from lfd_sim.sim.states import STATE_SPEC, get_state
+
+    env = envs.load("grasp-empty", cameras=("wrist",), image_size=48)
+    ts = env.reset()
+    model = env.physics.model.ptr
+    with render.Camera(model, "wrist", 48, 48) as cam:
+        for k in range(3):
+            ts = env.step(np.append(ts.observation["joints"] + 0.05, 0.02))
+            scratch = mujoco.MjData(model)
+            mujoco.mj_setState(model, scratch, get_state(model, env.physics.data.ptr), STATE_SPEC)
+            mujoco.mj_forward(model, scratch)
+            assert np.array_equal(ts.observation["wrist_image"], cam.render(scratch))
+    env.task.close()

@@ -13,8 +13,12 @@ robomimic's layout (robomimic.readthedocs.io, "Dataset structure"; its ``FileUti
   :func:`scene_xml`), datasets ``states`` (T, D) (``mj_getState(mjSTATE_INTEGRATION)`` of the replay,
   :mod:`lfd_sim.envs.rollout`), ``actions`` (T, 6), ``rewards`` (T,), ``dones`` (T,), groups ``obs`` and
   ``next_obs`` with ``joints`` (T, 5), ``gripper`` (T, 1), ``tcp_pos`` (T, 3), ``tcp_quat`` (T, 4),
-  ``time`` (T, 1) and ``<object>_pos`` (T, 3) (the initial position, on every row); ``next_obs`` is
-  ``obs`` one sample on (the last row repeated);
+  ``time`` (T, 1), ``<object>_pos`` (T, 3) (the initial position, on every row) and, for each camera
+  asked (``cameras``), ``<camera>_image`` (T, H, W, 3) uint8 RGB, the camera's picture of ``states[t]``
+  (:mod:`lfd_sim.envs.rollout`; robomimic's ``rgb`` modality, which its ``ObsUtils`` turns into
+  (3, H, W) floats in [0, 1]), gzip-compressed in chunks of one frame as robomimic's
+  ``dataset_states_to_obs`` writes its images; ``next_obs`` is ``obs`` one sample on (the last row
+  repeated), images included;
 - ``mask/train`` and ``mask/valid``: the demo names (bytes) of each split, disjoint (robomimic's
   ``filter_by_attribute`` / ``hdf5_filter_key``): every tenth demo counted back from the last is valid
   (:func:`validation_demos`: demo n - 1, n - 11, ...; none of a single demo), the others train.
@@ -55,6 +59,11 @@ def _column(a: np.ndarray) -> np.ndarray:
     return a.reshape(len(a), -1)  # (T,) -> (T, 1)
 
 
+def _next(a: np.ndarray) -> np.ndarray:
+    """``a`` (T, ...) one sample on, its last row repeated: ``next_obs`` of ``obs``."""
+    return np.concatenate([a[1:], a[-1:]])
+
+
 def validation_demos(n: int, every: int = VALID_EVERY) -> list[int]:
     """The indices of ``mask/valid`` among ``n`` demos: every ``every``-th counted back from the last
     (n - 1, n - 1 - every, ...), ascending; none when n < 2, so a single demo stays in train. About
@@ -78,12 +87,18 @@ def scene_xml(task: Any, scene: Path, condition: dict[str, Any]) -> str:
     return spec.to_xml()
 
 
-def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], replayed: bool = True) -> Path:
+def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], replayed: bool = True,
+                     cameras: tuple[str, ...] = (), image_size: int | tuple[int, int] = 84) -> Path:
     """Write ``demos`` (of a registered task) to the robomimic HDF5 file ``path``, atomically.
 
     ``replayed`` False leaves out each demonstration's ``states``, ``rewards`` and ``dones``, which cost a
     replay through the environment (about 3 s a demonstration): a file to train from (robomimic's
     ``SequenceDataset`` reads the observations and the actions, which are the same), not one to replay.
+    ``cameras`` (say ``("agentview", "wrist")``) add ``obs/<camera>_image`` and ``next_obs/<camera>_image``
+    at ``image_size`` pixels (an integer for square images, or (height, width)); they are rendered
+    during the replay, so they need ``replayed`` True (an :class:`InputError` otherwise: the replay that
+    draws them gives the states at no further cost). A camera the scene lacks is the environment's
+    :class:`~lfd_sim.core.errors.ModelError` listing the scene's cameras, and ``path`` is left as it was.
     """
     h5py = _h5py()
     from lfd_sim.envs.gym import gym_id
@@ -96,6 +111,9 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], repl
                          f"(one of {list(names())}), whose environment replays them")
     if demos.absent_fields:
         raise InputError(f"demonstrations lack {list(demos.absent_fields)}; export needs a robot's readings")
+    if cameras and not replayed:
+        raise InputError(f"cameras {list(cameras)} with replayed=False: the images are rendered while each "
+                         "demonstration is replayed; pass replayed=True (the states come with them at no extra cost)")
     task = get_task(demos.task)
     scene = ASSETS_DIR / MODELS[task.scene] if task.scene in MODELS else Path(task.scene)
     conditions = task.demonstrated_conditions(demos) if task.objects else [task.nominal_condition()] * len(demos)
@@ -114,11 +132,13 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], repl
             g.attrs["num_samples"] = n
             g.attrs["condition"] = json.dumps(conditions[i])
             g.attrs["model_file"] = scene_xml(task, scene, conditions[i])
+            images: dict[str, np.ndarray] = {}
             if replayed:
-                roll = replay(demos, i)
+                roll = replay(demos, i, cameras, image_size)
                 for name, arr in (("states", roll.states), ("actions", roll.actions), ("rewards", roll.rewards),
                                   ("dones", roll.dones)):
                     g.create_dataset(name, data=arr)
+                images = {f"{c}_image": frames for c, frames in roll.images.items()}  # (T, H, W, 3) uint8
             else:
                 g.create_dataset("actions", data=replay_actions(demos, i))
             obs = {k: _column(getattr(demo, k)) for k in _OBS}
@@ -127,6 +147,9 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], repl
                 og = g.create_group(group)
                 for k, arr in obs.items():
                     og.create_dataset(k, data=np.vstack([arr[shift:], arr[-1:]])[:n] if shift else arr)
+                for k, arr in images.items():  # one frame a chunk, as a sequence sampler reads them
+                    og.create_dataset(k, data=_next(arr) if shift else arr, chunks=(1, *arr.shape[1:]),
+                                      compression="gzip")
             total += n
         data.attrs["total"] = total
         mask = f.create_group("mask")

@@ -50,7 +50,8 @@ physics step after the scorer's hook, in the order of a plan's playback.
 
 Images, when asked (``cameras`` of :func:`load`): ``<camera>_image`` (H, W, 3) uint8 RGB for each named
 camera, rendered after the step with EGL at ``image_size`` (84: 84 x 84; or (height, width)), after the
-low-dimensional observations. Every scene has ``agentview``, fixed, facing the robot across the table
+low-dimensional observations: the picture of the state after the step (:meth:`EpisodeTask.images`; the
+objects' ``<object>_pos`` are the body poses the step's last physics step began from, 2 ms earlier). Every scene has ``agentview``, fixed, facing the robot across the table
 (its workspace and objects in view; 45 deg vertical field of view) and ``wrist``, on the hand 5 cm
 off the roll axis looking between the fingers past the tool centre point (75 deg); the videos'
 ``front``, ``side`` and ``top`` can be asked too. A pinhole of vertical field of view ``fovy`` at
@@ -82,7 +83,7 @@ from dm_env import specs
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import GRIPPER_OPEN_MAX, arm_index, body_id
 from lfd_sim.sim.playback import JointTrajectory, check_state, servo_lead, set_rest
-from lfd_sim.sim.states import STATE_SPEC
+from lfd_sim.sim.states import STATE_SPEC, get_state
 from lfd_sim.tasks import get as get_task
 from lfd_sim.tasks.base import Condition, Task
 
@@ -137,6 +138,7 @@ class EpisodeTask(control.Task):
         self.cameras, self.image_size = _check_cameras(cameras, image_size)
         self._renderers: dict[str, Any] = {}  # camera -> lfd_sim.sim.render.Camera of the physics' model ...
         self._renderers_for: Any = None  # ... that model (a reloaded model gets new renderers)
+        self._scratch: Any = None  # an MjData of that model the images are drawn from
         self.demos: Any = None
         self._offsets: dict[str, np.ndarray] = {}  # object name -> (3,) perceived minus true [m]
         self._model_for: str | None = None  # the condition (JSON) the physics' model was built for ...
@@ -239,7 +241,11 @@ class EpisodeTask(control.Task):
                            for k, v in self._observe(physics, noise=False).items())  # draws nothing
 
     def images(self, physics: dm_mujoco.Physics) -> OrderedDict:
-        """``<camera>_image`` (H, W, 3) uint8 of each of :attr:`cameras` in the physics' state now."""
+        """``<camera>_image`` (H, W, 3) uint8 of each of :attr:`cameras`: the picture of the physics' state
+        now. Drawn from a scratch copy of that state brought forward (``mj_setState``, ``mj_forward``): after
+        ``mj_step`` the live data's body poses are those the step began from, one physics step (2 ms)
+        behind its state, and a stored state (a dataset's ``states[t]``) is drawn the same way, so the
+        images of an export and of a live episode are the same pictures. The live data is not touched."""
         model = physics.model.ptr
         if self._renderers_for is not model:
             self.close()
@@ -248,7 +254,10 @@ class EpisodeTask(control.Task):
             height, width = self.image_size
             self._renderers = {c: Camera(model, c, width, height) for c in self.cameras}
             self._renderers_for = model
-        return OrderedDict((f"{c}_image", r.render(physics.data.ptr)) for c, r in self._renderers.items())
+            self._scratch = mujoco.MjData(model)
+        mujoco.mj_setState(model, self._scratch, get_state(model, physics.data.ptr), STATE_SPEC)
+        mujoco.mj_forward(model, self._scratch)
+        return OrderedDict((f"{c}_image", r.render(self._scratch)) for c, r in self._renderers.items())
 
     def close(self) -> None:
         """Free the cameras' OpenGL contexts (they are made again when asked)."""
