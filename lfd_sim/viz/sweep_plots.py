@@ -264,6 +264,8 @@ def plot_data_efficiency(found: dict[str, Any], path: Path) -> Path:
                 ax.plot([xi] * len(c["per_set"]), c["per_set"], ls="none", marker="_", ms=7, color=line.get_color(),
                         alpha=0.6)
         ax.set_xscale("log")
+        ax.set_xticks(found["counts"], [str(n) for n in found["counts"]])  # the study's counts, not powers of 10
+        ax.minorticks_off()
         ax.set(xlabel="demonstrations", title=f"{found['task']}, {level}", ylim=(-0.05, 1.05))
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("success (95% over sets)" if bars else "success (marks: each set)")
