@@ -106,3 +106,15 @@ def format_demo(recorded):
         return _first_seconds(replace(both, demos=both.demos[:1]))
 
     return get
+
+
+@pytest.fixture(scope="module")
+def gl_available():
+    """Skip the module's tests, saying why, where this process cannot render (no OpenGL back end)."""
+    from lfd_sim.core.errors import RenderError
+    from lfd_sim.sim import render
+
+    try:
+        render.ensure_available()
+    except RenderError as exc:
+        pytest.skip(f"no OpenGL back end: {exc}")

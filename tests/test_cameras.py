@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lfd_sim import tasks
-from lfd_sim.core.errors import InputError, ModelError, RenderError
+from lfd_sim.core.errors import InputError, ModelError
 from lfd_sim.sim import render
 
 envs = pytest.importorskip("lfd_sim.envs")
@@ -13,14 +13,9 @@ gymnasium = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 CAMERAS = ("agentview", "wrist")
+pytestmark = pytest.mark.usefixtures("gl_available")  # skip, saying why, without OpenGL
 
 
-@pytest.fixture(scope="module", autouse=True)
-def gl():
-    try:
-        render.ensure_available()
-    except RenderError as exc:
-        pytest.skip(f"no OpenGL back end: {exc}")
 
 
 @pytest.mark.parametrize("name", tasks.names())

@@ -29,7 +29,7 @@ if HAVE_ROBOMIMIC:  # torch's triton loaded after Mesa's EGL (llvmpipe) has made
 import mujoco  # noqa: E402
 
 from lfd_sim import tasks  # noqa: E402
-from lfd_sim.core.errors import InputError, RenderError  # noqa: E402
+from lfd_sim.core.errors import InputError  # noqa: E402
 from lfd_sim.data.demofile import demo_arrays, load_demonstrations, save_demonstrations  # noqa: E402
 from lfd_sim.sim import render  # noqa: E402
 from lfd_sim.sim.states import STATE_SPEC  # noqa: E402
@@ -38,7 +38,7 @@ h5py = pytest.importorskip("h5py")
 pq = pytest.importorskip("pyarrow.parquet")
 from lfd_sim.data.export import export, import_  # noqa: E402
 
-pytestmark = pytest.mark.render
+pytestmark = [pytest.mark.render, pytest.mark.usefixtures("gl_available")]
 CAMERAS = ("agentview", "wrist")
 SIZE = (32, 40)  # (height, width) [pixels]
 SAMPLES = 100  # each demonstration's first 1 s at 100 Hz
@@ -52,12 +52,6 @@ needs_robomimic = pytest.mark.skipif(not HAVE_ROBOMIMIC, reason=(
     "robomimic is not installed (robomimic==0.3.0 needs torch: pip install 'lfd_sim[robomimic]')"))
 
 
-@pytest.fixture(scope="module", autouse=True)
-def gl():
-    try:
-        render.ensure_available()
-    except RenderError as exc:
-        pytest.skip(f"no OpenGL back end: {exc}")
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_method_path_arg, use_method_path
+from lfd_sim.commands.condition import add_method_path_arg, use_method_path, check_methods
 from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
 from lfd_sim.core.errors import InputError
 
@@ -25,7 +25,6 @@ RESULTS = Path("results")
 
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
-    from lfd_sim import methods as method_registry
     from lfd_sim import tasks
     from lfd_sim.eval import compare
     from lfd_sim.tasks.conditions import LEVELS, level
@@ -58,11 +57,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
             if value < low:
                 raise CliError(f"{name}: expected an integer >= {low}, got {value}")
         methods = args.methods or list(tasks.get(args.task).default_methods)
-        for m in methods:
-            try:
-                method_registry.get(m)
-            except InputError as exc:
-                raise CliError(f"--methods: {exc}") from None
+        check_methods(methods)
         args.runs = []
         for i, name in enumerate(args.levels, start=1):
             print(f"[compare] {i}/{len(args.levels)}: level {name}", flush=True)

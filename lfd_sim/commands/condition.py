@@ -46,3 +46,15 @@ def use_method_path(args: argparse.Namespace) -> None:
         add_method_path(args.method_path)
     except InputError as exc:
         raise CliError(str(exc)) from None
+
+
+def check_methods(names: list[str]) -> None:
+    """Resolve every name of ``--methods`` now (registry, entry point or import path), before any work:
+    a :class:`CliError` names the bad one and the choices."""
+    from lfd_sim import methods
+
+    for m in names:
+        try:
+            methods.get(m)
+        except InputError as exc:
+            raise CliError(f"--methods: {exc}") from None

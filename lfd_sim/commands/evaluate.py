@@ -22,8 +22,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd_sim.core.errors import InputError
-from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path
+from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path, check_methods
 from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir
 
 RESULTS = Path("results")  # relative to the working folder; the experiments/ scripts pass the repository's
@@ -81,11 +80,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     use_method_path(args)
     condition = condition_from_args(args)
     methods = args.methods or list(tasks.get(args.task).default_methods)
-    for m in methods:
-        try:
-            method_registry.get(m)
-        except InputError as exc:
-            raise CliError(f"--methods: {exc}") from None
+    check_methods(methods)
     for name, value, low in (("--trials", args.trials, 1), ("--seed", args.seed, 0), ("--workers", args.workers, 1),
                              ("--demo-sets", args.demo_sets, 1)):
         if value < low:

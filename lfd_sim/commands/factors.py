@@ -17,9 +17,8 @@ import argparse
 import json
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_method_path_arg, use_method_path
+from lfd_sim.commands.condition import add_method_path_arg, use_method_path, check_methods
 from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
-from lfd_sim.core.errors import InputError
 
 RESULTS = Path("results")
 DEFAULT_METHODS = ("full", "task-only", "no-dtw", "gmr")
@@ -54,11 +53,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     if args.trials < 1 or args.workers < 1 or args.seed < 0 or args.demo_sets < 1:
         raise CliError(f"expected --trials >= 1, --workers >= 1, --seed >= 0, --demo-sets >= 1; got {args.trials}, "
                        f"{args.workers}, {args.seed}, {args.demo_sets}")
-    for m in args.methods:
-        try:
-            method_registry.get(m)
-        except InputError as exc:
-            raise CliError(f"--methods: {exc}") from None
+    check_methods(args.methods)
     out = prepare_out_dir(args.out)
     figures = prepare_out_dir(args.figures or out)
     found = run_factors("grasp-empty", args.factors, args.methods, out, trials=args.trials, seed=args.seed,

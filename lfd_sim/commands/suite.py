@@ -16,9 +16,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path
+from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path, check_methods
 from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
-from lfd_sim.core.errors import InputError
 
 RESULTS = Path("results")
 DEFAULT_METHODS = ("full", "task-only", "no-dtw", "homoscedastic", "gmr", "nearest-demo")
@@ -51,11 +50,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
                              ("--seed", args.seed, 0), ("--workers", args.workers, 1)):
         if value < low:
             raise CliError(f"{name}: expected an integer >= {low}, got {value}")
-    for m in args.methods:
-        try:
-            method_registry.get(m)
-        except InputError as exc:
-            raise CliError(f"--methods: {exc}") from None
+    check_methods(args.methods)
     for t in args.tasks or []:
         if t not in tasks.names():
             raise CliError(f"--tasks: unknown task {t!r}; expected some of {list(tasks.names())}")

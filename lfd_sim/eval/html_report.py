@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import base64
 import html
+import shlex
 from pathlib import Path
 from typing import Any
 
@@ -45,12 +46,6 @@ def _key(record: dict[str, Any]) -> tuple[str, int, int]:
 RERUN = "python -m lfd_sim evaluate"  # the console script's own entry, needing no lfd-sim on the PATH
 
 
-def _shell(word: str) -> str:
-    import shlex
-
-    return shlex.quote(word)
-
-
 def rerun_all(config: Any, out: Path) -> str:
     """The command that reruns the whole run: every flag that shapes a record (task, methods, trials,
     seed, demonstrations, sets, the level with every changed knob), into ``OUT_rerun`` beside it."""
@@ -64,7 +59,7 @@ def rerun_all(config: Any, out: Path) -> str:
         words += ["--only-trial", str(config.only_trial)]
     words += command_args(config.condition)
     words += ["--out", str(Path(out).resolve().parent / f"{Path(out).resolve().name}_rerun")]
-    return RERUN + " " + " ".join(_shell(w) for w in words)
+    return RERUN + " " + shlex.join(words)
 
 
 def _rerun(config: Any, record: dict[str, Any], out: Path) -> str:
@@ -78,7 +73,7 @@ def _rerun(config: Any, record: dict[str, Any], out: Path) -> str:
     words = ["--task", config.task, "--methods", record["method"], "--seed", str(record["seed"]),
              "--demos", str(config.demos), "--trials", str(i + 1), "--only-trial", str(i), *command_args(config.condition),
              "--out", str(Path(out).resolve() / "rerun" / f"{record['method'].replace(':', '_')}{where}_trial{i}")]
-    return RERUN + " " + " ".join(_shell(w) for w in words)
+    return RERUN + " " + shlex.join(words)
 
 
 MAX_FAILURE_VIDEOS = 12  # a cap on the failure videos: one per method and reason, the first ones met

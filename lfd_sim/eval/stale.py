@@ -118,24 +118,25 @@ def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[s
     builds = _builds(data)
     if not builds:
         return "unchecked", [f"{rel}: records no build (no 'versions')"], None
-    reasons: list[str] = []
-    unchecked = False
-    wanted_tasks = _tasks_of(data)
+    changed: list[str] = []  # what differs from this build: the source is stale
+    unreadable: list[str] = []  # builds whose scenes cannot be known: the source is unchecked
+    wanted = _scenes_for(_tasks_of(data)) or sorted(now["scenes"])
+    scenes_then: dict[str, dict[str, str] | None] = {}  # commit -> its scenes (a study's points share one)
     for built in builds:
-        reasons += [f"{rel}: {k} {built.get(k)} -> {now.get(k)}" for k in CHECKED if built.get(k) != now.get(k)]
+        changed += [f"{rel}: {k} {built.get(k)} -> {now.get(k)}" for k in CHECKED if built.get(k) != now.get(k)]
         then = built.get("scenes")
-        if then is None and built.get("lfd_sim_source"):
-            then = scenes_at(root, str(built["lfd_sim_source"]).removesuffix("-dirty"))
+        commit = str(built.get("lfd_sim_source") or "").removesuffix("-dirty")
+        if then is None and commit:
+            if commit not in scenes_then:
+                scenes_then[commit] = scenes_at(root, commit)
+            then = scenes_then[commit]
         if then is None:
-            unchecked = True
-            reasons.append(f"{rel}: records no scene hashes and its commit cannot be read")
+            unreadable.append(f"{rel}: records no scene hashes and its commit cannot be read")
             continue
-        wanted = _scenes_for(wanted_tasks) or sorted(now["scenes"])
-        reasons += [f"{rel}: scene {s} changed ({then.get(s)} -> {now['scenes'].get(s)}, since "
+        changed += [f"{rel}: scene {s} changed ({then.get(s)} -> {now['scenes'].get(s)}, since "
                     f"{built.get('lfd_sim_source')})" for s in wanted if then.get(s) != now["scenes"].get(s)]
-    reasons = list(dict.fromkeys(reasons))
-    stale = any("unchecked" not in r and "cannot be read" not in r for r in reasons)
-    state = "stale" if stale else "unchecked" if unchecked else "current"
+    reasons = list(dict.fromkeys(changed + unreadable))
+    state = "stale" if changed else "unchecked" if unreadable else "current"
     return state, reasons, builds[0]
 
 
