@@ -1,5 +1,5 @@
 """How many draws a new trial placement takes when it must be new to n demonstrations: the measurement
-behind the novelty rule's bound (:data:`lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`).
+behind the novelty rule's bound (:data:`lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`).
 
     python benchmarks/bench_novelty.py [--sets 1000] [--sizes 4 8 10 20 30]
 
@@ -19,7 +19,7 @@ import argparse
 import numpy as np
 
 from lfd_sim import tasks
-from lfd_sim.tasks.grasp_scene import MAX_REDRAWS, NOVELTY
+from lfd_sim.tasks.grasp_empty.scene import MAX_REDRAWS, NOVELTY
 
 # The objects each task's placement must keep new (pick-and-place's wall is not one of them).
 NEW_TO = {"grasp-empty": ("cup", "trash"), "pick-place": ("cup", "coaster"), "pick-place-wall": ("cup", "coaster"),

@@ -47,7 +47,7 @@ RESULTS = Path(__file__).resolve().parent / "RESULTS_run.md"
 def bare_steps(model: mujoco.MjModel, placement, n_steps: int, q0: np.ndarray) -> None:
     """n_steps of mj_step on the scene with the objects placed and the servos holding q0."""
     from lfd_sim.sim.model import arm_index
-    from lfd_sim.tasks.grasp_empty import place_objects
+    from lfd_sim.tasks.grasp_empty.task import place_objects
 
     data = mujoco.MjData(model)
     index = arm_index(model)
@@ -59,7 +59,7 @@ def bare_steps(model: mujoco.MjModel, placement, n_steps: int, q0: np.ndarray) -
 
 
 def trial_steps(model: mujoco.MjModel, duration: float) -> int:
-    from lfd_sim.teach.grasp_empty import FINAL_SETTLE, SETTLE
+    from lfd_sim.tasks.grasp_empty.teacher import FINAL_SETTLE, SETTLE
 
     dt = model.opt.timestep
     return int(round(SETTLE / dt)) + int(round((duration + FINAL_SETTLE) / dt))
@@ -73,8 +73,8 @@ def trial_rollout(model: mujoco.MjModel, placement, traj, q0: np.ndarray, grippe
     settling, then the servo commands; and the number of settling steps."""
     from lfd_sim.sim.model import arm_index
     from lfd_sim.sim.playback import at_rest, servo_actuators, servo_controls
-    from lfd_sim.tasks.grasp_empty import place_objects
-    from lfd_sim.teach.grasp_empty import FINAL_SETTLE, SETTLE
+    from lfd_sim.tasks.grasp_empty.task import place_objects
+    from lfd_sim.tasks.grasp_empty.teacher import FINAL_SETTLE, SETTLE
 
     data = at_rest(model, q0, gripper)
     place_objects(model, data, placement)
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from lfd_sim import tasks
-    from lfd_sim.tasks.grasp_empty import placement_condition, placement_of
+    from lfd_sim.tasks.grasp_empty.task import placement_condition, placement_of
     from lfd_sim.learn.align import align
     from lfd_sim.learn.dtw import dtw
     from lfd_sim.learn.multi import fit_independent
@@ -113,8 +113,8 @@ def main(argv: list[str] | None = None) -> int:
     from lfd_sim.methods.thesis import GPPlanner
     from lfd_sim.sim.plan import servo_trajectory
     from lfd_sim.sim.model import arm_index, load_model
-    from lfd_sim.tasks.grasp_empty import sample_placement
-    from lfd_sim.teach.grasp_empty import demonstrations, run_trial
+    from lfd_sim.tasks.grasp_empty.task import sample_placement
+    from lfd_sim.tasks.grasp_empty.teacher import demonstrations, run_trial
 
     rows: list[str] = []
     model = load_model("cup_trash")
@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
                     t_bare))
     from unittest import mock
 
-    from lfd_sim.tasks.grasp_score import GraspMonitor
+    from lfd_sim.tasks.grasp_empty.score import GraspMonitor
 
     python = lambda: run_trial(model, placement, traj, rep.joints[0], gripper, native=False)  # noqa: E731
     t_python, _ = best_time(python, args.repeats)

@@ -9,7 +9,7 @@ from lfd_sim.methods.baselines import learn_nearest_demo, nearest_demo, object_d
 
 @pytest.fixture(scope="module")
 def demos():
-    from lfd_sim.teach.grasp_empty import demonstrations
+    from lfd_sim.tasks.grasp_empty.teacher import demonstrations
 
     return demonstrations(2, seed=11)
 

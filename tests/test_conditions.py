@@ -9,7 +9,7 @@ import pytest
 from lfd_sim import tasks
 from lfd_sim.core.errors import InputError
 from lfd_sim.tasks import conditions as cond
-from lfd_sim.tasks.grasp_empty import NOVELTY, trial_placements
+from lfd_sim.tasks.grasp_empty.task import NOVELTY, trial_placements
 
 
 def test_the_levels_are_named_and_nominal_is_the_ideal_testbed():
@@ -64,7 +64,7 @@ class _Demos:
 
 
 def _fake_demos(seed=5):
-    from lfd_sim.tasks.grasp_empty import sample_placement
+    from lfd_sim.tasks.grasp_empty.task import sample_placement
 
     rng = np.random.default_rng(seed)
     return _Demos([_Demo(*sample_placement(rng)) for _ in range(4)])
@@ -125,7 +125,7 @@ def test_figure_eight_gets_calibration_and_dynamics_but_no_perception():
 
 
 def test_timing_score_finds_a_constant_shift():
-    from lfd_sim.tasks.figure_eight import FigureEight, timing_score
+    from lfd_sim.tasks.figure_eight.task import FigureEight, timing_score
 
     curve = FigureEight()
     t = np.arange(0.0, 8.0, 0.01)
@@ -171,7 +171,7 @@ def test_a_resized_cup_stays_closed(scale):
     import mujoco
 
     from lfd_sim.sim.model import body_id
-    from lfd_sim.tasks.grasp_conditions import apply_objects
+    from lfd_sim.tasks.tabletop.objects import apply_objects
 
     g = tasks.get("grasp-empty")
     model = copy.deepcopy(g.model())
@@ -230,7 +230,7 @@ def test_a_grown_cup_is_touched_at_its_wall_not_a_millimetre_inside(scale):
     import mujoco
 
     from lfd_sim.sim.model import body_id
-    from lfd_sim.tasks.grasp_conditions import apply_objects
+    from lfd_sim.tasks.tabletop.objects import apply_objects
 
     model = copy.deepcopy(tasks.get("grasp-empty").model())
     apply_objects(model, {"cup_size_scale": scale})

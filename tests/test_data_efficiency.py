@@ -11,7 +11,7 @@ from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 from lfd_sim.eval.data_efficiency import Study, cannot_learn, markdown, plot, run_study
 from lfd_sim.tasks.conditions import level
-from lfd_sim.tasks.grasp_scene import MAX_REDRAWS, novel_draw
+from lfd_sim.tasks.grasp_empty.scene import MAX_REDRAWS, novel_draw
 
 @pytest.fixture(scope="module")
 def study_run(tmp_path_factory):

@@ -21,7 +21,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:only 2 demonstrations")
 
 @pytest.fixture(scope="module")
 def demos_file(tmp_path_factory):
-    from lfd_sim.teach.grasp_empty import demonstrations
+    from lfd_sim.tasks.grasp_empty.teacher import demonstrations
 
     return str(save_demonstrations(tmp_path_factory.mktemp("demos") / "demos2.npz", demonstrations(2, seed=5)))
 

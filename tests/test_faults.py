@@ -17,10 +17,11 @@ from lfd_sim.core.errors import InputError, SimulationDiverged
 from lfd_sim import tasks
 from lfd_sim.methods.gp_policy import learn
 from lfd_sim.methods.thesis import GPPlanner
-from lfd_sim.tasks.grasp_empty import FIXED_PLACEMENT, placement_condition
+from lfd_sim.tasks.grasp_empty.task import FIXED_PLACEMENT, placement_condition
 from lfd_sim.sim.model import arm_index, load_model
 from lfd_sim.sim.playback import JointTrajectory, check_state, play
-from lfd_sim.teach import figure_eight, grasp_empty
+from lfd_sim.tasks.figure_eight import teacher as figure_eight
+from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
 
 ROOT = Path(__file__).resolve().parents[1]
 

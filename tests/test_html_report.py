@@ -24,7 +24,7 @@ CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-back
 def run(tmp_path_factory):
     """A small evaluation: 2 grasp-empty trials of nearest-demo, one video per failure reason."""
     from lfd_sim.sim import render
-    from lfd_sim.teach.grasp_empty import demonstrations
+    from lfd_sim.tasks.grasp_empty.teacher import demonstrations
 
     root = tmp_path_factory.mktemp("report")
     demos = str(save_demonstrations(root / "demos.npz", demonstrations(2, seed=5, workers=1)))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from lfd_sim.core.cli import run
-from lfd_sim.tasks.lasa_writing import dtw_rms
-from lfd_sim.teach.lasa_writing import WritingPlane
+from lfd_sim.tasks.lasa_writing.task import dtw_rms
+from lfd_sim.tasks.lasa_writing.teacher import WritingPlane
 
 
 def test_the_plane_fits_every_stroke_inside_its_box_and_maps_back():

@@ -10,11 +10,11 @@ from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import arm_index, load_model, model_path
 from lfd_sim.sim.native import INTEGRATION, Probe, contact, play_native
 from lfd_sim.sim.playback import JointTrajectory, play
-from lfd_sim.tasks.grasp_scene import FIXED_PLACEMENT
-from lfd_sim.tasks.grasp_score import PROBES, GraspMonitor
-from lfd_sim.teach import grasp_empty
+from lfd_sim.tasks.grasp_empty.scene import FIXED_PLACEMENT
+from lfd_sim.tasks.grasp_empty.score import PROBES, GraspMonitor
+from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
 from lfd_sim.teach.common import CartesianPlan, plan_to_joints, retime_to_speed_limit
-from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.teach.hand import Perturbation
 
 SCENE = model_path("cup_trash")
 

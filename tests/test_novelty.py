@@ -1,4 +1,4 @@
-"""The novelty rule (lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS): trial placements new to a set's first
+"""The novelty rule (lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS): trial placements new to a set's first
 demonstrations, the same rule for an evaluation and for the data-efficiency study.
 
 Demonstration sets here are stand-ins: real :class:`~lfd_sim.data.demofile.DemonstrationSet` objects
@@ -19,9 +19,12 @@ from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.eval.data_efficiency import COUNTS, Study, set_conditions
 from lfd_sim.eval.harness import EvalConfig, plan
-from lfd_sim.tasks import grasp_scene, peg_scene, pick_place_scene, two_cups_scene
+from lfd_sim.tasks.grasp_empty import scene as grasp_scene
+from lfd_sim.tasks.peg_in_hole import scene as peg_scene
+from lfd_sim.tasks.pick_place import scene as pick_place_scene
+from lfd_sim.tasks.two_cups import scene as two_cups_scene
 from lfd_sim.tasks.conditions import level
-from lfd_sim.tasks.grasp_scene import MAX_REDRAWS, NOVELTY, NOVELTY_DEMOS
+from lfd_sim.tasks.grasp_empty.scene import MAX_REDRAWS, NOVELTY, NOVELTY_DEMOS
 
 # Before the rule had a bound, a task's placements were new to every demonstration of the set. Each
 # task's draw and the objects that had to be new, as the scene modules drew them: the reference the

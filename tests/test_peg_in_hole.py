@@ -7,9 +7,9 @@ import pytest
 
 from lfd_sim import InputError, tasks
 from lfd_sim.sim.model import geom_id, load_model
-from lfd_sim.tasks.peg_scene import (BLOCK_TOP, FIXED_PLACEMENT, HOLE_RADIUS, Placement, check_placement,
+from lfd_sim.tasks.peg_in_hole.scene import (BLOCK_TOP, FIXED_PLACEMENT, HOLE_RADIUS, Placement, check_placement,
                                      place_objects, trial_placements)
-from lfd_sim.tasks.peg_score import DROP_FLOOR, INSERT_DEPTH, PegMonitor, score
+from lfd_sim.tasks.peg_in_hole.score import DROP_FLOOR, INSERT_DEPTH, PegMonitor, score
 
 PEG_XY, BLOCK_XY = FIXED_PLACEMENT.peg_xy, FIXED_PLACEMENT.block_xy
 YAW = 0.3  # [rad] the block turned, so that its frame is not the world's

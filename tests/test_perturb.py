@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
+from lfd_sim.teach.hand import Perturbation, min_jerk, smooth_noise, time_warp
 
 
 def test_time_warp_is_monotone_onto_and_bounded():
@@ -37,7 +37,7 @@ def test_bad_perturbation_parameters():
         Perturbation(hand_rms=-1)
 
 
-# --- perturbations during a trial (lfd_sim.tasks.perturbations, lfd_sim.tasks.grasp_conditions) -------
+# --- perturbations during a trial (lfd_sim.tasks.pushes, lfd_sim.tasks.tabletop.objects) -------
 
 import copy  # noqa: E402
 import hashlib  # noqa: E402
@@ -49,7 +49,7 @@ from lfd_sim import tasks  # noqa: E402
 from lfd_sim.sim.model import body_id  # noqa: E402
 from lfd_sim.sim.plan import Plan  # noqa: E402
 from lfd_sim.tasks import conditions as cond  # noqa: E402
-from lfd_sim.tasks.perturbations import WRIST_BODY  # noqa: E402
+from lfd_sim.tasks.pushes import WRIST_BODY  # noqa: E402
 
 NEW_KEYS = {"push_at_s", "push_force_n", "push_duration_s", "cup_shift_at_s", "cup_shift_m",
             "bin_shift_after_lift_s", "bin_shift_m"}
@@ -77,7 +77,7 @@ def _hold_plan(task, condition, seconds):
 
 
 def _fake_demos():
-    from lfd_sim.tasks.grasp_empty import sample_placement
+    from lfd_sim.tasks.grasp_empty.task import sample_placement
 
     class Demo:
         def __init__(self, cup, trash):
@@ -130,7 +130,7 @@ def test_a_push_fires_at_its_drawn_time_with_its_size_in_a_plan_and_in_a_control
 
 def test_the_cup_shift_moves_the_cup_and_its_balls_by_the_drawn_distance_and_a_controller_sees_it():
     from lfd_sim.envs.controller import run_controller
-    from lfd_sim.tasks.grasp_scene import SceneIds
+    from lfd_sim.tasks.grasp_empty.scene import SceneIds
 
     task = tasks.get("grasp-empty")
     c = task.perturb(task.fixed_condition(), cond.level("nominal", ["cup_shift_m=0.02"]), np.random.default_rng(0))
@@ -157,8 +157,8 @@ def test_the_cup_shift_moves_the_cup_and_its_balls_by_the_drawn_distance_and_a_c
 
 
 def test_the_bin_moves_by_its_shift_after_the_lift_in_the_trials_own_model():
-    from lfd_sim.tasks.grasp_conditions import BinShift
-    from lfd_sim.tasks.grasp_scene import SceneIds
+    from lfd_sim.tasks.tabletop.objects import BinShift
+    from lfd_sim.tasks.grasp_empty.scene import SceneIds
 
     task = tasks.get("grasp-empty")
     c = task.perturb(task.fixed_condition(), cond.level("nominal", ["bin_shift_m=0.02"]), np.random.default_rng(1))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from lfd_sim.sim.model import geom_id, load_model
-from lfd_sim.tasks.pick_place_scene import COASTER_TOP, FIXED_PLACEMENT, place_objects, place_wall
-from lfd_sim.tasks.pick_place_score import DROP_FLOOR, PlaceMonitor, score
+from lfd_sim.tasks.pick_place.scene import COASTER_TOP, FIXED_PLACEMENT, place_objects, place_wall
+from lfd_sim.tasks.pick_place.score import DROP_FLOOR, PlaceMonitor, score
 
 CUP_XY, COASTER_XY = FIXED_PLACEMENT.cup_xy, FIXED_PLACEMENT.coaster_xy
 
@@ -111,7 +111,7 @@ def test_a_demonstration_that_crosses_the_wall_off_its_centre_shows_it(recorded)
     from lfd_sim.core.errors import InputError
     from lfd_sim.data.demofile import load_demonstrations
     from lfd_sim.methods.gp_policy import REACH_TOLERANCE, check_reaches_objects
-    from lfd_sim.tasks.pick_place_scene import WALL_HALF_LENGTH
+    from lfd_sim.tasks.pick_place.scene import WALL_HALF_LENGTH
 
     demos = load_demonstrations(recorded("pick-place-wall", 2, 2))
     frames = ("coaster", "cup", "wall")

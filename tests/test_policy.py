@@ -7,7 +7,7 @@ import pytest
 
 from lfd_sim.core.errors import InputError, PolicyFileError
 from lfd_sim.methods.gp_policy import Policy, learn
-from lfd_sim.teach import figure_eight
+from lfd_sim.tasks.figure_eight import teacher as figure_eight
 
 
 @pytest.fixture(scope="module")

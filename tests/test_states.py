@@ -78,7 +78,7 @@ def test_every_physics_steps_inputs_step_a_saved_state_on_bit_for_bit(saved):
 
 def test_a_replay_steps_with_the_integrator_the_file_records():
     from lfd_sim.eval.replay import scene_for
-    from lfd_sim.tasks.grasp_empty import FIXED_PLACEMENT, placement_condition
+    from lfd_sim.tasks.grasp_empty.task import FIXED_PLACEMENT, placement_condition
 
     spec = {"task": "grasp-empty", "condition": placement_condition(FIXED_PLACEMENT)}
     model, _ = scene_for({"spec": spec, "physics": {"integrator": "RK4", "timestep": 0.001}})
@@ -141,7 +141,7 @@ def test_a_replay_draws_the_scene_as_the_trial_played_it():
     """A level's resized and turned bin is rendered as it was simulated, not as the nominal one."""
     from lfd_sim.eval.replay import scene_for
     from lfd_sim.sim.model import body_id
-    from lfd_sim.tasks.grasp_empty import FIXED_PLACEMENT, placement_condition
+    from lfd_sim.tasks.grasp_empty.task import FIXED_PLACEMENT, placement_condition
 
     task = tasks.get("grasp-empty")
     nominal = task.model()

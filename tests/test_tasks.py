@@ -82,7 +82,7 @@ def test_a_played_plan_keeps_the_scorers_verdict_and_the_methods_note_beside_it(
 def test_a_missed_grasp_says_how_close_the_tcp_came_and_which_pads_touched():
     """The monitor's account of a missed grasp, from samples: the tcp's closest approach to the cup's
     axis before the cup was first held, and the pads that touched it; a collision names the body."""
-    from lfd_sim.tasks.grasp_score import GraspMonitor
+    from lfd_sim.tasks.grasp_empty.score import GraspMonitor
 
     task = tasks.get("grasp-empty")
     model = task.model()

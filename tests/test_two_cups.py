@@ -8,9 +8,9 @@ import pytest
 from lfd_sim import tasks
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import load_model
-from lfd_sim.tasks.two_cups_scene import (CUPS, FIXED_PLACEMENT, REGIONS, Placement, check_placement, place_objects,
+from lfd_sim.tasks.two_cups.scene import (CUPS, FIXED_PLACEMENT, REGIONS, Placement, check_placement, place_objects,
                                           sample_placement, trial_placements)
-from lfd_sim.tasks.two_cups_score import AT_CUP_M, CupsMonitor, score, score_record
+from lfd_sim.tasks.two_cups.score import AT_CUP_M, CupsMonitor, score, score_record
 
 
 @pytest.fixture(scope="module")
@@ -156,7 +156,7 @@ def test_bad_placements_raise_naming_the_value():
 
 def test_a_level_draws_each_objects_perception_and_keeps_the_bin_clear_of_both_cups():
     from lfd_sim.tasks.conditions import level
-    from lfd_sim.tasks.grasp_conditions import BIN_OUTER_HALF, CUP_RADIUS, square_distance
+    from lfd_sim.tasks.tabletop.objects import BIN_OUTER_HALF, CUP_RADIUS, square_distance
 
     task = tasks.get("two-cups")
 

@@ -6,7 +6,7 @@ staves differ by up to 3.2 um in position and 2.1e-6 in their quaternions). The 
 were computed with the rounded numbers, and contact order and rounding change them, so the numbers
 are kept, and this script writes them: the same lines, byte for byte, as the hand-written file had.
 Names are kept too (``cup``, ``cup_bottom``, ``ball00``..``ball11``; the staves have none), which
-``lfd_sim.tasks.grasp_empty`` looks up.
+``lfd_sim.tasks.grasp_empty.task`` looks up.
 
     python lfd_sim/assets/make_cup.py          # rewrite the blocks in place, in every scene of SCENES
     python lfd_sim/assets/make_cup.py --check  # exit 1 when a file differs from what it would write
@@ -30,7 +30,7 @@ SCENES = {SCENE: ("cup", "balls"), SCENE.with_name("cup_coaster.xml"): ("cup",),
           SCENE.with_name("two_cups.xml"): ("cup_a", "balls_a", "cup_b", "balls_b")}  # file -> the blocks it holds
 
 # The cup's default placement: 0.51 m from the base axis at azimuth 25 deg (inside the task's cup
-# region; lfd_sim.tasks.grasp_empty moves it before every trial).
+# region; lfd_sim.tasks.grasp_empty.task moves it before every trial).
 CUP_RADIUS_FROM_BASE = 0.51  # [m]
 CUP_AZIMUTH = math.radians(25.0)  # [rad]
 STAVES = 16
@@ -82,7 +82,7 @@ def balls_block(indent: str = "    ", prefix: str = "ball", radius: float = CUP_
 
 
 # two-cups (two_cups.xml): cup a and its balls at its default place, cup b and its balls at the mirror
-# image; the bin between them (lfd_sim.tasks.two_cups_scene moves all three before every trial)
+# image; the bin between them (lfd_sim.tasks.two_cups.scene moves all three before every trial)
 TWO_CUPS_RADIUS = 0.53  # [m]
 TWO_CUPS_AZIMUTH = math.radians(38.0)  # [rad] cup a at +38 deg, cup b at -38 deg
 

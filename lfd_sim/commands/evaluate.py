@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     from lfd_sim import methods as method_registry
     from lfd_sim import tasks
     from lfd_sim.eval.harness import EvalConfig, evaluate
-    from lfd_sim.tasks.grasp_scene import NOVELTY, NOVELTY_DEMOS
+    from lfd_sim.tasks.grasp_empty.scene import NOVELTY, NOVELTY_DEMOS
 
     defaults = "; ".join(f"{t}: {' '.join(tasks.get(t).default_methods)}" for t in tasks.names())
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

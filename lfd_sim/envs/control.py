@@ -45,7 +45,7 @@ position minus the true one, :meth:`~lfd_sim.tasks.base.Task.perception_offsets`
 told at t = 0, carried along as the object moves), plus per-frame noise N(0, ``perception_noise_m``^2)
 on each horizontal axis drawn from :attr:`EpisodeTask.rng` (default 0: none). At nominal, without
 noise, it is the body's true position. An object a perturbation moves (the condition's cup or bin shift,
-:mod:`lfd_sim.tasks.perturbations`) is observed where it now is; the perturbations run before every
+:mod:`lfd_sim.tasks.pushes`) is observed where it now is; the perturbations run before every
 physics step after the scorer's hook, in the order of a plan's playback.
 
 Images, when asked (``cameras`` of :func:`load`): ``<camera>_image`` (H, W, 3) uint8 RGB for each named
@@ -149,7 +149,7 @@ class EpisodeTask(control.Task):
         self.result: dict[str, Any] = {}
         self.options: dict[str, Any] = {}  # for the next episode only: "condition", "joints", "gripper", "state"
         self._scorer: Any = None
-        self._perturber: Any = None  # the episode's perturbations (lfd_sim.tasks.perturbations), if any
+        self._perturber: Any = None  # the episode's perturbations (lfd_sim.tasks.pushes), if any
         self._index: Any = None
         self._step_start = 0.0  # [s] data.time when the step began (a diverged step resets the clock)
 
@@ -299,7 +299,7 @@ class EpisodeTask(control.Task):
 def _before_step(scorer_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None,
                  perturber: Any) -> Callable[[mujoco.MjModel, mujoco.MjData], None] | None:
     """The hook before every physics step: the scorer's (the contacts of the step before), then the
-    perturbations, in the order a trial's playback calls them (:func:`lfd_sim.teach.grasp_empty.run_trial`)."""
+    perturbations, in the order a trial's playback calls them (:func:`lfd_sim.tasks.grasp_empty.teacher.run_trial`)."""
     if perturber is None:
         return scorer_step
 

@@ -9,7 +9,7 @@ n that ``task.demonstrations(n, seed)`` records alone; the file says which it is
 
 The trial placements of set k are the same at every n: ``trials`` drawn by the task
 (:meth:`~lfd_sim.tasks.base.Task.conditions`) under the novelty rule
-(:data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`) with n the study's smallest count: new to set k's first
+(:data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`) with n the study's smallest count: new to set k's first
 ``min(counts[0], NOVELTY_DEMOS)`` demonstrations, which every n holds (its first one for the default
 counts). At larger n a placement may lie among demonstrated ones, as it would in use.
 
@@ -162,7 +162,7 @@ def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None
 def set_conditions(study: Study, level: Level, largest: Any, seed: int) -> list[dict[str, Any]]:
     """The ``trials`` conditions of the set whose largest demonstrations are ``largest`` (teacher seed
     ``seed``), played at every n: new to its first ``counts[0]`` demonstrations (the novelty rule,
-    :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`, keeps them new to at most that many).
+    :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`, keeps them new to at most that many).
     ``largest``: a :class:`~lfd_sim.data.demofile.DemonstrationSet`."""
     from lfd_sim.eval.sweeps import subset
 

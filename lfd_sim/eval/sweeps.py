@@ -24,7 +24,7 @@ import numpy as np
 from lfd_sim import tasks
 from lfd_sim.eval.stats import wilson_interval
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
-from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.teach.hand import Perturbation
 
 Condition = dict[str, Any]
 

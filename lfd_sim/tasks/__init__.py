@@ -15,13 +15,13 @@ if TYPE_CHECKING:
     from lfd_sim.tasks.base import Task
 
 REGISTRY: dict[str, str] = {
-    "figure-eight": "lfd_sim.tasks.figure_eight:TASK",
-    "grasp-empty": "lfd_sim.tasks.grasp_empty:TASK",
-    "lasa-writing": "lfd_sim.tasks.lasa_writing:TASK",
-    "peg-in-hole": "lfd_sim.tasks.peg_in_hole:TASK",
-    "pick-place": "lfd_sim.tasks.pick_place:TASK",
-    "pick-place-wall": "lfd_sim.tasks.pick_place:WALL_TASK",
-    "two-cups": "lfd_sim.tasks.two_cups:TASK",
+    "figure-eight": "lfd_sim.tasks.figure_eight.task:TASK",
+    "grasp-empty": "lfd_sim.tasks.grasp_empty.task:TASK",
+    "lasa-writing": "lfd_sim.tasks.lasa_writing.task:TASK",
+    "peg-in-hole": "lfd_sim.tasks.peg_in_hole.task:TASK",
+    "pick-place": "lfd_sim.tasks.pick_place.task:TASK",
+    "pick-place-wall": "lfd_sim.tasks.pick_place.task:WALL_TASK",
+    "two-cups": "lfd_sim.tasks.two_cups.task:TASK",
 }
 
 DEFAULT = "grasp-empty"  # what the harness evaluates when no task is named

@@ -138,23 +138,23 @@ class Task(abc.ABC):
             out.append(self.perturb(self.vary(c, level, rng), level, rng))
         return out
 
-    # --- perturbations during a trial (lfd_sim.tasks.perturbations) ------------------------------------
+    # --- perturbations during a trial (lfd_sim.tasks.pushes) ------------------------------------
     push_window_s: tuple[float, float] = (0.5, 5.0)  # [s] of the trial's clock in which a push may start
 
     def perturb(self, condition: Condition, level: Any, rng: np.random.Generator) -> Condition:
         """``condition`` with the level's perturbations drawn from ``rng`` after every other draw of the
         level (:meth:`vary`'s), so a level without perturbations draws nothing more and a perturbed
         trial is the unperturbed one plus its perturbations. Here the push on the wrist
-        (:func:`~lfd_sim.tasks.perturbations.draw_push`, its start in :attr:`push_window_s`)."""
-        from lfd_sim.tasks.perturbations import draw_push
+        (:func:`~lfd_sim.tasks.pushes.draw_push`, its start in :attr:`push_window_s`)."""
+        from lfd_sim.tasks.pushes import draw_push
 
         return {**condition, **draw_push(level, self.push_window_s, rng)} if level is not None else condition
 
     def perturber(self, model: mujoco.MjModel, condition: Condition) -> Any:
-        """A fresh :class:`~lfd_sim.tasks.perturbations.Perturber` of ``condition``'s perturbations in
+        """A fresh :class:`~lfd_sim.tasks.pushes.Perturber` of ``condition``'s perturbations in
         ``model`` (the trial's played model), or None when the condition has none: called before every
         physics step of a trial's playback and of an environment episode alike."""
-        from lfd_sim.tasks.perturbations import Perturber, push_events
+        from lfd_sim.tasks.pushes import Perturber, push_events
 
         events = push_events(model, condition)
         return Perturber(events) if events else None
@@ -236,7 +236,7 @@ class Task(abc.ABC):
         """:meth:`play` for a task with nothing to place: ``plan`` from rest (:meth:`play_from_rest`) in the
         condition's :meth:`play_model` with its perturbations, recorded by :meth:`episode_record`, with the
         plan's own fields and what the perturbations did."""
-        from lfd_sim.tasks.perturbations import with_perturber
+        from lfd_sim.tasks.pushes import with_perturber
 
         model = self.play_model(condition)
         perturber = self.perturber(model, condition)
@@ -325,7 +325,7 @@ def describe_condition(condition: Condition) -> str:
     """``condition`` as "name value; ..." with units read from the key's suffix: ``_xy`` positions in cm,
     ``_m`` in mm, ``_rad`` in degrees, ``_scale`` as a factor; a list of errors by its largest magnitude;
     a ``perceived_<object>_xy`` as its offset from ``<object>_xy`` in mm; a perturbation
-    (:mod:`lfd_sim.tasks.perturbations`) as its size, direction and moment."""
+    (:mod:`lfd_sim.tasks.pushes`) as its size, direction and moment."""
     parts = []
     for key, value in condition.items():
         name = key.replace("_", " ")

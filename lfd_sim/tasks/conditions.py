@@ -5,7 +5,7 @@ range). A task draws one trial's *realised* values from the level with the trial
 (:meth:`lfd_sim.tasks.base.Task.vary`) and puts them into the trial's JSON condition, so a worker
 reproduces the trial from its spec alone. At ``nominal`` nothing is drawn and nothing is added: the
 conditions, and every record, are today's. The perturbation knobs (a push on the arm, the cup and bin
-moved while the trial runs: :mod:`lfd_sim.tasks.perturbations`) are drawn after all the others and
+moved while the trial runs: :mod:`lfd_sim.tasks.pushes`) are drawn after all the others and
 only where they are not 0, so ``realistic`` and ``hard`` draw what they drew before them.
 
 The played model is a copy of the task's compiled model with the realised values written into it
@@ -34,7 +34,7 @@ ARM_BODIES = ("link1", "link2", "link3", "link4", "link5", "finger_left", "finge
 class Level:
     """The conditions of a trial at reproduction time (all zero / 1.0: the nominal, ideal testbed).
 
-    The last four attributes are perturbations during a trial (`lfd_sim.tasks.perturbations`;
+    The last four attributes are perturbations during a trial (`lfd_sim.tasks.pushes`;
     0: none, and nothing drawn). A knob acts on the tasks that have what it changes: the object knobs on
     the tabletop tasks (grasp-and-empty, pick-and-place with and without the wall, peg-in-hole, two
     cups), the robot's knobs on every task; the figure eight and LASA writing have no objects.

@@ -19,14 +19,14 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.teach.hand import Perturbation
 
 
 @dataclass(frozen=True)
 class Profile:
     """One operator's skill. All ranges are half widths of uniform draws.
 
-    perturbation: timing and hand (:class:`~lfd_sim.teach.perturb.Perturbation`).
+    perturbation: timing and hand (:class:`~lfd_sim.teach.hand.Perturbation`).
     careful_hand: floor of the hand deviation's scale in the careful phases (descent, closing,
         lifting, pouring), where the scripted teacher uses 0-0.15 of the free-motion deviation.
     grasp_height_m, carry_height_m [m], pour_roll_rad [rad]: per-demonstration strategy about the

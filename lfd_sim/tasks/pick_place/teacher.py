@@ -1,14 +1,14 @@
 """Scripted kinesthetic teacher for pick and place: grasp the cup, set it down upright on the coaster.
 
-The grasp is grasp-empty's (:mod:`lfd_sim.teach.grasp_empty`): from the same start posture the teacher
+The grasp is grasp-empty's (:mod:`lfd_sim.tasks.grasp_empty.teacher`): from the same start posture the teacher
 comes down around the cup with the gripper horizontal, closes the fingers (the cup is then held by
 friction alone) and lifts it; it carries it on an arc about the base axis to above the coaster, lowers
 it until its bottom is :data:`PLACE_CLEARANCE` above the coaster's top, opens the fingers, rises clear
 of the rim and returns. Over a wall (``pick-place-wall``) it carries the cup with its bottom
 :data:`WALL_CLEARANCE` over the wall's top, and comes to the cup and leaves the coaster at that height too,
 so that the hand crosses the wall only high above it. The hand's way along the waypoints, its imperfections and the operators'
-profiles are grasp-empty's too (:func:`~lfd_sim.teach.grasp_empty.follow`,
-:func:`~lfd_sim.teach.grasp_empty.operator_pace`, :func:`~lfd_sim.teach.grasp_empty.profiled`).
+profiles are grasp-empty's too (:func:`~lfd_sim.tasks.grasp_empty.teacher.follow`,
+:func:`~lfd_sim.tasks.grasp_empty.teacher.operator_pace`, :func:`~lfd_sim.tasks.grasp_empty.teacher.profiled`).
 """
 
 from __future__ import annotations
@@ -22,15 +22,15 @@ from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, load_model
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.pick_place_scene import (COASTER_REGION, COASTER_TOP, CUP_REGION, SCENE, WALL_HEIGHT,
+from lfd_sim.tasks.pick_place.scene import (COASTER_REGION, COASTER_TOP, CUP_REGION, SCENE, WALL_HEIGHT,
                                             WALL_REGION, WALL_SCENE, Placement, check_placement, prepare_scene,
                                             sample_placement)
-from lfd_sim.tasks.pick_place_score import PlaceMonitor, PlaceScore, score
+from lfd_sim.tasks.pick_place.score import PlaceMonitor, PlaceScore, score
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.teach.grasp_empty import (ABOVE_HEIGHT, CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT,
+from lfd_sim.tasks.grasp_empty.teacher import (ABOVE_HEIGHT, CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT,
                                        OPEN_GAP, Waypoint, follow, motion_only, operator_pace, record_set,
                                        start_posture)
-from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.teach.hand import Perturbation
 from lfd_sim.teach.profiles import Profile, strategy
 
 PLACE_CLEARANCE = 0.002  # [m] the cup's bottom above the coaster's top when the fingers open
@@ -39,7 +39,7 @@ WALL_CLEARANCE = 0.04  # [m] the carried cup's bottom over the wall's top (as ov
 
 
 def carry_height(placement: Placement, grasp_height: float = GRASP_HEIGHT, carry: float = CARRY_HEIGHT) -> float:
-    """The tcp's height [m] while carrying: ``carry``, at least :data:`~lfd_sim.teach.grasp_empty.CARRY_CLEARANCE`
+    """The tcp's height [m] while carrying: ``carry``, at least :data:`~lfd_sim.tasks.grasp_empty.teacher.CARRY_CLEARANCE`
     over the grasp and, over a wall, high enough that the cup's bottom passes :data:`WALL_CLEARANCE` over it."""
     height = max(carry, grasp_height + CARRY_CLEARANCE)
     if placement.wall is not None:

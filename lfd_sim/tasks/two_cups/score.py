@@ -1,14 +1,14 @@
 """Two cups' score, from the simulated physical state only.
 
-Each cup is watched by grasp-empty's :class:`~lfd_sim.tasks.grasp_score.GraspMonitor` (held by both
+Each cup is watched by grasp-empty's :class:`~lfd_sim.tasks.grasp_empty.score.GraspMonitor` (held by both
 pads, how high, a drop before its own pour is over) and scored by grasp-empty's
-:func:`~lfd_sim.tasks.grasp_score.score` (its balls in the bin); :class:`CupsMonitor` adds what two cups
+:func:`~lfd_sim.tasks.grasp_empty.score.score` (its balls in the bin); :class:`CupsMonitor` adds what two cups
 bring: the cups touching each other, the arm striking a cup it is not at, and each cup's end state.
 The success rule, argued from the task and written here before any method was measured:
 
 * each cup, in either order, is grasp-empty's success: lifted (held by both pads, its bottom
-  :data:`~lfd_sim.tasks.grasp_score.LIFT_HEIGHT` above the table), held until its own pour is over
-  (else ``dropped``), and at least :data:`~lfd_sim.tasks.grasp_score.SUCCESS_FRACTION` of its own 12
+  :data:`~lfd_sim.tasks.grasp_empty.score.LIFT_HEIGHT` above the table), held until its own pour is over
+  (else ``dropped``), and at least :data:`~lfd_sim.tasks.grasp_empty.score.SUCCESS_FRACTION` of its own 12
   balls in the bin at the end (else ``slip`` or ``spill outside``). Either order: the goal is two empty
   cups; a person asked to empty both would not be faulted for starting with the other;
 * no ``collision``: the arm never struck the table nor pushed the bin along it (grasp-empty's rule, the
@@ -17,9 +17,9 @@ The success rule, argued from the task and written here before any method was me
   (the open fingers' outer faces lie within 6 cm of the tcp and a cup's rim within 3.3 cm of its axis,
   so such a touch is not the hand at the cup but the arm knocking it);
 * each cup is set back down: at the end no pad touches it (else ``not released``), it stands upright
-  (its axis within pick-place's :data:`~lfd_sim.tasks.pick_place_score.UPRIGHT_DEG`, else ``tipped over``)
-  and rests on the table (its lowest point within :data:`~lfd_sim.tasks.pick_place_score.REST_GAP` of
-  it, slower than :data:`~lfd_sim.tasks.pick_place_score.REST_SPEED`, else ``not resting``: a cup left
+  (its axis within pick-place's :data:`~lfd_sim.tasks.pick_place.score.UPRIGHT_DEG`, else ``tipped over``)
+  and rests on the table (its lowest point within :data:`~lfd_sim.tasks.pick_place.score.REST_GAP` of
+  it, slower than :data:`~lfd_sim.tasks.pick_place.score.REST_SPEED`, else ``not resting``: a cup left
   in the bin or on the other cup is not set down). Where on the table is not asked: the task is to empty
   the cups, and a cup set down upright is as good a few cm from where it stood.
 
@@ -40,10 +40,10 @@ import numpy as np
 
 from lfd_sim.sim.model import arm_index, body_id
 from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_scene import BALL_COUNT, CUP_BOTTOM_HALF, TRASH_INNER_HALF, SceneIds
-from lfd_sim.tasks.grasp_score import GraspMonitor, GraspScore, pads_touch, score as cup_score
-from lfd_sim.tasks.pick_place_score import REST_GAP, REST_SPEED, UPRIGHT_DEG
-from lfd_sim.tasks.two_cups_scene import BALLS, CUPS, Placement
+from lfd_sim.tasks.grasp_empty.scene import BALL_COUNT, CUP_BOTTOM_HALF, TRASH_INNER_HALF, SceneIds
+from lfd_sim.tasks.grasp_empty.score import GraspMonitor, GraspScore, pads_touch, score as cup_score
+from lfd_sim.tasks.pick_place.score import REST_GAP, REST_SPEED, UPRIGHT_DEG
+from lfd_sim.tasks.two_cups.scene import BALLS, CUPS, Placement
 
 AT_CUP_M = 0.10  # [m] an arm touch on a cup with the tcp farther than this from the cup's axis is a knock
 _FIRST = ("missed grasp", "dropped")  # a cup's failures before the collision's place in the order

@@ -1,8 +1,8 @@
 """Pick and place: grasp the cup, set it down upright on the coaster, let go and withdraw.
 
 :data:`TASK` is the registered task (``lfd_sim.tasks.get("pick-place")``). The scene and its placements
-are in :mod:`lfd_sim.tasks.pick_place_scene`, the score from the physical state in
-:mod:`lfd_sim.tasks.pick_place_score`, the teacher in :mod:`lfd_sim.teach.pick_place`. Its objects are
+are in :mod:`lfd_sim.tasks.pick_place.scene`, the score from the physical state in
+:mod:`lfd_sim.tasks.pick_place.score`, the teacher in :mod:`lfd_sim.tasks.pick_place.teacher`. Its objects are
 the cup and the coaster; a method that learns the end effector relative to each object (the thesis's
 ``full``) gets the coaster as the second frame, as grasp-empty's bin. :data:`WALL_TASK`
 (``pick-place-wall``) is the same with a wall between the two, whose top centre is a third frame.
@@ -17,19 +17,19 @@ import mujoco
 import numpy as np
 
 from lfd_sim.tasks.base import TrialResult
-from lfd_sim.tasks.pick_place_scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HALF_LENGTH, WALL_HEIGHT,
+from lfd_sim.tasks.pick_place.scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HALF_LENGTH, WALL_HEIGHT,
                                             WALL_REGIONS, WALL_SCENE, Placement, check_placement,
                                             condition_placement, placement_condition, placement_of, prepare_scene,
                                             trial_placements)
-from lfd_sim.tasks.pick_place_score import PlaceScore, PlaceScorer, score_record
-from lfd_sim.tasks.tabletop import TabletopTask
+from lfd_sim.tasks.pick_place.score import PlaceScore, PlaceScorer, score_record
+from lfd_sim.tasks.tabletop.task import TabletopTask
 
 
 class PickPlaceTask(TabletopTask):
     """Grasp the cup from its placement, put it down upright on the coaster at another, release, retreat.
 
     The trials share one set of demonstrations and are played at new placements drawn from the regions;
-    scored from the physical state (:func:`lfd_sim.tasks.pick_place_score.score`).
+    scored from the physical state (:func:`lfd_sim.tasks.pick_place.score.score`).
     """
 
     name = "pick-place"
@@ -43,7 +43,7 @@ class PickPlaceTask(TabletopTask):
     obstacles: tuple[str, ...] = ()  # bodies neither the arm nor the cup may touch
     wall = False  # a wall between the cup and the coaster
     push_window_s = (0.5, 13.0)  # [s] grasp-empty's: the approach, grasp, carry and set-down of the shortest demonstration
-    teacher_module = "lfd_sim.teach.pick_place"
+    teacher_module = "lfd_sim.tasks.pick_place.teacher"
     to_placement = staticmethod(condition_placement)
     to_condition = staticmethod(placement_condition)
     check_placement = staticmethod(check_placement)
@@ -78,15 +78,15 @@ class PickPlaceTask(TabletopTask):
 
     def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error of each object
-        and the cup's size, mass and friction (:func:`lfd_sim.tasks.grasp_conditions.draw_objects`; there is
+        and the cup's size, mass and friction (:func:`lfd_sim.tasks.tabletop.objects.draw_objects`; there is
         no bin to turn or scale)."""
-        from lfd_sim.tasks.grasp_conditions import draw_objects
+        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None)} if level is not None else out
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.grasp_conditions import OBJECT_KEYS, apply_objects
+        from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects
 
         model = super().play_model(condition)
         if any(k in condition for k in OBJECT_KEYS):
@@ -110,8 +110,8 @@ class PickPlaceTask(TabletopTask):
         score (the physics' verdict; the method's account of its plan beside it,
         :func:`lfd_sim.sim.plan.plan_fields`)."""
         from lfd_sim.sim.plan import plan_fields, servo_trajectory
-        from lfd_sim.tasks.perturbations import with_perturber
-        from lfd_sim.teach.pick_place import run_trial
+        from lfd_sim.tasks.pushes import with_perturber
+        from lfd_sim.tasks.pick_place.teacher import run_trial
 
         traj = servo_trajectory(plan)
         model = self.play_model(condition)

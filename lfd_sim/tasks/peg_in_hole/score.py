@@ -1,21 +1,21 @@
 """Peg in hole's score, from the simulated physical state only.
 
-:class:`PegMonitor` (:class:`~lfd_sim.tasks.carry_monitor.CarryMonitor`) watches a rollout at every recorded sample (the peg held by both pads, how high, a
+:class:`PegMonitor` (:class:`~lfd_sim.tasks.tabletop.carry.CarryMonitor`) watches a rollout at every recorded sample (the peg held by both pads, how high, a
 drop in the air, the arm on the table or on the block); :func:`score` reads the settled state. The
 success rule, argued from the task and written down before any method was measured:
 
-* the peg was picked up (held by both pads, its bottom :data:`~lfd_sim.tasks.grasp_score.LIFT_HEIGHT`
+* the peg was picked up (held by both pads, its bottom :data:`~lfd_sim.tasks.grasp_empty.score.LIFT_HEIGHT`
   above the table) and never left the grip in the air (``dropped``: its grasp point
-  :data:`~lfd_sim.tasks.grasp_score.DROP_DRIFT_M` from the tcp while its lowest point is more than
+  :data:`~lfd_sim.tasks.grasp_empty.score.DROP_DRIFT_M` from the tcp while its lowest point is more than
   :data:`DROP_FLOOR` above the table and it touches neither the table nor the block: let go above
   the block's top, a peg falls and is not inserted; a peg let go in the mouth drops into the hole,
   and one set down on the block's top that tips off it has not fallen from the grip: it is scored
   by where it ends);
-* the arm never struck the table (:data:`~lfd_sim.tasks.grasp_score.TABLE_FORCE_N`) nor touched the
+* the arm never struck the table (:data:`~lfd_sim.tasks.grasp_empty.score.TABLE_FORCE_N`) nor touched the
   block (``collision``): the fingers must stay above it; the peg itself may touch it, that is the task;
 * at the end the peg is released (no pad touches it): an assembly step leaves the part in place, and a
   peg that stays in the hole after the hand has withdrawn shows that the fit, not the grip, holds it;
-* and it is inserted: its bottom face's centre lies within :data:`~lfd_sim.tasks.peg_scene.HOLE_RADIUS`
+* and it is inserted: its bottom face's centre lies within :data:`~lfd_sim.tasks.peg_in_hole.scene.HOLE_RADIUS`
   of the hole's axis and at least :data:`INSERT_DEPTH` below the block's top face. 2 cm is half the
   hole's 4 cm depth: a peg that deep in a hole 4 mm wider than it stands in it (it can lean at most
   11 deg) and cannot be there by resting on the chamfer, whose bottom edge is 3 mm down.
@@ -33,9 +33,9 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.carry_monitor import CarryMonitor
-from lfd_sim.tasks.grasp_score import LIFT_HEIGHT, pads_touch
-from lfd_sim.tasks.peg_scene import BLOCK_HALF, BLOCK_TOP, HOLE_RADIUS, MOUTH_RADIUS, PEG_RADIUS
+from lfd_sim.tasks.tabletop.carry import CarryMonitor
+from lfd_sim.tasks.grasp_empty.score import LIFT_HEIGHT, pads_touch
+from lfd_sim.tasks.peg_in_hole.scene import BLOCK_HALF, BLOCK_TOP, HOLE_RADIUS, MOUTH_RADIUS, PEG_RADIUS
 
 INSERT_DEPTH = 0.02  # [m] the peg's bottom below the block's top face: inserted
 DROP_FLOOR = BLOCK_TOP + 0.01  # [m] a peg that leaves the grip with its bottom above this fell

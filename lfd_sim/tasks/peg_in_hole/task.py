@@ -1,8 +1,8 @@
 """Peg in hole: grasp the peg, carry it to the block, push it into the hole, let go and withdraw.
 
 :data:`TASK` is the registered task (``lfd_sim.tasks.get("peg-in-hole")``). The scene and its placements
-are in :mod:`lfd_sim.tasks.peg_scene`, the score from the physical state in :mod:`lfd_sim.tasks.peg_score`,
-the teacher in :mod:`lfd_sim.teach.peg_in_hole`. Its objects are the peg and the block; a method that
+are in :mod:`lfd_sim.tasks.peg_in_hole.scene`, the score from the physical state in :mod:`lfd_sim.tasks.peg_in_hole.score`,
+the teacher in :mod:`lfd_sim.tasks.peg_in_hole.teacher`. Its objects are the peg and the block; a method that
 learns the end effector relative to each object (the thesis's ``full``) gets the block's centre, the
 hole's axis, as the second frame, as pick-and-place's coaster. The hole is round: the block's yaw
 changes only its outline, which the fingers stay above, so a method is told positions only.
@@ -17,11 +17,11 @@ import mujoco
 import numpy as np
 
 from lfd_sim.tasks.base import TrialResult
-from lfd_sim.tasks.peg_scene import (FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
+from lfd_sim.tasks.peg_in_hole.scene import (FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
                                      condition_placement, placement_condition, placement_of, prepare_scene,
                                      trial_placements)
-from lfd_sim.tasks.peg_score import PegScore, PegScorer, score_record
-from lfd_sim.tasks.tabletop import TabletopTask
+from lfd_sim.tasks.peg_in_hole.score import PegScore, PegScorer, score_record
+from lfd_sim.tasks.tabletop.task import TabletopTask
 
 HELD = "peg"  # the body the gripper holds: the level's size, mass and friction knobs act on it
 
@@ -29,7 +29,7 @@ HELD = "peg"  # the body the gripper holds: the level's size, mass and friction 
 class PegInHoleTask(TabletopTask):
     """Grasp the peg from its placement, insert it into the hole of the block at another (placed and
     turned), release, retreat. The trials share one set of demonstrations and are played at new
-    placements drawn from the regions; scored from the physical state (:func:`lfd_sim.tasks.peg_score.score`)."""
+    placements drawn from the regions; scored from the physical state (:func:`lfd_sim.tasks.peg_in_hole.score.score`)."""
 
     name = "peg-in-hole"
     scene = SCENE
@@ -39,7 +39,7 @@ class PegInHoleTask(TabletopTask):
                      "peg_xy", "block_xy", "block_yaw_rad")
     regions = REGIONS
     episode_seconds = 25.0  # a demonstration lasts 14-18 s, then 1.5 s of settling (as pick-place)
-    teacher_module = "lfd_sim.teach.peg_in_hole"
+    teacher_module = "lfd_sim.tasks.peg_in_hole.teacher"
     to_placement = staticmethod(condition_placement)
     to_condition = staticmethod(placement_condition)
     check_placement = staticmethod(check_placement)
@@ -68,11 +68,11 @@ class PegInHoleTask(TabletopTask):
 
     def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error of each object,
-        the peg's mass and the pads' friction (:func:`lfd_sim.tasks.grasp_conditions.draw_objects`). The
+        the peg's mass and the pads' friction (:func:`lfd_sim.tasks.tabletop.objects.draw_objects`). The
         peg's diameter is not scaled: a peg is made to its hole's fit, and the level's 5-10% of a cup's
         size would be 1.5-3 mm of a 2 mm clearance. There is no bin to turn or scale; the block's yaw
         is drawn with its place at every level."""
-        from lfd_sim.tasks.grasp_conditions import draw_objects
+        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         if level is None:
@@ -80,7 +80,7 @@ class PegInHoleTask(TabletopTask):
         return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None, held=HELD, scale_size=False)}
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.grasp_conditions import apply_objects, object_keys
+        from lfd_sim.tasks.tabletop.objects import apply_objects, object_keys
 
         model = super().play_model(condition)
         if any(k in condition for k in object_keys(HELD)):
@@ -104,8 +104,8 @@ class PegInHoleTask(TabletopTask):
         score (the physics' verdict; the method's account of its plan beside it,
         :func:`lfd_sim.sim.plan.plan_fields`)."""
         from lfd_sim.sim.plan import plan_fields, servo_trajectory
-        from lfd_sim.tasks.perturbations import with_perturber
-        from lfd_sim.teach.peg_in_hole import run_trial
+        from lfd_sim.tasks.pushes import with_perturber
+        from lfd_sim.tasks.peg_in_hole.teacher import run_trial
 
         traj = servo_trajectory(plan)
         model = self.play_model(condition)

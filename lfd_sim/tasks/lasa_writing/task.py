@@ -1,9 +1,9 @@
 """The Katana writes a LASA shape: human handwriting as a task for the arm (issue 14, item 5).
 
 A shape of the LASA handwriting set is scaled into a 20 cm box in a vertical plane in front of the arm
-(:class:`~lfd_sim.teach.lasa_writing.WritingPlane`). A trial holds one of the shape's 7 human
+(:class:`~lfd_sim.tasks.lasa_writing.teacher.WritingPlane`). A trial holds one of the shape's 7 human
 demonstrations out: the arm is guided along the other 6 (the teacher,
-:mod:`lfd_sim.teach.lasa_writing`), a method learns from those recordings, and its plan is traced by the
+:mod:`lfd_sim.tasks.lasa_writing.teacher`), a method learns from those recordings, and its plan is traced by the
 arm under physics. The executed path, in the plane, is scored against the held-out human stroke and
 against the mean of the 6 it learned from, each by the RMS distance along the DTW alignment.
 
@@ -115,7 +115,7 @@ class LasaWritingTask(Task):
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
                        shape: str = "Angle", exclude: int | None = None, **teacher: Any) -> DemonstrationSet:
         """The arm guided along ``n`` of ``shape``'s human demonstrations (in order, skipping ``exclude``)."""
-        from lfd_sim.teach.lasa_writing import demonstrations
+        from lfd_sim.tasks.lasa_writing.teacher import demonstrations
 
         human = [k for k in range(N_HUMAN) if k != exclude][:n]
         if len(human) < n:
@@ -168,7 +168,7 @@ class LasaWritingTask(Task):
         """The held-out stroke, the six others (the bar a reproduction is held to, whatever number of them
         the method learned from), in the plane [m], and the plane (fitted to all seven, as the teacher's)."""
         from lfd_sim.datasets.lasa import load_shape
-        from lfd_sim.teach.lasa_writing import WritingPlane
+        from lfd_sim.tasks.lasa_writing.teacher import WritingPlane
 
         people = load_shape(condition["shape"])
         plane = WritingPlane().fit([np.asarray(d.joints) for d in people.demos])
@@ -181,7 +181,7 @@ class LasaWritingTask(Task):
         from lfd_sim.datasets.lasa import load_shape
         from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
         from lfd_sim.sim.model import home_qpos
-        from lfd_sim.teach.lasa_writing import GRIPPER_GAP
+        from lfd_sim.tasks.lasa_writing.teacher import GRIPPER_GAP
 
         _, _, plane = self.strokes(condition)
         first = plane.to_world(np.asarray(load_shape(condition["shape"]).demos[int(condition["held_out"])].joints[:1]))[0]

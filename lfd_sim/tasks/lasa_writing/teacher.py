@@ -22,7 +22,7 @@ from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import at_rest, play
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.teach.hand import Perturbation
 
 GRIPPER_GAP = 0.03  # [m] per finger, held open while writing
 START_HOLD = 0.3  # [s] at rest before the stroke

@@ -5,7 +5,7 @@
 the played model. The bin's inner half width the score uses comes from :func:`bin_inner_half`.
 :func:`draw_shifts` realises the perturbations of the objects during a trial (the cup moved before
 the grasp, the bin during the carry), which :class:`CupShift` and :class:`BinShift` apply
-(:mod:`lfd_sim.tasks.perturbations`).
+(:mod:`lfd_sim.tasks.pushes`).
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import numpy as np
 
 from lfd_sim.sim.model import arm_index, body_id, geom_id, resized
 from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_scene import CUP_BOTTOM_HALF, SceneIds
-from lfd_sim.tasks.grasp_score import LIFT_HEIGHT
+from lfd_sim.tasks.grasp_empty.scene import CUP_BOTTOM_HALF, SceneIds
+from lfd_sim.tasks.grasp_empty.score import LIFT_HEIGHT
 
 OBJECT_KEYS = ("perceived_cup_xy", "perceived_trash_xy", "trash_yaw_rad", "cup_size_scale", "bin_size_scale",
                "cup_mass_scale", "friction_scale")
@@ -129,7 +129,7 @@ def bin_inner_half(base: float, condition: dict[str, Any]) -> float:
     return base * float(condition.get("bin_size_scale", 1.0))
 
 
-# --- perturbations during a trial (lfd_sim.tasks.perturbations) --------------------------------------
+# --- perturbations during a trial (lfd_sim.tasks.pushes) --------------------------------------
 
 CUP_SHIFT_WINDOW = (0.5, 1.5)  # [s] on the approach: at realistic the earliest demonstrated descent starts at 1.37 s
 BIN_SHIFT_AFTER_LIFT = (0.0, 1.0)  # [s] after the cup is lifted: the lift ends and the carry (2.4 s nominal) begins
@@ -262,7 +262,7 @@ class BinShift:
 
 
 def shift_events(model: mujoco.MjModel, condition: dict[str, Any]) -> list[Any]:
-    """The condition's cup and bin moves as events (:class:`~lfd_sim.tasks.perturbations.Perturber`)."""
+    """The condition's cup and bin moves as events (:class:`~lfd_sim.tasks.pushes.Perturber`)."""
     out: list[Any] = []
     if "cup_shift_at_s" in condition:
         out.append(CupShift(model, condition))

@@ -1,15 +1,15 @@
 """Scripted kinesthetic teacher for two cups: empty cup a into the bin and set it down, then cup b.
 
-Each cup is grasp-empty's (:mod:`lfd_sim.teach.grasp_empty`): from above, the gripper horizontal, the
+Each cup is grasp-empty's (:mod:`lfd_sim.tasks.grasp_empty.teacher`): from above, the gripper horizontal, the
 hand comes down around the cup, closes (the cup is then held by friction alone), lifts it, carries it
 on an arc about the base axis to above the bin, rolls joint 5 to pour and rolls back
-(:func:`~lfd_sim.teach.grasp_empty.waypoints`, up to its return). Grasp-empty then carries the cup back
+(:func:`~lfd_sim.tasks.grasp_empty.teacher.waypoints`, up to its return). Grasp-empty then carries the cup back
 to the start; here the teacher carries it back over its own place, lowers it until its bottom is
-pick-place's :data:`~lfd_sim.teach.pick_place.PLACE_CLEARANCE` above the table, opens the fingers and
+pick-place's :data:`~lfd_sim.tasks.pick_place.teacher.PLACE_CLEARANCE` above the table, opens the fingers and
 rises to the carry height, from where it goes to the next cup; after the second it returns to the
 start, fingers open. The hand's way along the waypoints, its imperfections and the operators'
-profiles are grasp-empty's (:func:`~lfd_sim.teach.grasp_empty.follow`,
-:func:`~lfd_sim.teach.grasp_empty.operator_pace`, :func:`~lfd_sim.teach.grasp_empty.profiled`); an
+profiles are grasp-empty's (:func:`~lfd_sim.tasks.grasp_empty.teacher.follow`,
+:func:`~lfd_sim.tasks.grasp_empty.teacher.operator_pace`, :func:`~lfd_sim.tasks.grasp_empty.teacher.profiled`); an
 operator draws one strategy (grasp and carry heights, pour roll, oblique approach) for the whole
 demonstration, as one person keeps a habit from one cup to the next.
 """
@@ -25,16 +25,16 @@ from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, load_model
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.grasp_scene import TRASH_INNER_HALF
-from lfd_sim.tasks.two_cups_scene import (CUPS, REGIONS, SCENE, Placement, check_placement, prepare_scene,
+from lfd_sim.tasks.grasp_empty.scene import TRASH_INNER_HALF
+from lfd_sim.tasks.two_cups.scene import (CUPS, REGIONS, SCENE, Placement, check_placement, prepare_scene,
                                           sample_placement)
-from lfd_sim.tasks.two_cups_score import CupsMonitor, CupsScore, score
+from lfd_sim.tasks.two_cups.score import CupsMonitor, CupsScore, score
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.teach import grasp_empty
-from lfd_sim.teach.grasp_empty import (CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT, OPEN_GAP, POUR_ROLL,
+from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
+from lfd_sim.tasks.grasp_empty.teacher import (CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT, OPEN_GAP, POUR_ROLL,
                                        Waypoint, follow, motion_only, operator_pace, record_set, start_posture)
-from lfd_sim.teach.perturb import Perturbation
-from lfd_sim.teach.pick_place import PLACE_CLEARANCE
+from lfd_sim.teach.hand import Perturbation
+from lfd_sim.tasks.pick_place.teacher import PLACE_CLEARANCE
 from lfd_sim.teach.profiles import Profile, strategy
 
 FINAL_SETTLE = 1.5  # [s] after the motion, before the balls and the cups are scored (grasp-empty's)
@@ -59,7 +59,7 @@ def waypoints(start: np.ndarray, placement: Placement, grasp_height: float = GRA
               carry_height: float = CARRY_HEIGHT, pour_roll: float = POUR_ROLL,
               approach_m: float = 0.0) -> list[Waypoint]:
     """The task's waypoints with the given strategy (default: the proficient teacher's): for each cup
-    in :data:`~lfd_sim.tasks.two_cups_scene.CUPS` order grasp-empty's grasp, carry and pour, then
+    in :data:`~lfd_sim.tasks.two_cups.scene.CUPS` order grasp-empty's grasp, carry and pour, then
     :func:`set_down`; then back to ``start``. ``approach_m`` [m]: the point above each cup shifted
     across the radial direction (an oblique descent)."""
     out = [Waypoint(start, 0.0, OPEN_GAP, 0.0, 0.0)]

@@ -1,9 +1,9 @@
 """The pick-and-place scene: the cup (no balls) and the coaster it is set down on, where they may stand.
 
 The placement regions, a trial's placement and how it is set in the model, and the new placements a
-trial is played at (never near a demonstrated one). The score is in :mod:`lfd_sim.tasks.pick_place_score`,
-the task in :mod:`lfd_sim.tasks.pick_place`. The cup, its regions and its side grasp are grasp-empty's
-(:mod:`lfd_sim.tasks.grasp_scene`).
+trial is played at (never near a demonstrated one). The score is in :mod:`lfd_sim.tasks.pick_place.score`,
+the task in :mod:`lfd_sim.tasks.pick_place.task`. The cup, its regions and its side grasp are grasp-empty's
+(:mod:`lfd_sim.tasks.grasp_empty.scene`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id, geom_id, resized
-from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
+from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
 
 SCENE = "cup_coaster"
 WALL_SCENE = "cup_coaster_wall"  # the same scene with a wall between the cup and the coaster
@@ -114,8 +114,8 @@ def placement_of(demo: Any) -> Placement:
 
 def trial_placements(n: int, seed: int, demos: Any, wall: bool = False) -> list[Placement]:
     """New placements drawn from the regions, trial i from its own child of SeedSequence([seed, 1]);
-    a draw whose cup or coaster lies within :data:`~lfd_sim.tasks.grasp_scene.NOVELTY` of a demonstrated
-    one is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`)."""
+    a draw whose cup or coaster lies within :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY` of a demonstrated
+    one is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`)."""
     used = [placement_of(d) for d in novelty_reference(demos)]
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):

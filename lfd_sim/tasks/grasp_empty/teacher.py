@@ -20,13 +20,13 @@ from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model, model_path
 from lfd_sim.sim.native import play_native
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.grasp_scene import (CUP_REGION, TRASH_INNER_HALF, TRASH_REGION, Placement, check_placement,
+from lfd_sim.tasks.grasp_empty.scene import (CUP_REGION, TRASH_INNER_HALF, TRASH_REGION, Placement, check_placement,
                                        place_objects, sample_placement)
-from lfd_sim.tasks.grasp_score import PROBES, GraspMonitor, GraspScore, native_ready, score
+from lfd_sim.tasks.grasp_empty.score import PROBES, GraspMonitor, GraspScore, native_ready, score
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.core.parallel import call, parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
-from lfd_sim.teach.perturb import Perturbation, min_jerk, smooth_noise, time_warp
+from lfd_sim.teach.hand import Perturbation, min_jerk, smooth_noise, time_warp
 from lfd_sim.teach.profiles import Profile, operator_bias, operators, strategy
 
 GRASP_HEIGHT = 0.05  # [m] tcp above the table when closing on the cup (cup is 9 cm tall)

@@ -12,7 +12,7 @@ into the trial's record beside the drawn values.
 
 The push is the arm's and every task's: a horizontal force on the wrist body (:data:`WRIST_BODY`)
 through MuJoCo's ``xfrc_applied`` (applied at the body's centre of mass), the servos resisting it as
-physics. The objects' perturbations are grasp-and-empty's (:mod:`lfd_sim.tasks.grasp_conditions`).
+physics. The objects' perturbations are grasp-and-empty's (:mod:`lfd_sim.tasks.tabletop.objects`).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 The placement regions and why they are where they are, a trial's placement and how it is set in the
 model, and the new placements a trial is played at (never near a demonstrated one). The score is in
-:mod:`lfd_sim.tasks.two_cups_score`, the task in :mod:`lfd_sim.tasks.two_cups`. Each cup, its balls, its
-side grasp and the bin are grasp-empty's (:mod:`lfd_sim.tasks.grasp_scene`).
+:mod:`lfd_sim.tasks.two_cups.score`, the task in :mod:`lfd_sim.tasks.two_cups.task`. Each cup, its balls, its
+side grasp and the bin are grasp-empty's (:mod:`lfd_sim.tasks.grasp_empty.scene`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_scene import (NOVELTY, Placement as CupPlacement, Region, SceneIds, novel_draw,
+from lfd_sim.tasks.grasp_empty.scene import (NOVELTY, Placement as CupPlacement, Region, SceneIds, novel_draw,
                                        novelty_reference, place_cup)
 
 SCENE = "two_cups"
@@ -92,8 +92,8 @@ def placement_of(demo: Any) -> Placement:
 
 def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
     """New placements drawn from the regions, trial i from its own child of SeedSequence([seed, 1]);
-    a draw with any object within :data:`~lfd_sim.tasks.grasp_scene.NOVELTY` of where it stood in a
-    demonstration is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`)."""
+    a draw with any object within :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY` of where it stood in a
+    demonstration is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`)."""
     used = [placement_of(d) for d in novelty_reference(demos)]
     out = []
     for child in np.random.SeedSequence([seed, 1]).spawn(n):
@@ -106,7 +106,7 @@ def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
 
 def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
     """Put each cup with its balls (turned so a stave faces each finger pad:
-    :func:`~lfd_sim.tasks.grasp_scene.place_cup`, as grasp-empty's) and the bin at ``placement``."""
+    :func:`~lfd_sim.tasks.grasp_empty.scene.place_cup`, as grasp-empty's) and the bin at ``placement``."""
     for name in CUPS:
         place_cup(model, data, SceneIds.of(model, name, BALLS[name]), getattr(placement, f"{name}_xy"))
     model.body_pos[body_id(model, "trash")] = [placement.trash_xy[0], placement.trash_xy[1], 0.0]

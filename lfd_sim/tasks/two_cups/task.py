@@ -3,8 +3,8 @@
 :data:`TASK` is the registered task (``lfd_sim.tasks.get("two-cups")``): a sequence of sub-goals over
 one long demonstration, with three object frames (``cup_a``, ``cup_b``, ``trash``) whose relevance
 switches twice: cup a, then the bin, then cup a again to set it down, then cup b, the bin and cup b.
-The scene and its placements are in :mod:`lfd_sim.tasks.two_cups_scene`, the score from the physical
-state in :mod:`lfd_sim.tasks.two_cups_score`, the teacher in :mod:`lfd_sim.teach.two_cups`. Each cup, the
+The scene and its placements are in :mod:`lfd_sim.tasks.two_cups.scene`, the score from the physical
+state in :mod:`lfd_sim.tasks.two_cups.score`, the teacher in :mod:`lfd_sim.tasks.two_cups.teacher`. Each cup, the
 bin, the levels' object knobs and the teacher's profiles are grasp-empty's.
 """
 
@@ -17,17 +17,17 @@ import mujoco
 import numpy as np
 
 from lfd_sim.tasks.base import TrialResult
-from lfd_sim.tasks.grasp_scene import BALL_COUNT, TRASH_INNER_HALF
-from lfd_sim.tasks.two_cups_scene import (CUPS, FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
+from lfd_sim.tasks.grasp_empty.scene import BALL_COUNT, TRASH_INNER_HALF
+from lfd_sim.tasks.two_cups.scene import (CUPS, FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
                                           condition_placement, placement_condition, placement_of, prepare_scene,
                                           trial_placements)
-from lfd_sim.tasks.tabletop import TabletopTask
-from lfd_sim.tasks.two_cups_score import RECORD_FIELDS, CupsScore, CupsScorer, score_record
+from lfd_sim.tasks.tabletop.task import TabletopTask
+from lfd_sim.tasks.two_cups.score import RECORD_FIELDS, CupsScore, CupsScorer, score_record
 
 
 class TwoCupsTask(TabletopTask):
     """Empty both cups into the bin, each set back down upright; played at new placements drawn from
-    the regions, scored from the physical state (:func:`lfd_sim.tasks.two_cups_score.score`)."""
+    the regions, scored from the physical state (:func:`lfd_sim.tasks.two_cups.score.score`)."""
 
     name = "two-cups"
     scene = SCENE
@@ -37,7 +37,7 @@ class TwoCupsTask(TabletopTask):
     regions = REGIONS
     episode_seconds = 50.0  # a demonstration lasts 38-46 s, then 1.5 s of settling
     push_window_s = (0.5, 36.0)  # [s] the shortest demonstration's motion, both cups
-    teacher_module = "lfd_sim.teach.two_cups"
+    teacher_module = "lfd_sim.tasks.two_cups.teacher"
     to_placement = staticmethod(condition_placement)
     to_condition = staticmethod(placement_condition)
     check_placement = staticmethod(check_placement)
@@ -46,7 +46,7 @@ class TwoCupsTask(TabletopTask):
 
     # --- the scene and trials --------------------------------------------------------------------
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> CupsScorer:
-        from lfd_sim.tasks.grasp_conditions import bin_inner_half
+        from lfd_sim.tasks.tabletop.objects import bin_inner_half
 
         return CupsScorer(model, condition_placement(condition), bin_inner_half(TRASH_INNER_HALF, condition))
 
@@ -61,17 +61,17 @@ class TwoCupsTask(TabletopTask):
 
     def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The arm's calibration and dynamics (:meth:`Task.vary`), then grasp-empty's object knobs
-        (:func:`lfd_sim.tasks.grasp_conditions.draw_objects`): the perception error of each cup and of the
+        (:func:`lfd_sim.tasks.tabletop.objects.draw_objects`): the perception error of each cup and of the
         bin, the bin's yaw (clear of both cups) and size, and one size, mass and friction for both cups
         (a set of the same cups). The levels' moves of a cup and of the bin during a trial are
         grasp-empty's alone; here a level pushes the wrist only (:meth:`Task.perturb`)."""
-        from lfd_sim.tasks.grasp_conditions import draw_objects
+        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng, self.objects, cups=CUPS)} if level is not None else out
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.grasp_conditions import OBJECT_KEYS, apply_objects
+        from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects
 
         model = super().play_model(condition)
         if any(k in condition for k in OBJECT_KEYS):
@@ -99,9 +99,9 @@ class TwoCupsTask(TabletopTask):
         """Place the objects, play the plan through the servos, settle, score (the physics' verdict; the
         method's account of its plan beside it, :func:`lfd_sim.sim.plan.plan_fields`)."""
         from lfd_sim.sim.plan import plan_fields, servo_trajectory
-        from lfd_sim.tasks.grasp_conditions import bin_inner_half
-        from lfd_sim.tasks.perturbations import with_perturber
-        from lfd_sim.teach.two_cups import run_trial
+        from lfd_sim.tasks.tabletop.objects import bin_inner_half
+        from lfd_sim.tasks.pushes import with_perturber
+        from lfd_sim.tasks.two_cups.teacher import run_trial
 
         traj = servo_trajectory(plan)
         model = self.play_model(condition)
@@ -119,7 +119,7 @@ class TwoCupsTask(TabletopTask):
         return {**scored, **_realised(condition)}
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
-        from lfd_sim.tasks.grasp_score import GraspScore
+        from lfd_sim.tasks.grasp_empty.score import GraspScore
 
         p = condition_placement(condition)
         trash = (float(p.trash_xy[0]), float(p.trash_xy[1]))

@@ -46,7 +46,7 @@ class TabletopTask(Task):
 
     def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
         """The teacher's nominal start posture (0.53 m out, 0.25 m up), fingers open."""
-        from lfd_sim.teach.grasp_empty import OPEN_GAP, start_posture
+        from lfd_sim.tasks.grasp_empty.teacher import OPEN_GAP, start_posture
 
         return start_posture(self.kinematics(), None)[0], OPEN_GAP
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from lfd_sim.sim.model import arm_index, body_id, geom_id
 from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_score import DROP_DRIFT_M, LIFT_HEIGHT, TABLE_FORCE_N, pads_touch
+from lfd_sim.tasks.grasp_empty.score import DROP_DRIFT_M, LIFT_HEIGHT, TABLE_FORCE_N, pads_touch
 
 
 class CarryMonitor:

@@ -2,7 +2,7 @@
 
 The documented placement regions, a trial's placement and how it is set in the model, and the new
 placements a trial is played at (never near a demonstrated one). Scoring is in
-:mod:`lfd_sim.tasks.grasp_score`, the task in :mod:`lfd_sim.tasks.grasp_empty`.
+:mod:`lfd_sim.tasks.grasp_empty.score`, the task in :mod:`lfd_sim.tasks.grasp_empty.task`.
 """
 
 from __future__ import annotations
@@ -175,7 +175,7 @@ def novel_draw(draw: Callable[[], Any], is_novel: Callable[[Any], bool], used: i
             return p
     raise InputError(f"no new placement {100 * NOVELTY:.0f} cm from each of the {used} demonstrated ones in "
                      f"{MAX_REDRAWS} draws: they cover the regions (the novelty rule keeps a placement new to a "
-                     f"set's first {NOVELTY_DEMOS} demonstrations, lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS; "
+                     f"set's first {NOVELTY_DEMOS} demonstrations, lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS; "
                      f"evaluate on placements of your own instead: Task.condition_at)")
 
 

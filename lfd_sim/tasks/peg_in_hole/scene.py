@@ -1,9 +1,9 @@
 """The peg-in-hole scene: the peg, the block with its hole, where they may stand and how the block turns.
 
 The placement regions, a trial's placement and how it is set in the model, and the new placements a
-trial is played at (never near a demonstrated one). The score is in :mod:`lfd_sim.tasks.peg_score`, the
-task in :mod:`lfd_sim.tasks.peg_in_hole`. The peg stands in grasp-empty's cup region and is picked with
-its side grasp; the block stands in pick-and-place's coaster region (:mod:`lfd_sim.tasks.pick_place_scene`).
+trial is played at (never near a demonstrated one). The score is in :mod:`lfd_sim.tasks.peg_in_hole.score`, the
+task in :mod:`lfd_sim.tasks.peg_in_hole.task`. The peg stands in grasp-empty's cup region and is picked with
+its side grasp; the block stands in pick-and-place's coaster region (:mod:`lfd_sim.tasks.pick_place.scene`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
-from lfd_sim.tasks.pick_place_scene import COASTER_REGION
+from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
+from lfd_sim.tasks.pick_place.scene import COASTER_REGION
 
 SCENE = "peg_hole"
 PEG_RADIUS = 0.015  # [m] a peg 30 mm across (peg_hole.xml)
@@ -114,8 +114,8 @@ def placement_of(demo: Any) -> Placement:
 
 def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
     """New placements drawn from the regions, trial i from its own child of SeedSequence([seed, 1]);
-    a draw whose peg or block lies within :data:`~lfd_sim.tasks.grasp_scene.NOVELTY` of a demonstrated
-    one is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_scene.NOVELTY_DEMOS`; the yaw
+    a draw whose peg or block lies within :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY` of a demonstrated
+    one is redrawn (grasp-empty's novelty rule, :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`; the yaw
     is drawn anew with every draw)."""
     used = [placement_of(d) for d in novelty_reference(demos)]
     out = []

@@ -1,6 +1,6 @@
 """Scripted kinesthetic teacher for peg in hole: grasp the peg, carry it to the block, insert it, let go.
 
-The grasp is grasp-empty's (:mod:`lfd_sim.teach.grasp_empty`): from the same start posture the teacher
+The grasp is grasp-empty's (:mod:`lfd_sim.tasks.grasp_empty.teacher`): from the same start posture the teacher
 comes down around the peg with the gripper horizontal and radial, closes the fingers (the peg is then
 held by friction alone) and lifts it; it carries it on an arc about the base axis to above the hole,
 lowers it until its bottom is :data:`MOUTH_CLEARANCE` above the block's top, then slowly pushes it in
@@ -8,8 +8,8 @@ until its bottom is :data:`BOTTOM_CLEARANCE` above the table or the fingers come
 over the block's top (whichever is higher), opens the fingers, rises clear of the peg's top and returns.
 The teacher does not turn the hand with the block: the hole is round. The hand's way along the
 waypoints, its imperfections and the operators' profiles are grasp-empty's
-(:func:`~lfd_sim.teach.grasp_empty.follow`, :func:`~lfd_sim.teach.grasp_empty.operator_pace`,
-:func:`~lfd_sim.teach.grasp_empty.profiled`).
+(:func:`~lfd_sim.tasks.grasp_empty.teacher.follow`, :func:`~lfd_sim.tasks.grasp_empty.teacher.operator_pace`,
+:func:`~lfd_sim.tasks.grasp_empty.teacher.profiled`).
 """
 
 from __future__ import annotations
@@ -23,14 +23,14 @@ from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, load_model
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.grasp_scene import Region
-from lfd_sim.tasks.peg_scene import (BLOCK_REGION, BLOCK_TOP, PEG_LENGTH, PEG_REGION, SCENE, Placement,
+from lfd_sim.tasks.grasp_empty.scene import Region
+from lfd_sim.tasks.peg_in_hole.scene import (BLOCK_REGION, BLOCK_TOP, PEG_LENGTH, PEG_REGION, SCENE, Placement,
                                      check_placement, prepare_scene, sample_placement)
-from lfd_sim.tasks.peg_score import PegMonitor, PegScore, score
+from lfd_sim.tasks.peg_in_hole.score import PegMonitor, PegScore, score
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.teach.grasp_empty import (CARRY_HEIGHT, CLOSED_GAP, OPEN_GAP, Waypoint, follow, motion_only, operator_pace,
+from lfd_sim.tasks.grasp_empty.teacher import (CARRY_HEIGHT, CLOSED_GAP, OPEN_GAP, Waypoint, follow, motion_only, operator_pace,
                                        record_set, start_posture)
-from lfd_sim.teach.perturb import Perturbation
+from lfd_sim.teach.hand import Perturbation
 from lfd_sim.teach.profiles import Profile, strategy
 
 GRASP_HEIGHT = 0.07  # [m] tcp above the table when closing on the peg: 7 cm up its 10 cm, the pads 5.8-8.2 cm

@@ -200,7 +200,7 @@ class FigureEightTask(Task):
 
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
                        **teacher: Any) -> DemonstrationSet:
-        from lfd_sim.teach.figure_eight import demonstrations
+        from lfd_sim.tasks.figure_eight.teacher import demonstrations
 
         return demonstrations(n, seed=seed, task=self.curve, progress=progress, **teacher)
 
@@ -274,7 +274,7 @@ class FigureEightTask(Task):
 
     def start(self, condition: Condition) -> tuple[np.ndarray, float]:
         """The teacher's start: the TCP at the curve's start, gripper horizontal, fingers as drawn."""
-        from lfd_sim.teach.figure_eight import GRIPPER_GAP, start_posture
+        from lfd_sim.tasks.figure_eight.teacher import GRIPPER_GAP, start_posture
 
         return start_posture(self.kinematics(), self.curve), GRIPPER_GAP
 

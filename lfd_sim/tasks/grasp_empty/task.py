@@ -2,8 +2,8 @@
 
 :data:`TASK` is the registered task (``lfd_sim.tasks.get("grasp-empty")``): the teacher hook, the
 trials' conditions and their playback. The scene and its placements are in
-:mod:`lfd_sim.tasks.grasp_scene`, the score from the physical state in :mod:`lfd_sim.tasks.grasp_score`;
-their public names are imported here too, so ``lfd_sim.tasks.grasp_empty`` stays the one place to look.
+:mod:`lfd_sim.tasks.grasp_empty.scene`, the score from the physical state in :mod:`lfd_sim.tasks.grasp_empty.score`;
+their public names are imported here too, so ``lfd_sim.tasks.grasp_empty.task`` stays the one place to look.
 """
 
 from __future__ import annotations
@@ -13,14 +13,14 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.grasp_scene import (BALL_COUNT, CUP_BOTTOM_HALF, CUP_REGION, FIXED_PLACEMENT, NOVELTY,  # noqa: F401
+from lfd_sim.tasks.grasp_empty.scene import (BALL_COUNT, CUP_BOTTOM_HALF, CUP_REGION, FIXED_PLACEMENT, NOVELTY,  # noqa: F401
                                        TRASH_INNER_HALF, TRASH_REGION, TRASH_WALL_HEIGHT, Placement, Region,
                                        SceneIds, check_placement, condition_placement, place_objects,
                                        placement_condition, placement_of, sample_placement, trial_placements)
-from lfd_sim.tasks.grasp_score import (BIN_MASS_KG, BIN_SLIDE_LIMIT_M, BIN_TABLE_FRICTION, DROP_DRIFT_M,  # noqa: F401
+from lfd_sim.tasks.grasp_empty.score import (BIN_MASS_KG, BIN_SLIDE_LIMIT_M, BIN_TABLE_FRICTION, DROP_DRIFT_M,  # noqa: F401
                                        LIFT_HEIGHT, POUR_ROLL_START, SUCCESS_FRACTION, TABLE_FORCE_N, GraspMonitor,
                                        GraspScore, GraspScorer, balls_in_trash, score, score_record)
-from lfd_sim.tasks.tabletop import TabletopTask
+from lfd_sim.tasks.tabletop.task import TabletopTask
 
 
 # --- the registered task ---------------------------------------------------------------------------
@@ -40,19 +40,19 @@ class GraspEmptyTask(TabletopTask):
                      "max_bin_force_n", "max_table_force_n", "cup_xy", "trash_xy")
     regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
     episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling
-    teacher_module = "lfd_sim.teach.grasp_empty"
+    teacher_module = "lfd_sim.tasks.grasp_empty.teacher"
     to_placement = staticmethod(condition_placement)
     to_condition = staticmethod(placement_condition)
     check_placement = staticmethod(check_placement)
     fixed_placement = FIXED_PLACEMENT
 
     def prepare_scene(self, model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
-        from lfd_sim.teach.grasp_empty import prepare_scene
+        from lfd_sim.tasks.grasp_empty.teacher import prepare_scene
 
         prepare_scene(model, data, placement)
 
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> GraspScorer:
-        from lfd_sim.tasks.grasp_conditions import bin_inner_half
+        from lfd_sim.tasks.tabletop.objects import bin_inner_half
 
         return GraspScorer(model, condition_placement(condition), bin_inner_half(TRASH_INNER_HALF, condition))
 
@@ -68,8 +68,8 @@ class GraspEmptyTask(TabletopTask):
 
     def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error and the
-        objects' yaw, sizes, mass and friction (:func:`lfd_sim.tasks.grasp_conditions.draw_objects`)."""
-        from lfd_sim.tasks.grasp_conditions import draw_objects
+        objects' yaw, sizes, mass and friction (:func:`lfd_sim.tasks.tabletop.objects.draw_objects`)."""
+        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng)} if level is not None else out
@@ -78,23 +78,23 @@ class GraspEmptyTask(TabletopTask):
 
     def perturb(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The push on the wrist (:meth:`Task.perturb`), then the cup moved before the grasp and the bin
-        during the carry (:func:`lfd_sim.tasks.grasp_conditions.draw_shifts`)."""
-        from lfd_sim.tasks.grasp_conditions import draw_shifts
+        during the carry (:func:`lfd_sim.tasks.tabletop.objects.draw_shifts`)."""
+        from lfd_sim.tasks.tabletop.objects import draw_shifts
 
         out = super().perturb(condition, level, rng)
         return {**out, **draw_shifts(level, out, rng)} if level is not None else out
 
     def perturber(self, model: mujoco.MjModel, condition: dict[str, Any]) -> Any:
         """The push (:meth:`Task.perturber`), the cup's and the bin's moves
-        (:class:`~lfd_sim.tasks.grasp_conditions.CupShift`, :class:`~lfd_sim.tasks.grasp_conditions.BinShift`)."""
-        from lfd_sim.tasks.grasp_conditions import shift_events
-        from lfd_sim.tasks.perturbations import Perturber, push_events
+        (:class:`~lfd_sim.tasks.tabletop.objects.CupShift`, :class:`~lfd_sim.tasks.tabletop.objects.BinShift`)."""
+        from lfd_sim.tasks.tabletop.objects import shift_events
+        from lfd_sim.tasks.pushes import Perturber, push_events
 
         events = [*push_events(model, condition), *shift_events(model, condition)]
         return Perturber(events) if events else None
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.grasp_conditions import OBJECT_KEYS, apply_objects
+        from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects
 
         model = super().play_model(condition)
         if "bin_shift_m" in condition and model is self.model():  # the trial moves the bin in its own model
@@ -127,11 +127,11 @@ class GraspEmptyTask(TabletopTask):
         a joint limit) is kept beside it as ``method_note`` (:func:`lfd_sim.sim.plan.plan_fields`)."""
         from lfd_sim.sim.plan import plan_fields, servo_trajectory
         from lfd_sim.tasks.base import TrialResult
-        from lfd_sim.teach.grasp_empty import run_trial
+        from lfd_sim.tasks.grasp_empty.teacher import run_trial
 
-        from lfd_sim.tasks.grasp_conditions import bin_inner_half
+        from lfd_sim.tasks.tabletop.objects import bin_inner_half
 
-        from lfd_sim.tasks.perturbations import with_perturber
+        from lfd_sim.tasks.pushes import with_perturber
 
         traj = servo_trajectory(plan)
         model = self.play_model(condition)

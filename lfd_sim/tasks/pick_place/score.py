@@ -1,15 +1,15 @@
 """Pick and place's score, from the simulated physical state only.
 
-:class:`PlaceMonitor` (:class:`~lfd_sim.tasks.carry_monitor.CarryMonitor`) watches a rollout at every recorded sample (the cup held by both pads, how high,
+:class:`PlaceMonitor` (:class:`~lfd_sim.tasks.tabletop.carry.CarryMonitor`) watches a rollout at every recorded sample (the cup held by both pads, how high,
 a drop in the air, the arm on the table or on an object it must not touch); :func:`score` reads the
 settled state. The success rule, argued from the task before any method was measured:
 
 * the cup was picked up (held by both pads, its bottom :data:`LIFT_HEIGHT` above the table) and never
-  left the grip in the air (``dropped``: its grasp point :data:`~lfd_sim.tasks.grasp_score.DROP_DRIFT_M`
+  left the grip in the air (``dropped``: its grasp point :data:`~lfd_sim.tasks.grasp_empty.score.DROP_DRIFT_M`
   from the tcp while its bottom is more than :data:`DROP_FLOOR` above the table and it touches neither
   the table nor the coaster: a cup pushed in the grip as it is set down on the coaster's edge has not
   fallen, and what it does next is scored from where it ends);
-* the arm never struck the table (:data:`~lfd_sim.tasks.grasp_score.TABLE_FORCE_N`) nor touched an
+* the arm never struck the table (:data:`~lfd_sim.tasks.grasp_empty.score.TABLE_FORCE_N`) nor touched an
   object that is not to be held (the coaster; the wall, which the cup must not touch either):
   ``collision``;
 * at the end the cup is released (no pad touches it), upright (its axis within :data:`UPRIGHT_DEG`
@@ -30,10 +30,10 @@ import mujoco
 import numpy as np
 
 from lfd_sim.sim.model import geom_id
-from lfd_sim.tasks.carry_monitor import CarryMonitor
-from lfd_sim.tasks.grasp_scene import CUP_BOTTOM_HALF
-from lfd_sim.tasks.grasp_score import LIFT_HEIGHT, pads_touch
-from lfd_sim.tasks.pick_place_scene import COASTER_TOP
+from lfd_sim.tasks.tabletop.carry import CarryMonitor
+from lfd_sim.tasks.grasp_empty.scene import CUP_BOTTOM_HALF
+from lfd_sim.tasks.grasp_empty.score import LIFT_HEIGHT, pads_touch
+from lfd_sim.tasks.pick_place.scene import COASTER_TOP
 
 UPRIGHT_DEG = 10.0  # [deg] largest tilt of a cup set down upright
 TARGET_RADIUS = 0.015  # [m] the cup's base centre from the coaster's centre

@@ -1,0 +1,9 @@
+"""Grasp the cup and set it down on the coaster, with or without a wall between.
+
+One package per task: its registry entry names ``task:TASK``; the scene's MJCF is in ``lfd_sim/assets/``.
+
+- ``task``: the registered tasks (``TASK`` and ``WALL_TASK``).
+- ``scene``: the cup, the coaster, the wall and their placements.
+- ``score``: success read from the physical state.
+- ``teacher``: the scripted operator and the trial's rollout.
+"""
