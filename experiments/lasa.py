@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
         raise CliError(f"--workers >= 1 and --seed >= 0 expected, got {args.workers}, {args.seed}")
     out = prepare_out_dir(args.out)
     from lfd_sim.core.atomic import atomic_path, atomic_write_text
-    from lfd_sim.eval.lasa import markdown_table, plot_calibration, plot_grid, run_lasa
+    from lfd_sim.studies.lasa import markdown_table, plot_calibration, plot_grid, run_lasa
 
     start = time.perf_counter()
     result = run_lasa(args.shapes, args.methods, seed=args.seed, workers=args.workers)

@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     add_debug_flag(parser)
     args = parser.parse_args(argv)
     from lfd_sim import tasks
-    from lfd_sim.eval.experiment import run_figure_eight, run_grasp_empty
+    from lfd_sim.studies.experiment import run_figure_eight, run_grasp_empty
 
     work = ROOT / "results" / "readme"
     run_figure_eight(tasks.get("figure-eight"), work / "figure_eight", seed=0)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from lfd_sim.core.versions import VERSION
 from lfd_sim.core.gl import physics_only  # noqa: F401  (public: a run without pictures loads no GL)
 from lfd_sim.core.errors import (
     ControllerError,
@@ -27,7 +28,7 @@ from lfd_sim.core.errors import (
     SimulationDiverged,
 )
 
-__version__ = "0.1.0"
+__version__ = VERSION
 
 # public name -> module that defines it
 _LAZY = {

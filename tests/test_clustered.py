@@ -1,4 +1,4 @@
-"""Rates over demonstration sets (lfd_sim.eval.clustered): intervals that know the sets, stratified tests.
+"""Rates over demonstration sets (lfd_sim.stats.clustered): intervals that know the sets, stratified tests.
 
 References: statsmodels' Clopper-Pearson and Mantel-Haenszel, scipy's t-test; coverage by simulation.
 """
@@ -11,10 +11,10 @@ from statsmodels.stats.contingency_tables import StratifiedTable
 from statsmodels.stats.proportion import proportion_confint
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.clustered import (_cmh_p_many, draw_set_rates, between_set_sd, cluster_variance, clustered_interval,
+from lfd_sim.stats.clustered import (_cmh_p_many, draw_set_rates, between_set_sd, cluster_variance, clustered_interval,
                                     cmh_test, power, set_t_test)
 from lfd_sim.eval.report import method_summary
-from lfd_sim.eval.stats import wilson_interval
+from lfd_sim.stats.proportions import wilson_interval
 
 
 def test_one_set_is_clopper_pearson_and_equal_sets_cost_only_the_degrees_of_freedom():

@@ -125,7 +125,7 @@ def test_figure_eight_gets_calibration_and_dynamics_but_no_perception():
 
 
 def test_timing_score_finds_a_constant_shift():
-    from lfd_sim.tasks.figure_eight.task import FigureEight, timing_score
+    from lfd_sim.tasks.figure_eight.score import FigureEight, timing_score
 
     curve = FigureEight()
     t = np.arange(0.0, 8.0, 0.01)

@@ -1,4 +1,4 @@
-"""The data-efficiency study (lfd_sim.eval.data_efficiency, experiments/data_efficiency.py)."""
+"""The data-efficiency study (lfd_sim.studies.data_efficiency, experiments/data_efficiency.py)."""
 
 import json
 import shutil
@@ -9,7 +9,7 @@ import pytest
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
-from lfd_sim.eval.data_efficiency import Study, cannot_learn, markdown, plot, run_study
+from lfd_sim.studies.data_efficiency import Study, cannot_learn, markdown, plot, run_study
 from lfd_sim.tasks.conditions import level
 from lfd_sim.tasks.grasp_empty.scene import MAX_REDRAWS, novel_draw
 

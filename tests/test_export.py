@@ -11,7 +11,7 @@ from lfd_sim.data.demofile import ARRAY_FIELDS, demo_arrays, load_demonstrations
 
 h5py = pytest.importorskip("h5py")
 pq = pytest.importorskip("pyarrow.parquet")
-from lfd_sim.data.export import FORMATS, export, import_  # noqa: E402
+from lfd_sim.exports import FORMATS, export, import_  # noqa: E402
 
 
 @pytest.fixture(scope="module", params=tasks.names())
@@ -112,7 +112,7 @@ def test_robomimic_env_args_rebuild_the_environment_at_a_demos_state(demos, robo
 
 
 def test_validation_split_is_every_tenth_demo_counted_back_from_the_last():
-    from lfd_sim.data.robomimic import validation_demos
+    from lfd_sim.exports.robomimic import validation_demos
 
     assert validation_demos(0) == validation_demos(1) == []
     assert validation_demos(2) == [1] and validation_demos(10) == [9] and validation_demos(11) == [0, 10]

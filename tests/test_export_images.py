@@ -36,7 +36,7 @@ from lfd_sim.sim.states import STATE_SPEC  # noqa: E402
 
 h5py = pytest.importorskip("h5py")
 pq = pytest.importorskip("pyarrow.parquet")
-from lfd_sim.data.export import export, import_  # noqa: E402
+from lfd_sim.exports import export, import_  # noqa: E402
 
 pytestmark = [pytest.mark.render, pytest.mark.usefixtures("gl_available")]
 CAMERAS = ("agentview", "wrist")
@@ -153,7 +153,7 @@ def test_lerobot_image_features_column_and_stats(demos, lerobot_root, robomimic_
     import pyarrow as pa
     from PIL import Image
 
-    from lfd_sim.data.lerobot import image_stats, pixel_counts
+    from lfd_sim.exports.lerobot import image_stats, pixel_counts
 
     info = json.loads((lerobot_root / "meta/info.json").read_text())
     table = pq.read_table(lerobot_root / "data/chunk-000/file-000.parquet")
@@ -304,7 +304,7 @@ def test_a_camera_the_scene_lacks_is_named_and_nothing_is_written(demos, tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["demos.npz", "kept.hdf5"]  # no file, folder or temporary
     assert kept.read_bytes() == b"an earlier export"
     with pytest.raises(InputError, match=r"cameras \['wrist'\] with replayed=False: .* pass replayed=True"):
-        from lfd_sim.data.robomimic import export_robomimic
+        from lfd_sim.exports.robomimic import export_robomimic
 
         export_robomimic(demos, tmp_path / "x.hdf5", replayed=False, cameras=("wrist",))
     with pytest.raises(InputError, match="image_size"):

@@ -48,7 +48,7 @@ def grasp():
 
 @needs_lerobot
 def test_lerobot_dataset_loads_the_export_items_batches_and_action_chunks(grasp, tmp_path):
-    from lfd_sim.data.export import export, import_
+    from lfd_sim.exports import export, import_
 
     demos, actions = grasp
     root = export(demos, "lerobot", tmp_path / "katana")
@@ -78,7 +78,7 @@ def test_robomimic_sequence_dataset_loads_the_splits_and_env_args_rebuild_the_en
     from robomimic.utils.dataset import SequenceDataset
 
     import lfd_sim.envs as envs
-    from lfd_sim.data.export import export
+    from lfd_sim.exports import export
     from lfd_sim.envs.rollout import get_state
 
     demos, actions = grasp

@@ -1,4 +1,4 @@
-"""The factor study (lfd_sim.eval.factors): points built from the levels, one evaluation per distinct
+"""The factor study (lfd_sim.studies.factors): points built from the levels, one evaluation per distinct
 point, the tables and the plot, the command line's errors."""
 
 import json
@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval import factors as F
+from lfd_sim.studies import factors as F
 from lfd_sim.tasks import conditions as cond
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,8 +1,12 @@
-"""The layers of the house (README, Repository layout), checked on the source itself.
+"""The layers of the house (docs/reference/layout.md), checked on the source itself.
 
+- The packages stand in one order, each importing only from those below it (:data:`LAYERS`), and no
+  module imports itself back through others: every ``lfd_sim`` import counts, at the top of a module or
+  inside a function (only ``if TYPE_CHECKING:`` blocks are left out). A ``__main__`` module is an entry
+  point and stands above all. The one exception is listed in :data:`UPWARD`, with its reason.
 - ``lfd_sim.learn`` is numerics only: it imports neither MuJoCo nor a process pool (callers pass a map).
 - Outside ``lfd_sim.tasks``, no module names a task: no task's name as a string, no import of a task's
-  module. The exceptions are the per-task code by nature: each task's teacher (``lfd_sim.teach``) and
+  module. The exception is the per-task code by nature:
   the command lines of the thesis's two experiments (``lfd_sim.commands``), which pick their task
   from the registry.
 - ``import lfd_sim`` changes no environment variable of its host process.
@@ -19,8 +23,15 @@ import pytest
 from lfd_sim import tasks
 
 PACKAGE = Path(__file__).resolve().parents[1] / "lfd_sim"
-TASK_MODULES = {ref.split(":")[0] for ref in tasks.REGISTRY.values()}
-PER_TASK = ("tasks", "teach", "commands")
+TASK_MODULES = {ref.split(":")[0].rpartition(".")[0] for ref in tasks.REGISTRY.values()} | {"lfd_sim.tasks.tabletop"}  # the packages
+PER_TASK = ("tasks", "commands")
+
+LAYERS = ("core", "lfd_sim", "learn", "stats", "sim", "data", "datasets", "viz", "teach", "tasks", "toolkit", "envs",
+          "exports", "methods", "eval", "studies", "commands")  # bottom to top; "lfd_sim": the package's __init__
+UPWARD = {  # (importer, imported): why
+    ("lfd_sim.data.demofile", "lfd_sim.tasks"):
+        "a demonstration file's task is checked against the registry's names (lfd_sim.tasks imports no task)",
+}
 
 
 def _modules(sub: str = "") -> list[Path]:
@@ -36,6 +47,107 @@ def _imports(path: Path) -> set[str]:
             names.add(node.module)
             names |= {f"{node.module}.{a.name}" for a in node.names}
     return names
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _runtime_imports(path: Path, known: set[str]) -> set[str]:
+    """The lfd_sim modules ``path`` imports when it runs (at the top or in a function), by module name."""
+    me = _module_name(path)
+    package = me if path.name == "__init__.py" else me.rpartition(".")[0]
+    found: set[str] = set()
+
+    def visit(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and getattr(child.test, "id", "") == "TYPE_CHECKING":
+                continue
+            names: list[str] = []
+            if isinstance(child, ast.Import):
+                names = [a.name for a in child.names]
+            elif isinstance(child, ast.ImportFrom):
+                base = child.module or ""
+                if child.level:
+                    base = ".".join(package.split(".")[: len(package.split(".")) - child.level + 1] + [base]).strip(".")
+                names = [base] + [f"{base}.{a.name}" for a in child.names]
+            for name in names:
+                while name and name not in known:
+                    name = name.rpartition(".")[0]
+                if name.startswith("lfd_sim") and name != me:
+                    found.add(name)
+            visit(child)
+
+    visit(ast.parse(path.read_text()))
+    return found
+
+
+def _graph() -> dict[str, set[str]]:
+    paths = {_module_name(p): p for p in _modules()}
+    return {m: _runtime_imports(p, set(paths)) for m, p in paths.items()}
+
+
+def _layer(module: str) -> int:
+    if module.endswith(".__main__") or module == "lfd_sim.__main__":
+        return len(LAYERS)
+    parts = module.split(".")
+    return LAYERS.index(parts[1] if len(parts) > 1 else "lfd_sim")
+
+
+def test_every_package_has_a_layer():
+    packages = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
+    assert packages == set(LAYERS) - {"lfd_sim"}, f"add {sorted(packages - set(LAYERS))} to LAYERS"
+
+
+def test_the_packages_import_only_downward():
+    upward = sorted((m, w) for m, ws in _graph().items() for w in ws if _layer(w) > _layer(m))
+    unexplained = [pair for pair in upward if pair not in UPWARD]
+    assert not unexplained, f"imports from a lower layer to a higher one: {unexplained}"
+    assert len(upward) <= 3
+
+
+def test_no_import_circle():
+    graph = _graph()
+    # Tarjan's strongly connected components, iteratively: a circle is a component of more than one module
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    circles: list[list[str]] = []
+    for root in graph:
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            v, children = work[-1]
+            w = next(children, None)
+            if w is not None:
+                if w not in index:
+                    index[w] = low[w] = len(index)
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(sorted(graph[w]))))
+                elif w in on_stack:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                component = []
+                while True:
+                    w = stack.pop()
+                    on_stack.discard(w)
+                    component.append(w)
+                    if w == v:
+                        break
+                if len(component) > 1:
+                    circles.append(sorted(component))
+    assert not circles, f"import circles: {circles}"
 
 
 @pytest.mark.parametrize("path", _modules("learn"), ids=lambda p: p.name)

@@ -53,7 +53,7 @@ def test_the_batches_from_memory_are_lerobots_items(grasp_empty, tmp_path):
     import torch
     from lerobot.datasets import LeRobotDataset, resolve_delta_timestamps
 
-    from lfd_sim.data.lerobot import export_lerobot
+    from lfd_sim.exports.lerobot import export_lerobot
 
     _, demos = grasp_empty
     folder = export_lerobot(demos, tmp_path / "dataset")

@@ -17,7 +17,7 @@ from lfd_sim import tasks
 from lfd_sim.commands.evaluate import main as evaluate_main
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
-from lfd_sim.eval.data_efficiency import COUNTS, Study, set_conditions
+from lfd_sim.studies.data_efficiency import COUNTS, Study, set_conditions
 from lfd_sim.eval.harness import EvalConfig, plan
 from lfd_sim.tasks.grasp_empty import scene as grasp_scene
 from lfd_sim.tasks.peg_in_hole import scene as peg_scene

@@ -59,3 +59,12 @@ def test_the_wheel_ships_the_models_and_runs_both_experiments_from_an_unrelated_
     _run([str(cli), "grasp-empty", "--demos", "2", "--trials", "1", "--no-video", "--no-plots", "--out", "ge"],
          cwd=tmp_path, env=env)
     assert len(json.loads((tmp_path / "ge" / "metrics.json").read_text())["trials"]) == 1
+
+
+def test_the_version_is_pyprojects():
+    import tomllib
+
+    import lfd_sim
+
+    project = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())["project"]
+    assert lfd_sim.__version__ == project["version"]

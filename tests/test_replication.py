@@ -1,4 +1,4 @@
-"""How many sets a verdict needs (lfd_sim.eval.replication, experiments/replication.py): spread, power, coverage."""
+"""How many sets a verdict needs (lfd_sim.stats.power, experiments/replication.py): spread, power, coverage."""
 
 import json
 import sys
@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.replication import coverage_table, power_table, spread
+from lfd_sim.stats.power import coverage_table, power_table, spread
 
 ROOT = Path(__file__).resolve().parents[1]
 

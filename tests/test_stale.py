@@ -8,7 +8,7 @@ import pytest
 
 from lfd_sim.commands.stale import main
 from lfd_sim.core.versions import scenes, versions
-from lfd_sim.eval import stale
+from lfd_sim.studies import stale
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -5,7 +5,7 @@ import pytest
 from scipy.stats import binomtest
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.stats import (PairedTable, compare_paired, mcnemar_exact, newcombe_paired_difference, paired_table,
+from lfd_sim.stats.proportions import (PairedTable, compare_paired, mcnemar_exact, newcombe_paired_difference, paired_table,
                            wald_paired_difference, wilson_interval)
 
 Z = 1.959963984540054

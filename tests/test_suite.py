@@ -1,4 +1,4 @@
-"""The suite (lfd_sim.eval.suite, experiments/suite.py): every task x the methods at a level, one table."""
+"""The suite (lfd_sim.studies.suite, experiments/suite.py): every task x the methods at a level, one table."""
 
 import json
 import sys
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from lfd_sim.eval.suite import markdown, means
+from lfd_sim.studies.suite import markdown, means
 
 ROOT = Path(__file__).resolve().parents[1]
 

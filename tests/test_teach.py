@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfd_sim.tasks.figure_eight.task import FigureEight, score_path
+from lfd_sim.tasks.figure_eight.score import FigureEight, score_path
 from lfd_sim.tasks.figure_eight import teacher as figure_eight
 from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
 from lfd_sim.data.demofile import load_demonstrations, save_demonstrations

@@ -9,7 +9,7 @@ second runs the harness once per level into DIR/<level> (continuing what is ther
 nothing new) and compares those. Writes DIR/compare.md (a row per method, a column per run: successes,
 the interval, the p-value against full on that run's sets and placements, the failures), compare.json
 and compare.png (default DIR: results/compare). Every number is the run's own
-(:mod:`lfd_sim.eval.compare`).
+(:mod:`lfd_sim.studies.compare`).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ RESULTS = Path("results")
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim import tasks
-    from lfd_sim.eval import compare
+    from lfd_sim.studies import compare
     from lfd_sim.tasks.conditions import LEVELS, level
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

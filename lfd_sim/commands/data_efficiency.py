@@ -6,7 +6,7 @@
 
 For each level (default nominal and realistic) and each of K demonstration sets, the level's teacher
 records the largest count once; the set of n is its first n, and every n is played on the set's same
-placements (:mod:`lfd_sim.eval.data_efficiency`). Each method learns once per (n, set), timed, and
+placements (:mod:`lfd_sim.studies.data_efficiency`). Each method learns once per (n, set), timed, and
 plays the placements. A rerun resumes what is on file in DIR (--fresh starts over). Writes
 FIGURES/data_efficiency.md (rates with 95% over sets and the CMH p against full; learn and play cost),
 data_efficiency.json and data_efficiency.png, by default into DIR. --methods takes outside methods
@@ -29,7 +29,7 @@ RESULTS = Path("results")
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim import methods as method_registry
     from lfd_sim import tasks
-    from lfd_sim.eval.data_efficiency import COUNTS, METHODS, Study, markdown, plot, run_study
+    from lfd_sim.studies.data_efficiency import COUNTS, METHODS, Study, markdown, plot, run_study
     from lfd_sim.tasks.conditions import LEVELS, level
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

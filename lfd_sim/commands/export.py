@@ -20,7 +20,7 @@ from lfd_sim.core.cli import add_debug_flag
 
 
 def _parser(prog: str | None, what: str) -> argparse.ArgumentParser:
-    from lfd_sim.data.export import FORMATS
+    from lfd_sim.exports import FORMATS
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     if what == "export":
@@ -41,7 +41,7 @@ def _parser(prog: str | None, what: str) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     from lfd_sim.data.demofile import describe, load_demonstrations
-    from lfd_sim.data.export import export
+    from lfd_sim.exports import export
 
     args = _parser(prog, "export").parse_args(argv)
     demos = load_demonstrations(args.demos)
@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
 
 def main_import(argv: list[str] | None = None, prog: str | None = None) -> int:
     from lfd_sim.data.demofile import describe, save_demonstrations
-    from lfd_sim.data.export import import_
+    from lfd_sim.exports import import_
 
     args = _parser(prog, "import").parse_args(argv)
     demos = import_(args.format, args.source)

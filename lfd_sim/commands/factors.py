@@ -26,7 +26,7 @@ DEFAULT_METHODS = ("full", "task-only", "no-dtw", "gmr")
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim import methods as method_registry
-    from lfd_sim.eval.factors import FACTORS, markdown, run_factors
+    from lfd_sim.studies.factors import FACTORS, markdown, run_factors
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--factors", nargs="+", default=list(FACTORS), help=f"which (default all: {' '.join(FACTORS)})")

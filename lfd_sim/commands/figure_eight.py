@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
     with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
         from lfd_sim import tasks
-        from lfd_sim.eval.experiment import run_figure_eight
+        from lfd_sim.studies.experiment import run_figure_eight
         from lfd_sim.sim.log import logging_into
 
         with logging_into(out):  # MuJoCo's warnings beside the results, not in the working folder

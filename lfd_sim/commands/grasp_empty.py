@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
         physics_only()  # before MuJoCo loads: no OpenGL back end
     # forked before the heavy imports, so matplotlib loads on the other core while this process imports the rest
     with FigureServer() if not args.no_plots else contextlib.nullcontext() as figures:
-        from lfd_sim.eval.experiment import run_grasp_empty
+        from lfd_sim.studies.experiment import run_grasp_empty
         from lfd_sim.sim.log import logging_into
 
         with logging_into(out):  # MuJoCo's warnings beside the results, not in the working folder

@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     policy = method.fit(demos, seed=args.seed)
     recorder = None
     if not args.no_video:
-        from lfd_sim.eval.experiment import VideoRecorder
+        from lfd_sim.studies.experiment import VideoRecorder
 
         recorder = VideoRecorder(task.model(), "front")
     from lfd_sim.sim.plan import check_plan

@@ -55,7 +55,7 @@ def _read_json(option: str, path: Path, hint: str) -> Any:
 def _summary_rows(path: Path, level: str) -> list[dict]:
     """The spread rows of a harness summary.json at ``level``, labelled "LEVEL, seed S"."""
     from lfd_sim.core.errors import InputError
-    from lfd_sim.eval.replication import spread
+    from lfd_sim.stats.power import spread
 
     summary = _read_json("--reference-summary", path, "a harness run's summary.json, say results/evaluate/summary.json")
     condition = summary.get("condition")
@@ -72,7 +72,7 @@ def _summary_rows(path: Path, level: str) -> list[dict]:
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim.core.versions import versions
-    from lfd_sim.eval.replication import coverage_table, markdown, power_table, spread
+    from lfd_sim.stats.power import coverage_table, markdown, power_table, spread
 
     root = results.parent if results.name == "results" else Path.cwd()
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

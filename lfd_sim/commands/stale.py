@@ -8,7 +8,7 @@ recorded builds, and prints per page: current, stale (with what changed: a versi
 unchecked (no source, or a source that records no build). ``--write`` refreshes the build line
 between ``<!-- build -->`` and ``<!-- /build -->`` in each page that has one. ``--strict`` exits 1
 where a page is stale or unchecked (for a CI job after a change of physics). See
-:mod:`lfd_sim.eval.stale`.
+:mod:`lfd_sim.studies.stale`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ RESULTS = Path("results")
 
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
-    from lfd_sim.eval import stale
+    from lfd_sim.studies import stale
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parents[2],

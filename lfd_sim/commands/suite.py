@@ -26,7 +26,7 @@ DEFAULT_METHODS = ("full", "task-only", "no-dtw", "homoscedastic", "gmr", "neare
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim import methods as method_registry
     from lfd_sim import tasks
-    from lfd_sim.eval.suite import markdown, plot_suite, run_suite
+    from lfd_sim.studies.suite import markdown, plot_suite, run_suite
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS),

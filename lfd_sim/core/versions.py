@@ -18,6 +18,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable
 
+VERSION = "0.1.0"  # lfd_sim's own (``lfd_sim.__version__``; pyproject.toml's, kept equal by tests/test_package.py)
+
 # distributions whose version changes a trial's numbers (the physics, the numerics, the environments)
 PACKAGES = ("mujoco", "dm_control", "numpy", "scipy")
 # what a resumed run must share with the run it continues (the platform may differ: same numbers)
@@ -80,9 +82,7 @@ def versions() -> dict[str, Any]:
     """lfd_sim (its version and, in a git checkout, the commit), MuJoCo, dm_control, numpy, scipy, the
     scenes' hashes (:func:`scenes`), Python and the platform, as a JSON-ready dict (computed once per
     process)."""
-    import lfd_sim
-
-    out: dict[str, Any] = {"lfd_sim": lfd_sim.__version__, "lfd_sim_source": _source()}
+    out: dict[str, Any] = {"lfd_sim": VERSION, "lfd_sim_source": _source()}
     for dist in PACKAGES:
         out[dist] = _version(dist)
     out["scenes"] = scenes()

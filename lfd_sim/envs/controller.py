@@ -30,12 +30,11 @@ import numpy as np
 
 from lfd_sim.core.errors import ControllerError, InputError, SimulationDiverged
 from lfd_sim.envs.control import CONTROL_TIMESTEP, load
-from lfd_sim.methods import is_controller  # noqa: F401  (re-exported beside the Protocol it checks)
 from lfd_sim.sim.model import arm_index
 from lfd_sim.sim.playback import PlaybackLog
 from lfd_sim.tasks.base import Condition, Task
 
-__all__ = ["Controller", "Episode", "is_controller", "run_controller", "step_limit"]
+__all__ = ["Controller", "Episode", "run_controller", "step_limit"]
 
 
 @runtime_checkable

@@ -1,6 +1,6 @@
 """A recorded demonstration replayed through its task's environment: the actions, MuJoCo states and
-rewards a dataset format stores beside the recorded readings (:mod:`lfd_sim.data.robomimic`,
-:mod:`lfd_sim.data.lerobot`).
+rewards a dataset format stores beside the recorded readings (:mod:`lfd_sim.exports.robomimic`,
+:mod:`lfd_sim.exports.lerobot`).
 
 The actions of sample t (t < T - 1) are the servo references that lead from sample t to t + 1: the
 demonstration's joints and its finger command (:func:`lfd_sim.sim.plan.gripper_command`), with the

@@ -10,7 +10,7 @@ Demonstration sets are the unit of replication (``demo_sets`` K): set k has a te
 are drawn from it), its own demonstrations and its own ``trials`` new placements; set k of a run is
 exactly the one-set run at seed ``set_seed(seed, k)``. Every method is played on the same sets and
 placements, and the summary gives each method's rate per set and an interval over sets and placements
-(:mod:`lfd_sim.eval.clustered`). Tasks and methods come from their registries
+(:mod:`lfd_sim.stats.clustered`). Tasks and methods come from their registries
 (:mod:`lfd_sim.tasks`, :mod:`lfd_sim.methods`); a method may be an outside one, ``module:function``. Each finished trial is appended to ``DIR/trials.jsonl`` by one ``os.write`` of the whole
 line on an ``O_APPEND`` descriptor, then ``fsync``: a kill loses only the trials in flight, and
 ``resume=True`` skips the (method, trial) pairs already there. At the end :mod:`lfd_sim.eval.report`

@@ -13,9 +13,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from lfd_sim.core.cli import atomic_write_json, atomic_write_text
-from lfd_sim.eval.clustered import (CMH_METHOD, KG_METHOD, MIN_SETS_FOR_INTERVAL, T_METHOD, clustered_interval, cmh_test,
+from lfd_sim.stats.clustered import (CMH_METHOD, KG_METHOD, MIN_SETS_FOR_INTERVAL, T_METHOD, clustered_interval, cmh_test,
                                     rate_interval, set_t_test, too_few_sets_for_interval)
-from lfd_sim.eval.stats import compare_paired, wilson_interval
+from lfd_sim.stats.proportions import compare_paired, wilson_interval
 
 REFERENCE = "full"
 INTERVAL_METHOD = "Newcombe (1998) hybrid score interval for paired proportions (method 10)"
@@ -32,7 +32,7 @@ def _sets(records: list[dict[str, Any]]) -> list[list[dict[str, Any]]]:
 def method_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     """n, successes, rate (every trial pooled), Wilson 95% interval (the trials as one set's), per set
     (rates and trial counts in set order), the interval over sets and placements (None with
-    ``interval95_why`` from 2 to :data:`~lfd_sim.eval.clustered.MIN_SETS_FOR_INTERVAL` - 1 sets; Wilson's
+    ``interval95_why`` from 2 to :data:`~lfd_sim.stats.clustered.MIN_SETS_FOR_INTERVAL` - 1 sets; Wilson's
     with one set), failure counts by reason, mean wall time [s] (and path errors)."""
     n = len(records)
     k = sum(bool(r["success"]) for r in records)

@@ -1,7 +1,7 @@
 """Behaviour cloning through robomimic's own implementation: the methods ``bc`` and ``bc-rnn``.
 
 Nothing of BC is re-written here. :func:`learn_robomimic` exports the demonstrations with lfd_sim's
-own robomimic exporter (:mod:`lfd_sim.data.robomimic`, to a temporary folder), builds a robomimic 0.3.0
+own robomimic exporter (:mod:`lfd_sim.exports.robomimic`, to a temporary folder), builds a robomimic 0.3.0
 config (``config_factory("bc")``; BC-RNN is the same config with ``algo.rnn.enabled``), robomimic's
 algorithm (``algo_factory``) and robomimic's ``SequenceDataset`` of the file (``load_data_for_training``:
 its observation statistics), and trains with robomimic's own step, as its ``TrainUtils.run_epoch`` does
@@ -90,7 +90,7 @@ EXTRA = "robomimic"
 INSTALL = f"pip install 'lfd_sim[{EXTRA}]'"
 ACTION_HEADROOM = 0.9  # the training actions' range maps onto [-0.9, 0.9]: tanh (-1, 1) with room to spare
 MIN_HALF_RANGE = 1e-4  # [rad or m] a dimension that never moves (the figure eight's gripper) is scaled by this
-ROBOT_OBS = ("joints", "gripper", "time")  # the export's keys (:mod:`lfd_sim.data.robomimic`) the policy reads
+ROBOT_OBS = ("joints", "gripper", "time")  # the export's keys (:mod:`lfd_sim.exports.robomimic`) the policy reads
 TOOL_OBS = ("tcp_pos", "tcp_quat")  # the export's tool pose, left out by default (see the module's docstring)
 OBJECTS = ("initial", "relative", "both")  # an object as where it was first seen, as seen from the tool, or both
 RELATIVE = "_rel"  # suffix of an object's position relative to the tool: <object>_pos - tcp_pos [m]
@@ -252,7 +252,7 @@ def _export(demos: Any, path: Path, relative: bool = False) -> ActionScaling:
     for 200)."""
     import h5py
 
-    from lfd_sim.data.robomimic import export_robomimic
+    from lfd_sim.exports.robomimic import export_robomimic
 
     export_robomimic(demos, path, replayed=False)
     with h5py.File(path, "r+") as f:

@@ -1,7 +1,7 @@
 """Action chunking through LeRobot's own code: the methods ``act`` (ACT) and ``diffusion`` (Diffusion Policy).
 
 Nothing of either policy is re-written here. :func:`learn_lerobot` exports the demonstrations with
-lfd_sim's own LeRobot v3.0 exporter (:func:`lfd_sim.data.lerobot.export_lerobot`, to a temporary folder),
+lfd_sim's own LeRobot v3.0 exporter (:func:`lfd_sim.exports.lerobot.export_lerobot`, to a temporary folder),
 opens the folder with LeRobot 0.6.1's ``LeRobotDataset`` with the ``delta_timestamps`` of the policy's
 config (``resolve_delta_timestamps``, as ``lerobot_train`` does), builds the policy from LeRobot's config
 classes (``ACTConfig``, ``DiffusionConfig``) with ``make_policy``, LeRobot's own pre- and post-processors
@@ -328,7 +328,7 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
     from lerobot.datasets import LeRobotDataset, LeRobotDatasetMetadata, resolve_delta_timestamps
     from lerobot.policies.factory import make_policy, make_pre_post_processors
 
-    from lfd_sim.data.lerobot import export_lerobot
+    from lfd_sim.exports.lerobot import export_lerobot
 
     names = list(demos.object_names)
     progress = Progress("act" if isinstance(settings, ACTSettings) else "diffusion", 0)  # on stderr as it is now, before LeRobot's notes are kept

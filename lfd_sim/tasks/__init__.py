@@ -34,10 +34,8 @@ def names() -> tuple[str, ...]:
 
 def get(name: "str | Task") -> "Task":
     """The task registered as ``name`` (a task object is returned as it is)."""
-    from lfd_sim.tasks.base import Task
-
-    if isinstance(name, Task):
-        return name
+    if not isinstance(name, str) and callable(getattr(name, "conditions", None)):
+        return name  # a Task object (its class not imported here: the registry sits below every task)
     if name not in REGISTRY:
         raise InputError(f"task {name!r}: expected one of {list(names())}")
     module, attr = REGISTRY[name].split(":")

@@ -115,7 +115,7 @@ def plot_figure_eight(result: Any, demos: DemonstrationSet, curve: np.ndarray, d
     right, each path's distance to the curve over time.
 
     curve: (n, 3) dense samples of the ideal curve [m]; distances: (per demonstration (n_i,), the
-    executed path's (n,)) distances to it [m], as :func:`lfd_sim.tasks.figure_eight.task.distances_to_curve` gives.
+    executed path's (n,)) distances to it [m], as :func:`lfd_sim.tasks.figure_eight.score.distances_to_curve` gives.
     """
     demo_dist, executed_dist = distances
     fig, axes = subplots(1, 2, figsize=(13, 5.5), margins=dict(left=0.06, right=0.98, bottom=0.1, top=0.93, wspace=0.18))

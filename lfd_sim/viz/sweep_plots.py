@@ -1,4 +1,4 @@
-"""Figures of the sweeps (:mod:`lfd_sim.eval.sweeps`), small PNGs written atomically."""
+"""Figures of the sweeps (:mod:`lfd_sim.studies.sweeps`), small PNGs written atomically."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from lfd_sim.eval.clustered import MIN_SETS_FOR_INTERVAL, rate_interval
+from lfd_sim.stats.clustered import MIN_SETS_FOR_INTERVAL, rate_interval
 from lfd_sim.viz.plots import save, subplots
 
 
@@ -104,7 +104,7 @@ def plot_failures(summary: dict[str, Any], path: Path) -> Path:
 
 
 def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
-    """Success against each factor alone (:func:`lfd_sim.eval.factors.run_factors`): a panel per factor,
+    """Success against each factor alone (:func:`lfd_sim.studies.factors.run_factors`): a panel per factor,
     a line per method over the factor's points, 95% intervals as error bars (over demonstration sets
     where the points have several, else Wilson's) and, with several sets, each set's rate as a faint dot
     beside its point: the spread the interval summarises."""
@@ -155,7 +155,7 @@ def plot_factors(results: dict[str, list[dict[str, Any]]], path: Path) -> Path:
 
 def plot_sets(points: list[dict[str, Any]], path: Path) -> Path:
     """Each demonstration set's rate per method, a panel per point (say the levels of the discrimination
-    table, :func:`lfd_sim.eval.factors.run_factors`): one dot per set, the pooled rate as a bar with its
+    table, :func:`lfd_sim.studies.factors.run_factors`): one dot per set, the pooled rate as a bar with its
     95% interval over sets. The spread of the dots is what one seed's table cannot show."""
     methods = list(dict.fromkeys(m for p in points for m in p.get("method_order") or p["methods"]))
     fig, axes = subplots(1, len(points), figsize=(max(4.0, 0.55 * len(methods) + 1.5) * len(points), 3.6),
@@ -237,8 +237,8 @@ def plot_placements(records: list[dict[str, Any]], objects: tuple[str, ...], pat
 def plot_data_efficiency(found: dict[str, Any], path: Path) -> Path:
     """Success against the number of demonstrations (log scale), a panel per level: each method's rate over
     sets and placements, each set's rate as a small mark, and from
-    :data:`~lfd_sim.eval.clustered.MIN_SETS_FOR_INTERVAL` sets on
-    the 95% interval over sets (:mod:`lfd_sim.eval.data_efficiency`); with fewer sets there is none."""
+    :data:`~lfd_sim.stats.clustered.MIN_SETS_FOR_INTERVAL` sets on
+    the 95% interval over sets (:mod:`lfd_sim.studies.data_efficiency`); with fewer sets there is none."""
     levels = list(found["results"])
     methods = found["methods"]
     bars = found["demo_sets"] >= MIN_SETS_FOR_INTERVAL

@@ -2,6 +2,7 @@
 
 One package per task: its registry entry names ``task:TASK``; the scene's MJCF is in ``lfd_sim/assets/``.
 
-- ``task``: the registered task and its score against the ideal curve.
+- ``task``: the registered task: conditions, trial, playback.
+- ``score``: the ideal curve and an executed path's score against it.
 - ``teacher``: the scripted operator who guides the arm along the curve.
 """

@@ -13,7 +13,7 @@ from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import at_rest, play
-from lfd_sim.tasks.figure_eight.task import FigureEight
+from lfd_sim.tasks.figure_eight.score import FigureEight
 from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.core.parallel import parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet

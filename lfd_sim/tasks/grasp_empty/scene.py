@@ -146,7 +146,7 @@ while any of its objects lies within :data:`NOVELTY` (3 cm) of where that object
 first ``min(n, NOVELTY_DEMOS)`` demonstrations of the set (:func:`novelty_reference`), n being the
 demonstrations the placements must be new to: the set's size in an evaluation
 (:meth:`~lfd_sim.tasks.base.Task.conditions`), and in the data-efficiency study the smallest count,
-the demonstrations every count holds (1 for its default counts: :mod:`lfd_sim.eval.data_efficiency`).
+the demonstrations every count holds (1 for its default counts: :mod:`lfd_sim.studies.data_efficiency`).
 A set of up to ``NOVELTY_DEMOS`` gets the placements it got when they were new to every demonstration;
 a larger one's may lie near its later demonstrations, as a placement in use would.
 

@@ -31,7 +31,7 @@ import numpy as np
 from lfd_sim import methods as method_registry
 from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.clustered import MIN_SETS_FOR_INTERVAL  # noqa: F401  (re-exported: the study's tables use it)
+from lfd_sim.stats.clustered import MIN_SETS_FOR_INTERVAL  # noqa: F401  (re-exported: the study's tables use it)
 from lfd_sim.tasks.conditions import Level
 
 COUNTS = (1, 3, 10, 30, 100, 200)  # log-spaced from 1 to 200 (about half a decade apart)
@@ -164,7 +164,7 @@ def set_conditions(study: Study, level: Level, largest: Any, seed: int) -> list[
     ``seed``), played at every n: new to its first ``counts[0]`` demonstrations (the novelty rule,
     :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`, keeps them new to at most that many).
     ``largest``: a :class:`~lfd_sim.data.demofile.DemonstrationSet`."""
-    from lfd_sim.eval.sweeps import subset
+    from lfd_sim.studies.sweeps import subset
 
     return task_registry.get(study.task).conditions(study.trials, seed, subset(largest, study.counts[0]), level)
 
@@ -254,7 +254,7 @@ def summarize(study: Study, records: dict[str, dict[int, list[dict[str, Any]]]])
     failures), the mean learn time over sets [s], the mean play time per trial [s], and the CMH p-value
     against ``full`` stratified by set (where full is in the study)."""
     from lfd_sim.core.versions import versions
-    from lfd_sim.eval.clustered import cmh_test
+    from lfd_sim.stats.clustered import cmh_test
     from lfd_sim.eval.report import method_summary
 
     levels: dict[str, Any] = {}

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.clustered import interval_cell
+from lfd_sim.stats.clustered import interval_cell
 from lfd_sim.tasks.conditions import HARD, KNOBS, REALISTIC, TEACHERS, Level, level
 
 # the knobs of each factor (every knob of a level belongs to exactly one)

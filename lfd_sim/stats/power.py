@@ -2,9 +2,9 @@
 power of the stratified tests and the coverage of the interval over sets, by simulation.
 
 :func:`spread` reads the discrimination table over sets (``factors.json`` of
-:func:`lfd_sim.eval.factors.run_factors` with ``demo_sets`` > 1) and estimates, per level and method,
-the spread of the sets' true rates (:func:`lfd_sim.eval.clustered.between_set_sd`). :func:`power_table`
-then asks, for a reference rate and that spread, how often each test of :mod:`lfd_sim.eval.clustered`
+:func:`lfd_sim.studies.factors.run_factors` with ``demo_sets`` > 1) and estimates, per level and method,
+the spread of the sets' true rates (:func:`lfd_sim.stats.clustered.between_set_sd`). :func:`power_table`
+then asks, for a reference rate and that spread, how often each test of :mod:`lfd_sim.stats.clustered`
 tells apart two methods 10 or 20 points apart with K sets of N placements, and :func:`coverage_table`
 how often the interval over sets (Korn-Graubard) and the pooled Wilson interval contain the mean rate of
 new sets. Everything is drawn from one seed.
@@ -17,8 +17,8 @@ from typing import Any, Iterable
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.clustered import draw_set_rates, between_set_sd, clustered_interval, power
-from lfd_sim.eval.stats import wilson_interval
+from lfd_sim.stats.clustered import draw_set_rates, between_set_sd, clustered_interval, power
+from lfd_sim.stats.proportions import wilson_interval
 
 
 def spread(levels: list[dict[str, Any]]) -> list[dict[str, Any]]:

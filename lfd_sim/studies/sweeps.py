@@ -22,7 +22,7 @@ from typing import Any, NamedTuple, Sequence
 import numpy as np
 
 from lfd_sim import tasks
-from lfd_sim.eval.stats import wilson_interval
+from lfd_sim.stats.proportions import wilson_interval
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 from lfd_sim.teach.hand import Perturbation
 

@@ -3,7 +3,7 @@
 A run is a folder that :func:`lfd_sim.eval.harness.evaluate` wrote (``lfd-sim evaluate --out RUN``);
 its column is named by its level (``condition.name``), or by its folder where two runs share a level.
 Every cell is the run's own numbers, formatted as in ``summary.md`` (one formatter,
-:mod:`lfd_sim.eval.clustered`): successes / trials, the interval (over sets from three sets on,
+:mod:`lfd_sim.stats.clustered`): successes / trials, the interval (over sets from three sets on,
 Wilson's for one set, none for two) and the p-value against ``full`` on that run's sets and placements
 (Cochran-Mantel-Haenszel stratified by set with several sets, McNemar's exact test with one).
 Nothing is pooled across runs: each run is its own paired comparison.
@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.clustered import interval_cell
+from lfd_sim.stats.clustered import interval_cell
 
 SUMMARY = "summary.json"
 

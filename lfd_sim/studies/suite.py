@@ -17,7 +17,7 @@ import numpy as np
 
 from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
-from lfd_sim.eval.clustered import interval_cell
+from lfd_sim.stats.clustered import interval_cell
 from lfd_sim.tasks.conditions import Level
 
 

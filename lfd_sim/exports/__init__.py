@@ -1,7 +1,7 @@
 """Dataset formats of the field, by name: ``export(demos, format, path)`` and ``import_(format, path)``.
 
-FORMATS: "robomimic" (one HDF5 file, :mod:`lfd_sim.data.robomimic`), "lerobot" (a LeRobot v3.0 folder,
-:mod:`lfd_sim.data.lerobot`). h5py and pyarrow are the optional extra ``[export]``. Either format can
+FORMATS: "robomimic" (one HDF5 file, :mod:`lfd_sim.exports.robomimic`), "lerobot" (a LeRobot v3.0 folder,
+:mod:`lfd_sim.exports.lerobot`). h5py and pyarrow are the optional extra ``[export]``. Either format can
 carry camera images beside the state (``cameras``: robomimic's ``obs/<camera>_image``, LeRobot's
 ``observation.images.<camera>``), rendered while each demonstration is replayed.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
 
-FORMATS: dict[str, str] = {"robomimic": "lfd_sim.data.robomimic", "lerobot": "lfd_sim.data.lerobot"}
+FORMATS: dict[str, str] = {"robomimic": "lfd_sim.exports.robomimic", "lerobot": "lfd_sim.exports.lerobot"}
 
 
 def _module(fmt: str):  # noqa: ANN202
