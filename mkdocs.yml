@@ -62,9 +62,9 @@ nav:
   - Topics:
       - Conditions that discriminate: topics/conditions.md
       - Bands that hold: topics/bands.md
-      - "Design notes: the levels": topics/levels-design.md
-      - "Design notes: GPs, bands, LASA": topics/gp-design.md
-      - "Design notes: environments and exports": topics/environments-design.md
+      - "Levels, teachers and stricter success": topics/levels.md
+      - "GP methods: noise, bands, LASA": topics/gp-methods.md
+      - "Environments, exports, states, the report": topics/environments.md
   - Reference:
       - Conventions: reference/conventions.md
       - The tasks as environments: reference/environments.md
