@@ -29,7 +29,7 @@ from lfd_sim.core.versions import expand, scene_hash, versions
 SOURCES = re.compile(r"<!--\s*results:\s*(?P<paths>[^>]*?)\s*-->")
 BUILD = re.compile(r"<!-- build -->.*?<!-- /build -->", re.S)
 CHECKED = ("lfd_sim", "mujoco", "dm_control", "numpy", "scipy")
-PAGES = ("README.md", "docs/results/*.md", "docs/tasks/*.md")
+PAGES = ("README.md", "docs/results/*.md", "docs/tasks/*.md", "docs/topics/conditions.md")
 
 
 @dataclass
