@@ -59,7 +59,7 @@ def bare_steps(model: mujoco.MjModel, placement, n_steps: int, q0: np.ndarray) -
 
 
 def trial_steps(model: mujoco.MjModel, duration: float) -> int:
-    from lfd_sim.tasks.grasp_empty.teacher import FINAL_SETTLE, SETTLE
+    from lfd_sim.tasks.grasp_empty.trial import FINAL_SETTLE, SETTLE
 
     dt = model.opt.timestep
     return int(round(SETTLE / dt)) + int(round((duration + FINAL_SETTLE) / dt))
@@ -74,7 +74,7 @@ def trial_rollout(model: mujoco.MjModel, placement, traj, q0: np.ndarray, grippe
     from lfd_sim.sim.model import arm_index
     from lfd_sim.sim.playback import at_rest, servo_actuators, servo_controls
     from lfd_sim.tasks.grasp_empty.task import place_objects
-    from lfd_sim.tasks.grasp_empty.teacher import FINAL_SETTLE, SETTLE
+    from lfd_sim.tasks.grasp_empty.trial import FINAL_SETTLE, SETTLE
 
     data = at_rest(model, q0, gripper)
     place_objects(model, data, placement)
@@ -114,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     from lfd_sim.sim.plan import servo_trajectory
     from lfd_sim.sim.model import arm_index, load_model
     from lfd_sim.tasks.grasp_empty.task import sample_placement
-    from lfd_sim.tasks.grasp_empty.teacher import demonstrations, run_trial
+    from lfd_sim.tasks.grasp_empty.teacher import demonstrations
+    from lfd_sim.tasks.grasp_empty.trial import run_trial
 
     rows: list[str] = []
     model = load_model("cup_trash")

@@ -127,3 +127,11 @@ def test_method_summary_over_sets():
     assert one["interval95"] == one["wilson95"] and one["per_set"] == [0.7]
     two = method_summary(recs([10, 10]))  # two sets: an interval over sets would span 0-100%, 10/10 included
     assert two["interval95"] is None and "needs 3" in two["interval95_why"] and two["per_set"] == [1.0, 1.0]
+
+
+def test_interval_cell_counts_the_sets_of_a_suite_cell():
+    # a suite's cell carries its per-set rates, not the harness's "sets" count: the sentence still names them
+    from lfd_sim.stats.clustered import interval_cell
+
+    assert interval_cell({"interval95": None, "wilson95": [0.0, 0.5], "per_set": [1.0, 1.0]}) == "no interval: 2 sets"
+    assert interval_cell({"interval95": [0.31, 1.0], "per_set": [1.0, 1.0, 1.0]}, unit="") == "31-100"

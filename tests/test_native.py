@@ -12,7 +12,9 @@ from lfd_sim.sim.native import INTEGRATION, Probe, contact, play_native
 from lfd_sim.sim.playback import JointTrajectory, play
 from lfd_sim.tasks.grasp_empty.scene import FIXED_PLACEMENT
 from lfd_sim.tasks.grasp_empty.score import PROBES, GraspMonitor
-from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
+from lfd_sim.sim.playback import at_rest
+from lfd_sim.tasks.grasp_empty import teacher as grasp_empty, trial as ge_trial
+from lfd_sim.teach import operator
 from lfd_sim.teach.common import CartesianPlan, plan_to_joints, retime_to_speed_limit
 from lfd_sim.teach.hand import Perturbation
 
@@ -43,14 +45,14 @@ def same_step(model, a, b, spec=INTEGRATION) -> bool:
 def scene():
     """The grasp scene at rest, balls settled, and a 1.3 s motion that closes the fingers."""
     model = load_model("cup_trash")
-    q0 = grasp_empty.start_posture(Kinematics(model), None)[0]
+    q0 = operator.start_posture(Kinematics(model), None)[0]
     t = np.linspace(0.0, 1.3, 14)
     joints = q0 + np.outer(np.sin(np.pi * t / 1.3), [0.3, -0.2, 0.25, 0.1, -0.4])
-    traj = JointTrajectory(t, joints, np.linspace(grasp_empty.OPEN_GAP, 0.0, t.size))
+    traj = JointTrajectory(t, joints, np.linspace(operator.OPEN_GAP, 0.0, t.size))
 
     def start():
-        data = grasp_empty.at_rest(model, q0, grasp_empty.OPEN_GAP)
-        grasp_empty.prepare_scene(model, data, FIXED_PLACEMENT)
+        data = at_rest(model, q0, operator.OPEN_GAP)
+        ge_trial.prepare_scene(model, data, FIXED_PLACEMENT)
         return data
 
     return model, traj, start
@@ -119,7 +121,7 @@ def test_a_diverging_rollout_falls_back_to_play(scene):
     act = arm_index(bad).actuators[1]
     bad.actuator_gainprm[act, 0], bad.actuator_biasprm[act, 1] = 1e12, -1e12
     bad.actuator_forcerange[act] = [-1e15, 1e15]
-    data = grasp_empty.at_rest(bad, traj.joints[0], grasp_empty.OPEN_GAP)
+    data = at_rest(bad, traj.joints[0], operator.OPEN_GAP)
     assert play_native(bad, data, traj, SCENE) is None
 
 
@@ -129,7 +131,7 @@ def _trial(kind: str):
     """The scripted teacher's plan at the fixed placement, or one spoiled on purpose."""
     model = load_model("cup_trash")
     kin = Kinematics(model)
-    q0, p0 = grasp_empty.start_posture(kin, None)
+    q0, p0 = operator.start_posture(kin, None)
     cart, _ = grasp_empty.plan(p0, FIXED_PLACEMENT, Perturbation(), np.random.default_rng(1))
     t, pos, grip = cart.time, cart.position.copy(), cart.gripper.copy()
     bump = lambda tc, width: np.exp(-0.5 * ((t - tc) / width) ** 2)  # noqa: E731
@@ -138,7 +140,7 @@ def _trial(kind: str):
     elif kind == "drops the cup onto the bin":  # carried 9 cm too low
         pos[:, 2] -= 0.09 * bump(9.8, 0.4)
     elif kind == "opens the fingers":
-        grip[t > 8.7] = grasp_empty.OPEN_GAP
+        grip[t > 8.7] = operator.OPEN_GAP
     traj = plan_to_joints(kin, CartesianPlan(t, pos, cart.rotation, grip), q0)
     if kind == "strikes the table":  # joint 2 dips on the way to the cup
         q = traj.joints.copy()
@@ -157,8 +159,8 @@ def _trial(kind: str):
                                            ("drops the cup onto the bin", "dropped"), ("diverges", "diverged")])
 def test_a_native_grasp_trial_is_the_python_trial(kind, failure):
     model, traj, q0 = _trial(kind)
-    native = grasp_empty.run_trial(model, FIXED_PLACEMENT, traj, q0)
-    python = grasp_empty.run_trial(model, FIXED_PLACEMENT, traj, q0, native=False)
+    native = ge_trial.run_trial(model, FIXED_PLACEMENT, traj, q0)
+    python = ge_trial.run_trial(model, FIXED_PLACEMENT, traj, q0, native=False)
     assert native.score.failure == failure, native.score
     assert native.score == python.score and same_log(native.log, python.log)
     if kind in ("strikes the table", "pushes the bin", "drops the cup onto the bin"):

@@ -26,7 +26,7 @@ def test_the_mean_is_over_the_tasks_where_a_method_applies_and_the_table_says_na
     assert r["mean_over_tasks"]["full"] == {"mean_rate": pytest.approx(0.6), "tasks": 2}
     assert r["mean_over_tasks"]["task-only"] == {"mean_rate": pytest.approx(0.6), "tasks": 1}
     text = markdown(r)
-    assert "| task-only | 60% (40-80), p=0.5 | n/a | 60% (1 tasks) |" in text
+    assert "| task-only | 6/10 (40-80%), p = 0.5 | n/a | 60% (1 task) |" in text
     assert "| method | a | b | mean over tasks |" in text and "Suite at hard" in text
 
 

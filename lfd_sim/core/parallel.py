@@ -12,7 +12,7 @@ import os
 import pickle
 import signal
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Callable, Iterable, Iterator, TypeVar
 
 T = TypeVar("T")
@@ -263,3 +263,18 @@ def _serve(conn: Any, initializer: Callable[[], None] | None, nice: int) -> None
                 except (BrokenPipeError, OSError):
                     accepting, running = False, {}  # the caller is gone
     conn.close()
+
+
+def as_completed_in_spawned(fn: Callable[[T], R], items: list[T], workers: int,
+                            then: Callable[[], None] | None = None) -> Iterator[R]:
+    """``fn(item)`` for each of ``items`` in ``workers`` spawned interpreters (fresh processes, each loading
+    what it needs once; :func:`die_with_parent`, then ``then``, in each), yielded in completion order.
+    Leaving the generator early (an interrupt) cancels what has not started. The harness's trials and
+    the data-efficiency study's groups run here; :func:`parallel_map` is the forked, in-order map."""
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=die_with_parent, initargs=(then,))
+    try:
+        for fut in as_completed([pool.submit(fn, item) for item in items]):
+            yield fut.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)

@@ -299,7 +299,7 @@ class EpisodeTask(control.Task):
 def _before_step(scorer_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None,
                  perturber: Any) -> Callable[[mujoco.MjModel, mujoco.MjData], None] | None:
     """The hook before every physics step: the scorer's (the contacts of the step before), then the
-    perturbations, in the order a trial's playback calls them (:func:`lfd_sim.tasks.grasp_empty.teacher.run_trial`)."""
+    perturbations, in the order a trial's playback calls them (:func:`lfd_sim.tasks.grasp_empty.trial.run_trial`)."""
     if perturber is None:
         return scorer_step
 

@@ -35,6 +35,9 @@ from lfd_sim import methods as method_registry
 from lfd_sim import tasks as task_registry
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 from lfd_sim.tasks.conditions import NOMINAL, Level
+import functools
+from lfd_sim.core.parallel import as_completed_in_spawned
+from lfd_sim.sim.log import log_into
 
 TRIALS_FILE, RUN_FILE, DEMOS_FILE = "trials.jsonl", "run.json", "demos.npz"
 MAX_DEMO_SETS = 1000
@@ -274,25 +277,8 @@ def execute(specs: list[TrialSpec], workers: int = 1, scheduler: str | None = No
         for spec in specs:
             yield run_trial_spec(spec)
         return
-    import functools
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from lfd_sim.core.parallel import die_with_parent
-
-    then = None
-    if log_dir is not None:
-        from lfd_sim.sim.log import log_into
-
-        then = functools.partial(log_into, str(log_dir))
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(specs)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=die_with_parent, initargs=(then,))
-    try:
-        futures = [pool.submit(run_trial_spec, s) for s in specs]
-        for fut in as_completed(futures):
-            yield fut.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    then = None if log_dir is None else functools.partial(log_into, str(log_dir))
+    yield from as_completed_in_spawned(run_trial_spec, specs, workers, then)
 
 
 def _progress_line(records: dict[tuple[str, int, int], dict[str, Any]], methods: Iterable[str]) -> str:

@@ -17,6 +17,8 @@ from scipy.interpolate import CubicSpline
 from lfd_sim.core.errors import InputError, SimulationDiverged
 from lfd_sim.sim.model import ArmIndex, arm_index, body_id
 
+RATE_HZ = 100.0  # [Hz] the Katana's encoder sampling rate in the thesis (section 4.1): demonstrations and playback
+
 # Warnings that mean the physics can no longer be trusted.
 _FATAL_WARNINGS = {
     mujoco.mjtWarning.mjWARN_BADQPOS: "non-finite qpos",

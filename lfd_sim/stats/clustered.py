@@ -70,7 +70,10 @@ def interval_cell(s: dict[str, Any], unit: str = "%") -> str:
     """``rate_interval`` as "lo-hi%" (``unit`` after it) for the tables, or "no interval: K sets" where
     there is none."""
     ci = rate_interval(s)
-    return f"{100 * ci[0]:.0f}-{100 * ci[1]:.0f}{unit}" if ci is not None else f"no interval: {s.get('sets', '?')} sets"
+    if ci is not None:
+        return f"{100 * ci[0]:.0f}-{100 * ci[1]:.0f}{unit}"
+    sets = s.get("sets", len(s.get("per_set") or []))
+    return f"no interval: {sets} set{'' if sets == 1 else 's'}"
 
 
 class ClusteredInterval(NamedTuple):

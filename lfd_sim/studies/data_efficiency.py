@@ -33,6 +33,7 @@ from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
 from lfd_sim.stats.clustered import MIN_SETS_FOR_INTERVAL  # noqa: F401  (re-exported: the study's tables use it)
 from lfd_sim.tasks.conditions import Level
+from lfd_sim.core.parallel import as_completed_in_spawned
 
 COUNTS = (1, 3, 10, 30, 100, 200)  # log-spaced from 1 to 200 (about half a decade apart)
 METHODS = ("full", "task-only", "gmr", "examples.dmp:learn", "bc", "bc-rnn")
@@ -195,20 +196,8 @@ def _execute(groups: list[Group], workers: int) -> Any:
         for g in groups:
             yield run_group(g)
         return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from lfd_sim.core.parallel import die_with_parent
-
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(groups)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=die_with_parent, initargs=(None,))
-    try:
-        # the costliest first (large n, learners that train): the pool ends with the short ones
-        order = sorted(groups, key=lambda g: -g.n)
-        for fut in as_completed([pool.submit(run_group, g) for g in order]):
-            yield fut.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    # the costliest first (large n, learners that train): the pool ends with the short ones
+    yield from as_completed_in_spawned(run_group, sorted(groups, key=lambda g: -g.n), workers)
 
 
 def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,

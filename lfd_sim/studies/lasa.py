@@ -131,10 +131,10 @@ def run_lasa(shapes: Sequence[str], methods: Sequence[str] = tuple(METHODS), see
         get_method(m)
     per_shape = parallel_map(_shape_job, [(s, tuple(methods), seed) for s in shapes], workers)
     return {"shapes": list(shapes), "methods": list(methods), "seed": seed, "T": T_STEPS,
-            "working_length": WORKING_LENGTH, "summary": summarise(per_shape, methods), "per_shape": per_shape}
+            "working_length": WORKING_LENGTH, "summary": summarize(per_shape, methods), "per_shape": per_shape}
 
 
-def summarise(per_shape: Sequence[dict[str, Any]], methods: Sequence[str]) -> dict[str, dict[str, dict[str, float]]]:
+def summarize(per_shape: Sequence[dict[str, Any]], methods: Sequence[str]) -> dict[str, dict[str, dict[str, float]]]:
     """Per method and metric: mean, median and worst over shapes (worst: max, or for coverages the
     one farthest from its level)."""
     out: dict[str, dict[str, dict[str, float]]] = {}

@@ -75,12 +75,23 @@ def means(results: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _cell(c: dict[str, Any]) -> str:
+    """A method's cell: successes/trials (95% over sets), the CMH p against full, the failures by count."""
+    interval = interval_cell(c)
+    p = f", p = {c['cmh_p']:.2g}" if c.get("cmh_p") is not None else ""
+    failures = sorted((c.get("failures") or {}).items(), key=lambda kv: (-kv[1], kv[0]))
+    why = (": " + ", ".join(f"{k} {v}" for k, v in failures)) if failures else ""
+    return f"{c['successes']}/{c['n']} ({interval}){p}{why}"
+
+
 def markdown(results: dict[str, Any]) -> str:
-    """The suite's table: method x task (rate, 95% over sets, CMH p against full) and the mean over tasks."""
+    """The suite's table: method x task (successes/trials, 95% over sets, CMH p against full, the failures)
+    and the mean rate over tasks."""
     task_names = list(results["tasks"])
     level = results["condition"]["name"]
     lines = [f"Suite at {level}: {results['demo_sets']} demonstration sets x {results['trials']} placements per "
-             f"task and method, seed {results['seed']}; rate (95% over sets), p = CMH against full stratified by set.",
+             f"task and method, seed {results['seed']}; successes/trials (95% over sets), p = CMH against full "
+             "stratified by set, the failures by count.",
              "", "| method | " + " | ".join(task_names) + " | mean over tasks |", "|---" * (len(task_names) + 2) + "|"]
     for m in results["methods"]:
         cells = []
@@ -91,10 +102,11 @@ def markdown(results: dict[str, Any]) -> str:
             elif not c.get("applies", True):
                 cells.append("n/a")
             else:
-                p = f", p={c['cmh_p']:.2g}" if c.get("cmh_p") is not None else ""
-                cells.append(f"{100 * c['rate']:.0f}% ({interval_cell(c, unit='')}){p}")
+                cells.append(_cell(c))
         mean = results["mean_over_tasks"][m]
-        cells.append("-" if mean["mean_rate"] is None else f"{100 * mean['mean_rate']:.0f}% ({mean['tasks']} tasks)")
+        tasks = mean["tasks"]
+        cells.append("-" if mean["mean_rate"] is None
+                     else f"{100 * mean['mean_rate']:.0f}% ({tasks} task{'' if tasks == 1 else 's'})")
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

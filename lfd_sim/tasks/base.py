@@ -19,8 +19,13 @@ import mujoco
 import numpy as np
 
 from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.sim.plan import Plan, plan_fields
-from lfd_sim.sim.playback import PlaybackLog
+from lfd_sim.sim.plan import Plan, plan_fields, servo_trajectory
+from lfd_sim.sim.playback import RATE_HZ, PlaybackLog, at_rest, play
+from lfd_sim.core.errors import InputError
+from lfd_sim.sim.kinematics import Kinematics
+from lfd_sim.sim.model import GRIPPER_OPEN_MAX, home_qpos, load_model
+from lfd_sim.tasks.conditions import ROBOT_KEYS, draw_robot, robot_model
+from lfd_sim.tasks.pushes import Perturber, draw_push, push_events, with_perturber
 
 Condition = dict[str, Any]
 StepHook = Callable[[mujoco.MjData], None]
@@ -85,16 +90,12 @@ class Task(abc.ABC):
         """The scene's model, loaded once per process and purpose ("play" for the physics, "plan" for a
         method's kinematics: separate instances, so that placing objects never touches a planner's)."""
         if purpose not in self._models:
-            from lfd_sim.sim.model import load_model
-
             self._models[purpose] = load_model(self.scene)
         return self._models[purpose]
 
     def kinematics(self) -> Any:
         """The arm's :class:`~lfd_sim.sim.kinematics.Kinematics` in this task's scene, for planning."""
         if "kinematics" not in self._models:
-            from lfd_sim.sim.kinematics import Kinematics
-
             self._models["kinematics"] = Kinematics(self.model("plan"))
         return self._models["kinematics"]
 
@@ -122,7 +123,6 @@ class Task(abc.ABC):
     def vary(self, condition: Condition, level: Any, rng: np.random.Generator) -> Condition:
         """``condition`` with the realised values of ``level`` drawn from ``rng`` added (the arm's
         calibration error and gravity compensation here; a task adds its own). Nominal: unchanged."""
-        from lfd_sim.tasks.conditions import draw_robot
 
         return {**condition, **draw_robot(level, rng)} if level is not None else dict(condition)
 
@@ -146,7 +146,6 @@ class Task(abc.ABC):
         level (:meth:`vary`'s), so a level without perturbations draws nothing more and a perturbed
         trial is the unperturbed one plus its perturbations. Here the push on the wrist
         (:func:`~lfd_sim.tasks.pushes.draw_push`, its start in :attr:`push_window_s`)."""
-        from lfd_sim.tasks.pushes import draw_push
 
         return {**condition, **draw_push(level, self.push_window_s, rng)} if level is not None else condition
 
@@ -154,7 +153,6 @@ class Task(abc.ABC):
         """A fresh :class:`~lfd_sim.tasks.pushes.Perturber` of ``condition``'s perturbations in
         ``model`` (the trial's played model), or None when the condition has none: called before every
         physics step of a trial's playback and of an environment episode alike."""
-        from lfd_sim.tasks.pushes import Perturber, push_events
 
         events = push_events(model, condition)
         return Perturber(events) if events else None
@@ -162,7 +160,6 @@ class Task(abc.ABC):
     def play_model(self, condition: Condition) -> mujoco.MjModel:
         """The model a trial is played in: the task's own at nominal, else a copy with the condition's
         realised values written in (the task's model and the planner's are never changed)."""
-        from lfd_sim.tasks.conditions import ROBOT_KEYS, robot_model
 
         if any(k in condition for k in ROBOT_KEYS):
             return robot_model(self.model(), condition)
@@ -170,19 +167,16 @@ class Task(abc.ABC):
 
     def demonstrated_conditions(self, demos: DemonstrationSet) -> list[Condition]:
         """One condition per demonstration, as it was demonstrated (for the replay ceiling)."""
-        from lfd_sim.core.errors import InputError
 
         raise InputError(f"task {self.name!r} has no demonstrated conditions to replay")
 
     def condition_at(self, objects_xy: dict[str, Any]) -> Condition:
         """The condition that puts each object at ``objects_xy[name]`` (2,) [m] on the table."""
-        from lfd_sim.core.errors import InputError
 
         raise InputError(f"task {self.name!r} has no objects to place")
 
     def fixed_condition(self) -> Condition:
         """The one condition of an experiment run without random placements."""
-        from lfd_sim.core.errors import InputError
 
         raise InputError(f"task {self.name!r} has no fixed condition")
 
@@ -222,9 +216,6 @@ class Task(abc.ABC):
         """Play ``plan``'s servo trajectory in the scene from rest at its first step (for a task with nothing
         to place), sampled at the demonstrations' 100 Hz; in ``model`` (default the task's own: say, a
         trial's :meth:`play_model`)."""
-        from lfd_sim.sim.plan import servo_trajectory
-        from lfd_sim.sim.playback import at_rest, play
-        from lfd_sim.teach.common import RATE_HZ
 
         model = self.model() if model is None else model
         traj = servo_trajectory(plan)
@@ -236,7 +227,6 @@ class Task(abc.ABC):
         """:meth:`play` for a task with nothing to place: ``plan`` from rest (:meth:`play_from_rest`) in the
         condition's :meth:`play_model` with its perturbations, recorded by :meth:`episode_record`, with the
         plan's own fields and what the perturbations did."""
-        from lfd_sim.tasks.pushes import with_perturber
 
         model = self.play_model(condition)
         perturber = self.perturber(model, condition)
@@ -249,7 +239,6 @@ class Task(abc.ABC):
 
     def nominal_condition(self) -> Condition:
         """The condition an environment uses when told "nominal": the fixed one, or {} if the task has none."""
-        from lfd_sim.core.errors import InputError
 
         try:
             return self.fixed_condition()
@@ -264,7 +253,6 @@ class Task(abc.ABC):
 
     def start(self, condition: Condition) -> tuple[np.ndarray, float]:
         """Where an episode starts: joint angles (5,) [rad] and finger opening [m] (default: home, open)."""
-        from lfd_sim.sim.model import GRIPPER_OPEN_MAX, home_qpos
 
         return home_qpos(self.model()), GRIPPER_OPEN_MAX
 

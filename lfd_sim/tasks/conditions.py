@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.sim.model import arm_index, body_id
 
 if TYPE_CHECKING:  # MuJoCo loads only when a model is changed (the commands choose OpenGL before)
     import mujoco
@@ -233,7 +234,6 @@ def robot_model(model: mujoco.MjModel, condition: dict[str, Any]) -> mujoco.MjMo
     """A copy of ``model`` with the condition's calibration error and gravity compensation written in
     (``model`` itself is never changed). Link lengths: the body's offset along its parent link (its
     local z); joint zeros: ``qpos0`` of the arm's hinges (MuJoCo turns a hinge by qpos - qpos0)."""
-    from lfd_sim.sim.model import arm_index, body_id
 
     m = copy.deepcopy(model)
     if "link_length_error_m" in condition:

@@ -16,12 +16,13 @@ from pathlib import Path
 from lfd_sim.core.runtime import configure_command_line
 
 configure_command_line()  # first, before NumPy and MuJoCo load: one BLAS thread, EGL without a display
-from lfd_sim.core.cli import CliError, Progress, add_debug_flag, run  # noqa: E402
+from lfd_sim.core.cli import CliError, Progress, add_debug_flag, prepare_out_dir, run  # noqa: E402
 from lfd_sim import tasks  # noqa: E402
 from lfd_sim.data.demofile import describe, save_demonstrations  # noqa: E402
 from lfd_sim.commands.condition import add_condition_args, condition_from_args  # noqa: E402
 from lfd_sim.teach.profiles import NAMES  # noqa: E402
 from dataclasses import replace  # noqa: E402
+from lfd_sim.sim.log import logging_into  # noqa: E402
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -> int:
@@ -46,14 +47,12 @@ def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -
         raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
     progress = Progress(f"teach {args.task}", args.demos)
     task = tasks.get(args.task)
-    from lfd_sim.core.cli import prepare_out_dir
-    from lfd_sim.sim.log import logging_into
 
     with logging_into(prepare_out_dir(args.out.resolve().parent)):  # MuJoCo's warnings beside the file
         demos = task.demonstrations(args.demos, seed=args.seed, progress=progress, **task.teacher_options(level))
     path = save_demonstrations(args.out, demos)
     if args.plot:
-        from lfd_sim.viz.plots import plot_demonstrations
+        from lfd_sim.viz.plots import plot_demonstrations  # matplotlib only when asked (its import is 0.3 s)
 
         plot_demonstrations(demos, path.with_suffix(".png"))
     summary = task.teacher_summary(demos)

@@ -14,7 +14,6 @@ from lfd_sim.sim.plan import retime_to_speed_limit  # noqa: F401  (the teachers'
 from lfd_sim.sim.playback import JointTrajectory, PlaybackLog
 from lfd_sim.data.demofile import Demonstration
 
-RATE_HZ = 100.0  # the Katana's encoder sampling rate in the thesis (section 4.1)
 
 
 class CartesianPlan(NamedTuple):

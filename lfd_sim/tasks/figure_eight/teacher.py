@@ -12,12 +12,13 @@ from lfd_sim.core.errors import InputError
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
-from lfd_sim.sim.playback import at_rest, play
+from lfd_sim.sim.playback import RATE_HZ, at_rest, play
 from lfd_sim.tasks.figure_eight.score import FigureEight
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.core.parallel import parallel_map
+from lfd_sim.teach.common import CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.core.parallel import call, parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.teach.hand import Perturbation, min_jerk, smooth_noise, time_warp
+from lfd_sim.teach.profiles import operator_bias, operators
 
 GRIPPER_GAP = 0.03  # [m] per finger, held open while drawing
 END_HOLD = 0.5  # [s] at rest after the eight
@@ -95,9 +96,6 @@ def demonstrations(n: int, seed: int = 0, task: FigureEight = FigureEight(),
     if profile == "proficient":
         demos = parallel_map(partial(demonstrate, task=task, perturbation=perturbation), seeds, workers, progress)
     else:
-        from lfd_sim.core.parallel import call
-        from lfd_sim.teach.profiles import operator_bias, operators
-
         ops = operators(profile)
         biases = [operator_bias(op, seed, k) for k, op in enumerate(ops)]
         jobs = [(demonstrate, (s,), {"task": task, "perturbation": ops[i % len(ops)].perturbation,

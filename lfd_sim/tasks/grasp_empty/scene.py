@@ -209,3 +209,17 @@ def placement_condition(p: Placement) -> dict[str, list[float]]:
 def condition_placement(condition: dict[str, Any]) -> Placement:
     return Placement(np.array(condition["cup_xy"], dtype=float), np.array(condition["trash_xy"], dtype=float))
 
+
+SETTLE = 0.5  # [s] the balls settle in the cup before the demonstration starts
+
+
+def prepare_scene(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
+    """Place the objects at ``placement``, let the balls settle for :data:`SETTLE` s, restart the clock at 0.
+
+    The arm is where ``data`` holds it (:func:`~lfd_sim.sim.playback.at_rest`). Every trial, demonstration
+    and environment episode of grasp-empty starts from here.
+    """
+    place_objects(model, data, placement)
+    for _ in range(int(round(SETTLE / model.opt.timestep))):
+        mujoco.mj_step(model, data)
+    data.time = 0.0

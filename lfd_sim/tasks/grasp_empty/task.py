@@ -20,7 +20,10 @@ from lfd_sim.tasks.grasp_empty.scene import (BALL_COUNT, CUP_BOTTOM_HALF, CUP_RE
 from lfd_sim.tasks.grasp_empty.score import (BIN_MASS_KG, BIN_SLIDE_LIMIT_M, BIN_TABLE_FRICTION, DROP_DRIFT_M,  # noqa: F401
                                        LIFT_HEIGHT, POUR_ROLL_START, SUCCESS_FRACTION, TABLE_FORCE_N, GraspMonitor,
                                        GraspScore, GraspScorer, balls_in_trash, score, score_record)
-from lfd_sim.tasks.tabletop.task import TabletopTask
+from lfd_sim.tasks.grasp_empty import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
+from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
+from lfd_sim.tasks.pushes import Perturber, push_events
+from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects, bin_inner_half, draw_objects, draw_shifts, shift_events
 
 
 # --- the registered task ---------------------------------------------------------------------------
@@ -40,20 +43,9 @@ class GraspEmptyTask(TabletopTask):
                      "max_bin_force_n", "max_table_force_n", "cup_xy", "trash_xy")
     regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
     episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling
-    teacher_module = "lfd_sim.tasks.grasp_empty.teacher"
-    to_placement = staticmethod(condition_placement)
-    to_condition = staticmethod(placement_condition)
-    check_placement = staticmethod(check_placement)
-    fixed_placement = FIXED_PLACEMENT
-
-    def prepare_scene(self, model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
-        from lfd_sim.tasks.grasp_empty.teacher import prepare_scene
-
-        prepare_scene(model, data, placement)
+    modules = TaskModules(scene_module, score_module, trial_module, teacher_module)
 
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> GraspScorer:
-        from lfd_sim.tasks.tabletop.objects import bin_inner_half
-
         return GraspScorer(model, condition_placement(condition), bin_inner_half(TRASH_INNER_HALF, condition))
 
     def describe(self, record: dict[str, Any]) -> str:
@@ -69,7 +61,6 @@ class GraspEmptyTask(TabletopTask):
     def vary(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error and the
         objects' yaw, sizes, mass and friction (:func:`lfd_sim.tasks.tabletop.objects.draw_objects`)."""
-        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng)} if level is not None else out
@@ -79,7 +70,6 @@ class GraspEmptyTask(TabletopTask):
     def perturb(self, condition: dict[str, Any], level: Any, rng: np.random.Generator) -> dict[str, Any]:
         """The push on the wrist (:meth:`Task.perturb`), then the cup moved before the grasp and the bin
         during the carry (:func:`lfd_sim.tasks.tabletop.objects.draw_shifts`)."""
-        from lfd_sim.tasks.tabletop.objects import draw_shifts
 
         out = super().perturb(condition, level, rng)
         return {**out, **draw_shifts(level, out, rng)} if level is not None else out
@@ -87,15 +77,11 @@ class GraspEmptyTask(TabletopTask):
     def perturber(self, model: mujoco.MjModel, condition: dict[str, Any]) -> Any:
         """The push (:meth:`Task.perturber`), the cup's and the bin's moves
         (:class:`~lfd_sim.tasks.tabletop.objects.CupShift`, :class:`~lfd_sim.tasks.tabletop.objects.BinShift`)."""
-        from lfd_sim.tasks.tabletop.objects import shift_events
-        from lfd_sim.tasks.pushes import Perturber, push_events
 
         events = [*push_events(model, condition), *shift_events(model, condition)]
         return Perturber(events) if events else None
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects
-
         model = super().play_model(condition)
         if "bin_shift_m" in condition and model is self.model():  # the trial moves the bin in its own model
             import copy
@@ -120,33 +106,12 @@ class GraspEmptyTask(TabletopTask):
         trash = condition.get("perceived_trash_xy", p.trash_xy)
         return {"cup": np.append(np.asarray(cup, dtype=float), 0.0), "trash": np.append(np.asarray(trash, dtype=float), 0.0)}
 
-    def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
-             on_step: Any = None) -> Any:
-        """Place the objects, play the plan through the servos, settle, score. The failure is the
-        physics' (the scorer's); what the method knows of its plan (a tight target missed, steps clipped at
-        a joint limit) is kept beside it as ``method_note`` (:func:`lfd_sim.sim.plan.plan_fields`)."""
-        from lfd_sim.sim.plan import plan_fields, servo_trajectory
-        from lfd_sim.tasks.base import TrialResult
-        from lfd_sim.tasks.grasp_empty.teacher import run_trial
-
-        from lfd_sim.tasks.tabletop.objects import bin_inner_half
-
-        from lfd_sim.tasks.pushes import with_perturber
-
-        traj = servo_trajectory(plan)
-        model = self.play_model(condition)
-        perturber = self.perturber(model, condition)
-        trial = run_trial(model, condition_placement(condition), traj, plan.joints[0],
-                          gripper_start=float(traj.gripper[0]), on_sample=on_sample,
-                          on_step=with_perturber(on_step, model, perturber),
-                          inner_half=bin_inner_half(TRASH_INNER_HALF, condition))
-        report = perturber.report() if perturber is not None else {}
-        return TrialResult({**score_record(trial.score), **plan_fields(plan), **_realised(condition), **report},
-                           trial.log)
+    def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
+        return {"inner_half": bin_inner_half(TRASH_INNER_HALF, condition)}  # the bin as the condition scaled it
 
     def episode_record(self, scored: dict[str, Any], log: Any, condition: dict[str, Any], demos: Any) -> dict[str, Any]:
         """The scorer's verdict (:func:`score` of the state at the end) and the realised condition, as :meth:`play`."""
-        return {**scored, **_realised(condition)}
+        return {**scored, **self.realised(condition)}
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = condition_placement(condition)
@@ -154,11 +119,6 @@ class GraspEmptyTask(TabletopTask):
                        (float(p.trash_xy[0]), float(p.trash_xy[1])), 0.0, detail)
         return score_record(s)
 
-
-def _realised(condition: dict[str, Any]) -> dict[str, Any]:
-    """A record's ``realised``: the condition's values beyond the placement ({} at nominal: today's record)."""
-    realised = {k: v for k, v in condition.items() if k not in ("cup_xy", "trash_xy")}
-    return {"realised": realised} if realised else {}
 
 
 TASK = GraspEmptyTask()

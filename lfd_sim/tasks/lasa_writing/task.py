@@ -22,6 +22,13 @@ from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
 from lfd_sim.sim.plan import Plan
 from lfd_sim.tasks.base import Condition, StepHook, Task, TrialResult
+from lfd_sim.datasets.lasa import SHAPES, load_shape
+from lfd_sim.learn.align import align
+from lfd_sim.learn.dtw import dtw
+from lfd_sim.learn.resample import resample
+from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
+from lfd_sim.sim.model import arm_index, home_qpos
+from lfd_sim.tasks.lasa_writing.teacher import GRIPPER_GAP, WritingPlane, demonstrations
 
 PATH_SAMPLES = 200  # both paths resampled (by time) to this many points before DTW
 N_HUMAN = 7  # demonstrations per LASA shape
@@ -29,8 +36,6 @@ N_HUMAN = 7  # demonstrations per LASA shape
 
 def dtw_rms(a: np.ndarray, b: np.ndarray) -> float:
     """RMS distance [units of a, b] between two paths (n, 2), (m, 2) along their DTW alignment."""
-    from lfd_sim.learn.dtw import dtw
-    from lfd_sim.learn.resample import resample
 
     ra, rb = (resample(p, PATH_SAMPLES).values for p in (a, b))
     path = dtw(ra, rb).path  # (L, 2)
@@ -47,8 +52,6 @@ class Bar(NamedTuple):
 
 
 def bar(held: np.ndarray, train: list[np.ndarray]) -> Bar:
-    from lfd_sim.learn.align import align
-
     return Bar(held, float(np.median([dtw_rms(s, held) for s in train])), align(train, T=PATH_SAMPLES).aligned.mean(axis=0))
 
 
@@ -71,8 +74,6 @@ class StrokeScorer:
     plane at every sample, :func:`verdict` on the path so far (recomputed only when the path has grown)."""
 
     def __init__(self, model: Any, plane: Any, target: Bar) -> None:
-        from lfd_sim.sim.model import arm_index
-
         self.tcp, self.plane, self.target = arm_index(model).tcp, plane, target
         self._path: list[np.ndarray] = []
         self._last: tuple[int, str | None, dict[str, Any]] | None = None
@@ -107,15 +108,12 @@ class LasaWritingTask(Task):
     def shapes(self) -> tuple[str, ...]:
         """The shapes the trials cycle through (default: all 30 of the data set)."""
         if self._shapes is None:
-            from lfd_sim.datasets.lasa import SHAPES
-
             return SHAPES
         return self._shapes
 
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
                        shape: str = "Angle", exclude: int | None = None, **teacher: Any) -> DemonstrationSet:
         """The arm guided along ``n`` of ``shape``'s human demonstrations (in order, skipping ``exclude``)."""
-        from lfd_sim.tasks.lasa_writing.teacher import demonstrations
 
         human = [k for k in range(N_HUMAN) if k != exclude][:n]
         if len(human) < n:
@@ -167,8 +165,6 @@ class LasaWritingTask(Task):
     def strokes(self, condition: Condition) -> tuple[np.ndarray, list[np.ndarray], Any]:
         """The held-out stroke, the six others (the bar a reproduction is held to, whatever number of them
         the method learned from), in the plane [m], and the plane (fitted to all seven, as the teacher's)."""
-        from lfd_sim.datasets.lasa import load_shape
-        from lfd_sim.tasks.lasa_writing.teacher import WritingPlane
 
         people = load_shape(condition["shape"])
         plane = WritingPlane().fit([np.asarray(d.joints) for d in people.demos])
@@ -178,10 +174,6 @@ class LasaWritingTask(Task):
 
     def start(self, condition: Condition) -> tuple[np.ndarray, float]:
         """The arm at rest at the start of the held-out stroke, gripper horizontal, fingers open."""
-        from lfd_sim.datasets.lasa import load_shape
-        from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
-        from lfd_sim.sim.model import home_qpos
-        from lfd_sim.tasks.lasa_writing.teacher import GRIPPER_GAP
 
         _, _, plane = self.strokes(condition)
         first = plane.to_world(np.asarray(load_shape(condition["shape"]).demos[int(condition["held_out"])].joints[:1]))[0]

@@ -20,9 +20,10 @@ from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
-from lfd_sim.sim.playback import at_rest, play
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.sim.playback import RATE_HZ, at_rest, play
+from lfd_sim.teach.common import CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
 from lfd_sim.teach.hand import Perturbation
+from lfd_sim.datasets.lasa import load_shape
 
 GRIPPER_GAP = 0.03  # [m] per finger, held open while writing
 START_HOLD = 0.3  # [s] at rest before the stroke
@@ -93,7 +94,6 @@ def demonstrations(shape: str, human: list[int], seed: int = 0, plane: WritingPl
                    ) -> DemonstrationSet:
     """The arm's demonstrations of LASA ``shape`` from its human demonstrations ``human`` (indices 0-6),
     the plane fitted to all 7 (so every subset of a shape is written at the same place and scale)."""
-    from lfd_sim.datasets.lasa import load_shape
 
     people = load_shape(shape)
     if not human or any(not 0 <= k < len(people.demos) for k in human):

@@ -16,12 +16,11 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import TrialResult
-from lfd_sim.tasks.peg_in_hole.scene import (FIXED_PLACEMENT, REGIONS, SCENE, Placement, check_placement,
-                                     condition_placement, placement_condition, placement_of, prepare_scene,
-                                     trial_placements)
+from lfd_sim.tasks.peg_in_hole.scene import (REGIONS, SCENE, Placement, placement_condition, placement_of, trial_placements)
 from lfd_sim.tasks.peg_in_hole.score import PegScore, PegScorer, score_record
-from lfd_sim.tasks.tabletop.task import TabletopTask
+from lfd_sim.tasks.peg_in_hole import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
+from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
+from lfd_sim.tasks.tabletop.objects import apply_objects, draw_objects, object_keys
 
 HELD = "peg"  # the body the gripper holds: the level's size, mass and friction knobs act on it
 
@@ -39,12 +38,7 @@ class PegInHoleTask(TabletopTask):
                      "peg_xy", "block_xy", "block_yaw_rad")
     regions = REGIONS
     episode_seconds = 25.0  # a demonstration lasts 14-18 s, then 1.5 s of settling (as pick-place)
-    teacher_module = "lfd_sim.tasks.peg_in_hole.teacher"
-    to_placement = staticmethod(condition_placement)
-    to_condition = staticmethod(placement_condition)
-    check_placement = staticmethod(check_placement)
-    prepare_scene = staticmethod(prepare_scene)
-    fixed_placement = FIXED_PLACEMENT
+    modules = TaskModules(scene_module, score_module, trial_module, teacher_module)
 
     # --- the scene and trials --------------------------------------------------------------------
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> PegScorer:
@@ -72,7 +66,6 @@ class PegInHoleTask(TabletopTask):
         peg's diameter is not scaled: a peg is made to its hole's fit, and the level's 5-10% of a cup's
         size would be 1.5-3 mm of a 2 mm clearance. There is no bin to turn or scale; the block's yaw
         is drawn with its place at every level."""
-        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         if level is None:
@@ -80,8 +73,6 @@ class PegInHoleTask(TabletopTask):
         return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None, held=HELD, scale_size=False)}
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.tabletop.objects import apply_objects, object_keys
-
         model = super().play_model(condition)
         if any(k in condition for k in object_keys(HELD)):
             model = copy.deepcopy(model) if model is self.model() else model
@@ -96,27 +87,6 @@ class PegInHoleTask(TabletopTask):
         perception error, else the true ones; on the table (z = 0): the peg's axis, the block's centre."""
         return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float), 0.0)
                 for name in self.objects}
-
-    def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
-             on_step: Any = None) -> TrialResult:
-        """Place the objects, play the plan through the servos with the condition's perturbations (the
-        push on the wrist, :meth:`Task.perturber`, as the environment applies it to a controller), settle,
-        score (the physics' verdict; the method's account of its plan beside it,
-        :func:`lfd_sim.sim.plan.plan_fields`)."""
-        from lfd_sim.sim.plan import plan_fields, servo_trajectory
-        from lfd_sim.tasks.pushes import with_perturber
-        from lfd_sim.tasks.peg_in_hole.teacher import run_trial
-
-        traj = servo_trajectory(plan)
-        model = self.play_model(condition)
-        perturber = self.perturber(model, condition)
-        trial = run_trial(model, self.placement(condition), traj, plan.joints[0], gripper_start=float(traj.gripper[0]),
-                          on_sample=on_sample, on_step=with_perturber(on_step, model, perturber))
-        placed = placement_condition(self.placement(condition))
-        realised = {k: v for k, v in condition.items() if k not in placed}
-        extra = {"realised": realised} if realised else {}
-        report = perturber.report() if perturber is not None else {}
-        return TrialResult({**score_record(trial.score), **plan_fields(plan), **extra, **report}, trial.log)
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = self.placement(condition)

@@ -16,13 +16,12 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import TrialResult
 from lfd_sim.tasks.pick_place.scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HALF_LENGTH, WALL_HEIGHT,
-                                            WALL_REGIONS, WALL_SCENE, Placement, check_placement,
-                                            condition_placement, placement_condition, placement_of, prepare_scene,
-                                            trial_placements)
+                                            WALL_REGIONS, WALL_SCENE, Placement, placement_condition, placement_of, trial_placements)
 from lfd_sim.tasks.pick_place.score import PlaceScore, PlaceScorer, score_record
-from lfd_sim.tasks.tabletop.task import TabletopTask
+from lfd_sim.tasks.pick_place import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
+from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
+from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects, draw_objects
 
 
 class PickPlaceTask(TabletopTask):
@@ -43,12 +42,7 @@ class PickPlaceTask(TabletopTask):
     obstacles: tuple[str, ...] = ()  # bodies neither the arm nor the cup may touch
     wall = False  # a wall between the cup and the coaster
     push_window_s = (0.5, 13.0)  # [s] grasp-empty's: the approach, grasp, carry and set-down of the shortest demonstration
-    teacher_module = "lfd_sim.tasks.pick_place.teacher"
-    to_placement = staticmethod(condition_placement)
-    to_condition = staticmethod(placement_condition)
-    check_placement = staticmethod(check_placement)
-    prepare_scene = staticmethod(prepare_scene)
-    fixed_placement = FIXED_PLACEMENT
+    modules = TaskModules(scene_module, score_module, trial_module, teacher_module)
 
     # --- the scene and trials --------------------------------------------------------------------
     def scorer(self, model: mujoco.MjModel, condition: dict[str, Any], demos: Any = None) -> PlaceScorer:
@@ -80,14 +74,11 @@ class PickPlaceTask(TabletopTask):
         """The arm's calibration and dynamics (:meth:`Task.vary`), then the perception error of each object
         and the cup's size, mass and friction (:func:`lfd_sim.tasks.tabletop.objects.draw_objects`; there is
         no bin to turn or scale)."""
-        from lfd_sim.tasks.tabletop.objects import draw_objects
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None)} if level is not None else out
 
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects
-
         model = super().play_model(condition)
         if any(k in condition for k in OBJECT_KEYS):
             model = copy.deepcopy(model) if model is self.model() else model
@@ -103,37 +94,19 @@ class PickPlaceTask(TabletopTask):
         return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float),
                                 float(condition["wall_height_m"]) if name == "wall" else 0.0) for name in self.objects}
 
-    def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
-             on_step: Any = None) -> TrialResult:
-        """Place the objects, play the plan through the servos with the condition's perturbations (the
-        push on the wrist, :meth:`Task.perturber`, as the environment applies it to a controller), settle,
-        score (the physics' verdict; the method's account of its plan beside it,
-        :func:`lfd_sim.sim.plan.plan_fields`)."""
-        from lfd_sim.sim.plan import plan_fields, servo_trajectory
-        from lfd_sim.tasks.pushes import with_perturber
-        from lfd_sim.tasks.pick_place.teacher import run_trial
+    def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
+        return {"obstacles": self.obstacles}
 
-        traj = servo_trajectory(plan)
-        model = self.play_model(condition)
-        perturber = self.perturber(model, condition)
-        trial = run_trial(model, self.placement(condition), traj, plan.joints[0],
-                          gripper_start=float(traj.gripper[0]), on_sample=on_sample,
-                          on_step=with_perturber(on_step, model, perturber), obstacles=self.obstacles)
-        placed = placement_condition(self.placement(condition))
-        realised = {k: v for k, v in condition.items() if k not in placed}
-        extra = {"realised": realised} if realised else {}
-        report = perturber.report() if perturber is not None else {}
-        return TrialResult({**self._record(trial.score, placed), **plan_fields(plan), **extra, **report}, trial.log)
-
-    def _record(self, s: PlaceScore, placed: dict[str, Any]) -> dict[str, Any]:
+    def record(self, s: PlaceScore, condition: dict[str, Any]) -> dict[str, Any]:
         """A record's task fields: the score's, and the wall's place and height where there is one."""
+        placed = placement_condition(self.placement(condition))
         return {**score_record(s), **{k: v for k, v in placed.items() if k.startswith("wall")}}
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = self.placement(condition)
         s = PlaceScore(False, failure, detail, False, 0.0, None, None, None, 0.0,
                        (float(p.cup_xy[0]), float(p.cup_xy[1])), (float(p.coaster_xy[0]), float(p.coaster_xy[1])))
-        return self._record(s, placement_condition(p))
+        return self.record(s, condition)
 
 
 class PickPlaceWallTask(PickPlaceTask):

@@ -10,35 +10,60 @@ of this kind says where its placement functions and its teacher are (the class a
 
 from __future__ import annotations
 
-import importlib
-from typing import Any, Callable
+from types import ModuleType
+from typing import Any, Callable, NamedTuple
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.base import Task
+from lfd_sim.sim.plan import plan_fields, servo_trajectory
+from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.pushes import with_perturber
+from lfd_sim.teach.operator import OPEN_GAP, start_posture
+
+
+class TaskModules(NamedTuple):
+    """A table-top task's own modules, by the names :class:`TabletopTask` reads from them."""
+
+    scene: ModuleType  # condition_placement, placement_condition, check_placement, prepare_scene, FIXED_PLACEMENT
+    score: ModuleType  # score_record
+    trial: ModuleType  # run_trial
+    teacher: ModuleType  # demonstrations(n, seed=, progress=, placements=, **teacher)
 
 
 class TabletopTask(Task):
     """A :class:`~lfd_sim.tasks.base.Task` on the table, taught by grasp-empty's operators.
 
-    Subclasses set, besides :class:`~lfd_sim.tasks.base.Task`'s attributes:
-
-    * ``teacher_module``: the module whose ``demonstrations(n, seed=, progress=, placements=, **teacher)``
-      records the task's demonstrations;
-    * ``to_placement`` / ``to_condition``: a condition's placement of the objects and back
-      (``staticmethod`` of the scene module's functions);
-    * ``check_placement(placement, allow_outside)`` and ``prepare_scene(model, data, placement)``: the
-      scene module's;
-    * ``fixed_placement``: the placement of :meth:`fixed_condition`.
+    Subclasses set, besides :class:`~lfd_sim.tasks.base.Task`'s attributes, ``modules``: the task's
+    :class:`TaskModules`, from which come the placement of a condition and back, its check, the scene's
+    preparation before a trial, the fixed placement, the trial and its record, and the teacher.
     """
 
-    teacher_module: str
-    to_placement: Callable[[dict[str, Any]], Any]
-    to_condition: Callable[[Any], dict[str, Any]]
-    check_placement: Callable[..., None]
-    prepare_scene: Callable[[mujoco.MjModel, mujoco.MjData, Any], None]
-    fixed_placement: Any
+    modules: TaskModules
+
+    def to_placement(self, condition: dict[str, Any]) -> Any:
+        """A condition's placement of the objects (the scene's ``condition_placement``)."""
+        return self.modules.scene.condition_placement(condition)
+
+    def to_condition(self, placement: Any) -> dict[str, Any]:
+        """A placement as a condition (the scene's ``placement_condition``)."""
+        return self.modules.scene.placement_condition(placement)
+
+    def check_placement(self, placement: Any, allow_outside: bool = False) -> None:
+        self.modules.scene.check_placement(placement, allow_outside)
+
+    def prepare_scene(self, model: mujoco.MjModel, data: mujoco.MjData, placement: Any) -> None:
+        self.modules.scene.prepare_scene(model, data, placement)
+
+    @property
+    def fixed_placement(self) -> Any:
+        return self.modules.scene.FIXED_PLACEMENT
+
+    def run_trial(self, *args: Any, **kwargs: Any) -> Any:
+        return self.modules.trial.run_trial(*args, **kwargs)
+
+    def score_record(self, score: Any) -> dict[str, Any]:
+        return self.modules.score.score_record(score)
 
     def placement(self, condition: dict[str, Any]) -> Any:
         """The objects' true places in ``condition``."""
@@ -46,7 +71,6 @@ class TabletopTask(Task):
 
     def start(self, condition: dict[str, Any]) -> tuple[np.ndarray, float]:
         """The teacher's nominal start posture (0.53 m out, 0.25 m up), fingers open."""
-        from lfd_sim.tasks.grasp_empty.teacher import OPEN_GAP, start_posture
 
         return start_posture(self.kinematics(), None)[0], OPEN_GAP
 
@@ -60,7 +84,7 @@ class TabletopTask(Task):
     def demonstrations(self, n: int, seed: int = 0, progress: Callable[[int, int], None] | None = None,
                        conditions: list[dict[str, Any]] | None = None, **teacher: Any) -> Any:
         """``conditions``: where each demonstration places the objects (None: drawn from the regions)."""
-        record = importlib.import_module(self.teacher_module).demonstrations
+        record = self.modules.teacher.demonstrations
         placements = None if conditions is None else [self.placement(c) for c in conditions]
         return record(n, seed=seed, progress=progress, placements=placements, **self.teacher_kwargs(), **teacher)
 
@@ -78,6 +102,36 @@ class TabletopTask(Task):
 
     def fixed_condition(self) -> dict[str, Any]:
         return self.to_condition(self.fixed_placement)
+
+    def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
+        """Keyword arguments :meth:`play` adds to the task's ``run_trial`` ({} by default)."""
+        return {}
+
+    def record(self, score: Any, condition: dict[str, Any]) -> dict[str, Any]:
+        """A trial's record of its score (the task's ``score_record``)."""
+        return self.score_record(score)
+
+    def realised(self, condition: dict[str, Any]) -> dict[str, Any]:
+        """A record's ``realised``: the condition's values beyond the placement ({} at nominal)."""
+        placed = self.to_condition(self.placement(condition))
+        realised = {k: v for k, v in condition.items() if k not in placed}
+        return {"realised": realised} if realised else {}
+
+    def play(self, plan: Any, condition: dict[str, Any], demos: Any, on_sample: Any = None,
+             on_step: Any = None) -> TrialResult:
+        """Place the objects, play the plan through the servos with the condition's perturbations (the
+        push on the wrist, :meth:`Task.perturber`, as the environment applies it to a controller, and the
+        task's own), settle, score: the physics' verdict, with the method's account of its plan beside it
+        (:func:`lfd_sim.sim.plan.plan_fields`)."""
+        traj = servo_trajectory(plan)
+        model = self.play_model(condition)
+        perturber = self.perturber(model, condition)
+        trial = self.run_trial(model, self.placement(condition), traj, plan.joints[0],
+                               gripper_start=float(traj.gripper[0]), on_sample=on_sample,
+                               on_step=with_perturber(on_step, model, perturber), **self.trial_options(condition))
+        report = perturber.report() if perturber is not None else {}
+        return TrialResult({**self.record(trial.score, condition), **plan_fields(plan), **self.realised(condition),
+                            **report}, trial.log)
 
     def check_condition(self, condition: dict[str, Any], allow_outside: bool = False) -> None:
         self.check_placement(self.placement(condition), allow_outside)

@@ -8,36 +8,33 @@ to the start; here the teacher carries it back over its own place, lowers it unt
 pick-place's :data:`~lfd_sim.tasks.pick_place.teacher.PLACE_CLEARANCE` above the table, opens the fingers and
 rises to the carry height, from where it goes to the next cup; after the second it returns to the
 start, fingers open. The hand's way along the waypoints, its imperfections and the operators'
-profiles are grasp-empty's (:func:`~lfd_sim.tasks.grasp_empty.teacher.follow`,
-:func:`~lfd_sim.tasks.grasp_empty.teacher.operator_pace`, :func:`~lfd_sim.tasks.grasp_empty.teacher.profiled`); an
+profiles are grasp-empty's (:func:`~lfd_sim.teach.operator.follow`,
+:func:`~lfd_sim.teach.operator.operator_pace`, :func:`~lfd_sim.teach.operator.profiled`); an
 operator draws one strategy (grasp and carry heights, pour roll, oblique approach) for the whole
 demonstration, as one person keeps a habit from one cup to the next.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable
 
 import mujoco
 import numpy as np
 
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
-from lfd_sim.sim.kinematics import Kinematics
-from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, load_model
-from lfd_sim.sim.playback import JointTrajectory, PlaybackLog, at_rest, play
-from lfd_sim.tasks.grasp_empty.scene import TRASH_INNER_HALF
-from lfd_sim.tasks.two_cups.scene import (CUPS, REGIONS, SCENE, Placement, check_placement, prepare_scene,
-                                          sample_placement)
-from lfd_sim.tasks.two_cups.score import CupsMonitor, CupsScore, score
-from lfd_sim.teach.common import RATE_HZ, CartesianPlan, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.tasks.two_cups.scene import CUPS, REGIONS, SCENE, Placement, check_placement, sample_placement
+from lfd_sim.tasks.two_cups.score import CupsScore
+from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
-from lfd_sim.tasks.grasp_empty.teacher import (CARRY_CLEARANCE, CARRY_HEIGHT, CLOSED_GAP, GRASP_HEIGHT, OPEN_GAP, POUR_ROLL,
-                                       Waypoint, follow, motion_only, operator_pace, record_set, start_posture)
+from lfd_sim.tasks.grasp_empty.teacher import CARRY_CLEARANCE, CARRY_HEIGHT, GRASP_HEIGHT, POUR_ROLL
+from lfd_sim.teach.operator import demonstration_set, CLOSED_GAP, OPEN_GAP, Waypoint, follow, operator_pace
 from lfd_sim.teach.hand import Perturbation
 from lfd_sim.tasks.pick_place.teacher import PLACE_CLEARANCE
 from lfd_sim.teach.profiles import Profile, strategy
+from lfd_sim.teach import operator
+from lfd_sim.teach.operator import TableTeacher
+from lfd_sim.tasks.two_cups.trial import run_trial
 
-FINAL_SETTLE = 1.5  # [s] after the motion, before the balls and the cups are scored (grasp-empty's)
 POUR_END = 9  # grasp-empty's waypoints up to the roll back over the bin (then it returns to the start)
 
 
@@ -88,37 +85,19 @@ def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation, rn
     return follow(wps, profile.perturbation, rng, st)
 
 
-class Trial(NamedTuple):
-    """A rollout of two cups with its score and the recorded log."""
+def _outcome(sc: CupsScore, profile: Profile | None) -> dict[str, Any]:
+    # the failure as booleans (a demonstration's outcome holds numbers and booleans only)
+    return {"success": sc.success, "balls_in_trash": sum(c.balls_in_trash for c in sc.cups.values()),
+            "balls_total": sum(c.balls_total for c in sc.cups.values()),
+            **{f"{name}_lifted": sc.cups[name].lifted for name in CUPS},
+            "collision": sc.failure == "collision", "dropped": sc.failure == "dropped",
+            "missed_grasp": sc.failure == "missed grasp"}
 
-    log: PlaybackLog
-    score: CupsScore
 
-
-def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory, q_start: np.ndarray,
-              gripper_start: float = OPEN_GAP, on_sample: Callable[[mujoco.MjData], None] | None = None,
-              on_step: Callable[[mujoco.MjData], None] | None = None,
-              inner_half: float = TRASH_INNER_HALF) -> Trial:
-    """Place the objects, let the balls settle, play ``traj`` through the servos, settle
-    :data:`FINAL_SETTLE`, score: the same for the teacher and for reproduction (played in Python:
-    grasp-empty's native rollout watches one cup)."""
-    data = at_rest(model, q_start, gripper_start)
-    prepare_scene(model, data, placement)
-    monitor = CupsMonitor(model)
-
-    def sample(d: mujoco.MjData) -> None:
-        monitor.observe(d)
-        if on_sample is not None:
-            on_sample(d)
-
-    def step(d: mujoco.MjData) -> None:
-        monitor.contacts(model, d)
-        if on_step is not None:
-            on_step(d)
-
-    log = play(model, data, traj, rate_hz=RATE_HZ, settle=FINAL_SETTLE, track_bodies=CUPS,
-               on_sample=sample, on_step=step)
-    return Trial(log, score(model, data, monitor, placement, diverged=log.diverged, inner_half=inner_half))
+TEACHER = TableTeacher(
+    scene=SCENE, sample_placement=sample_placement, check_placement=check_placement, plan=plan, run_trial=run_trial,
+    outcome=_outcome,
+    objects=lambda placement: {name: np.append(getattr(placement, f"{name}_xy"), 0.0) for name in REGIONS})
 
 
 def demonstrate(seed: int, placement: Placement | None = None, perturbation: Perturbation = Perturbation(),
@@ -126,28 +105,7 @@ def demonstrate(seed: int, placement: Placement | None = None, perturbation: Per
                 bias: dict[str, float] | None = None) -> Demonstration:
     """One demonstration at ``placement`` (drawn from the regions with the demo's seed if None);
     ``profile`` and ``bias``: the operator (None: the scripted teacher, whose ``perturbation`` applies)."""
-    rng = np.random.default_rng(seed)
-    model = model if model is not None else load_model(SCENE)
-    if placement is None:
-        placement = sample_placement(rng)
-    check_placement(placement)
-    kin = Kinematics(model)
-    q0, p0 = start_posture(kin, rng)
-    if profile is not None:
-        perturbation = profile.perturbation
-    cart, realised = plan(p0, placement, perturbation, rng, profile, bias)
-    traj = retime_to_speed_limit(plan_to_joints(kin, cart, q0))
-    trial = run_trial(model, placement, traj, q0)
-    log = motion_only(trial.log, traj)  # the demonstration ends with the motion, not the settling
-    objects = {name: np.append(getattr(placement, f"{name}_xy"), 0.0) for name in REGIONS}
-    sc = trial.score
-    # the failure as booleans (a demonstration's outcome holds numbers and booleans only)
-    outcome = {"success": sc.success, "balls_in_trash": sum(c.balls_in_trash for c in sc.cups.values()),
-               "balls_total": sum(c.balls_total for c in sc.cups.values()),
-               **{f"{name}_lifted": sc.cups[name].lifted for name in CUPS},
-               "collision": sc.failure == "collision", "dropped": sc.failure == "dropped",
-               "missed_grasp": sc.failure == "missed grasp"}
-    return record(log, kin, rng, perturbation.encoder_noise, objects, outcome, seed, realised)
+    return operator.demonstrate(TEACHER, seed, placement, perturbation, model, profile, bias)
 
 
 def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbation(),
@@ -156,14 +114,9 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
     """``n`` demonstrations, each at its own placement drawn from the regions (or given); ``profile``: the
     teacher (:mod:`lfd_sim.teach.profiles`; any but ``proficient`` keeps its failures out of the set and
     lists them in ``task_params["teacher"]``, as grasp-empty's). Recorded in ``workers`` processes."""
-    demos, teacher, perturbation = record_set(n, seed, perturbation, placements, progress, workers, profile,
-                                              demonstrate_one=demonstrate)
-    params: dict[str, Any] = {
-        "perturbation": perturbation.to_dict(), "model": SCENE,
-        **{f"{name}_region": {"radius_m": list(r.radius), "azimuth_rad": list(r.azimuth)} for name, r in REGIONS.items()},
-        "grasp_height_m": GRASP_HEIGHT, "carry_height_m": CARRY_HEIGHT, "pour_roll_rad": POUR_ROLL,
-        "place_clearance_m": PLACE_CLEARANCE}
-    if teacher:
-        params["teacher"] = teacher
-    return DemonstrationSet(task="two-cups", seed=seed, rate_hz=RATE_HZ, joint_names=ARM_JOINTS,
-                            gripper_name=GRIPPER_JOINTS[0], task_params=params, demos=tuple(demos))
+    params = {**{f"{name}_region": {"radius_m": list(r.radius), "azimuth_rad": list(r.azimuth)}
+                 for name, r in REGIONS.items()},
+              "grasp_height_m": GRASP_HEIGHT, "carry_height_m": CARRY_HEIGHT, "pour_roll_rad": POUR_ROLL,
+              "place_clearance_m": PLACE_CLEARANCE}
+    return demonstration_set("two-cups", SCENE, demonstrate, params, n, seed, perturbation, placements, progress,
+                             workers, profile)

@@ -1,0 +1,27 @@
+"""A pick-and-place trial: the cup, coaster (and wall) placed, a joint trajectory played through the
+servos, the cup scored (the same for the teacher, a method's plan and an environment's episode)."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from lfd_sim.sim.playback import JointTrajectory, at_rest
+from lfd_sim.tasks.pick_place.scene import Placement, prepare_scene
+from lfd_sim.tasks.pick_place.score import PlaceMonitor, score
+from lfd_sim.tasks.tabletop.trial import Trial, watched_play
+from lfd_sim.teach.operator import OPEN_GAP
+
+
+def run_trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory, q_start: np.ndarray,
+              gripper_start: float = OPEN_GAP, on_sample: Callable[[mujoco.MjData], None] | None = None,
+              on_step: Callable[[mujoco.MjData], None] | None = None, obstacles: tuple[str, ...] = ()) -> Trial:
+    """Place the objects, play ``traj`` through the servos, settle :data:`~lfd_sim.tasks.tabletop.trial.FINAL_SETTLE`, score: the same
+    for the teacher and for reproduction. ``obstacles``: bodies neither the arm nor the cup may touch."""
+    data = at_rest(model, q_start, gripper_start)
+    prepare_scene(model, data, placement)
+    monitor = PlaceMonitor(model, obstacles=obstacles)
+    log = watched_play(model, data, traj, ("cup",), monitor, on_sample=on_sample, on_step=on_step)
+    return Trial(log, score(model, data, monitor, placement.cup_xy, placement.coaster_xy, diverged=log.diverged))
