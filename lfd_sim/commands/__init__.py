@@ -6,6 +6,7 @@
     lfd-sim factors [options]          the levels and each factor alone (as python experiments/factors.py)
     lfd-sim replication [options]      sets and placements a verdict needs (as python experiments/replication.py)
     lfd-sim suite [options]            every task x the methods at a level (as python experiments/suite.py)
+    lfd-sim teachers --task TASK       how often each teacher profile succeeds (as python experiments/teachers.py)
     lfd-sim compare RUN ... | --levels L ...  methods side by side across runs or levels, one table
     lfd-sim stale [--write] [--strict]  the results pages a change of a scene or a version makes stale
     lfd-sim data-efficiency [options]  success against the number of demonstrations (as python experiments/data_efficiency.py)
@@ -35,6 +36,7 @@ SUBCOMMANDS = {
     "factors": "lfd_sim.commands.factors",
     "replication": "lfd_sim.commands.replication",
     "suite": "lfd_sim.commands.suite",
+    "teachers": "lfd_sim.commands.teachers",
     "compare": "lfd_sim.commands.compare",
     "stale": "lfd_sim.commands.stale",
     "data-efficiency": "lfd_sim.commands.data_efficiency",
