@@ -59,7 +59,8 @@ def bare_steps(model: mujoco.MjModel, placement, n_steps: int, q0: np.ndarray) -
 
 
 def trial_steps(model: mujoco.MjModel, duration: float) -> int:
-    from lfd_sim.tasks.grasp_empty.trial import FINAL_SETTLE, SETTLE
+    from lfd_sim.tasks.grasp_empty.scene import SETTLE
+    from lfd_sim.tasks.tabletop.trial import FINAL_SETTLE
 
     dt = model.opt.timestep
     return int(round(SETTLE / dt)) + int(round((duration + FINAL_SETTLE) / dt))
@@ -74,7 +75,8 @@ def trial_rollout(model: mujoco.MjModel, placement, traj, q0: np.ndarray, grippe
     from lfd_sim.sim.model import arm_index
     from lfd_sim.sim.playback import at_rest, servo_actuators, servo_controls
     from lfd_sim.tasks.grasp_empty.task import place_objects
-    from lfd_sim.tasks.grasp_empty.trial import FINAL_SETTLE, SETTLE
+    from lfd_sim.tasks.grasp_empty.scene import SETTLE
+    from lfd_sim.tasks.tabletop.trial import FINAL_SETTLE
 
     data = at_rest(model, q0, gripper)
     place_objects(model, data, placement)

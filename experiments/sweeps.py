@@ -44,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.workers < 1 or args.seed < 0:
         raise CliError(f"--workers >= 1 and --seed >= 0 expected, got {args.workers}, {args.seed}")
     from lfd_sim import tasks
-    from lfd_sim.eval import sweeps as S
+    from lfd_sim.core.versions import versions
+    from lfd_sim.studies import sweeps as S
     from lfd_sim.viz import sweep_plots as P
 
     task = tasks.get("grasp-empty")  # the sweeps of Experiment II
@@ -93,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
                     continue
                 P.plot_failures(json.loads(args.summary.read_text()), fig / "failure_reasons.png")
             print(f"[sweeps] {name}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
-            atomic_write_json(results_file, {**results, "quick": q, "seed": args.seed})
+            atomic_write_json(results_file, {**results, "quick": q, "seed": args.seed, "versions": versions()})
     print(f"wrote figures and {results_file}")
     return 0
 

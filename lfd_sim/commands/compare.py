@@ -17,8 +17,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_method_path_arg, use_method_path, check_methods
-from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
+from lfd_sim.commands.condition import check_methods, parse_method_args
+from lfd_sim.core.cli import CliError, atomic_write_json, atomic_write_text, prepare_out_dir
 from lfd_sim.core.errors import InputError
 
 RESULTS = Path("results")
@@ -42,10 +42,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-plots", action="store_true", help="with --levels: no figures or videos in the runs")
     parser.add_argument("--out", type=Path, default=results / "compare", help="output folder")
-    add_method_path_arg(parser)
-    add_debug_flag(parser)
-    args = parser.parse_args(argv)
-    use_method_path(args)
+    args, _ = parse_method_args(parser, argv, condition=False)
     if bool(args.runs) == bool(args.levels):
         raise CliError("give run folders (RUN ...) or --levels LEVEL ... to run, one of the two")
     out = prepare_out_dir(args.out)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from lfd_sim.core.cli import CliError
+from lfd_sim.core.cli import CliError, add_debug_flag
 from lfd_sim.core.errors import InputError
 
 
@@ -58,3 +58,17 @@ def check_methods(names: list[str]) -> None:
             methods.get(m)
         except InputError as exc:
             raise CliError(f"--methods: {exc}") from None
+
+
+def parse_method_args(parser: argparse.ArgumentParser, argv: list[str] | None,
+                      condition: bool = True) -> tuple[argparse.Namespace, Any]:
+    """Finish and parse the parser of a command that runs methods: ``--condition`` and ``--set`` (with
+    ``condition``), ``--debug`` and ``--method-path``, the method path put to use. Returns the arguments
+    and the :class:`~lfd_sim.tasks.conditions.Level` they ask for (None without ``condition``)."""
+    if condition:
+        add_condition_args(parser)
+    add_debug_flag(parser)
+    add_method_path_arg(parser)
+    args = parser.parse_args(argv)
+    use_method_path(args)
+    return args, (condition_from_args(args) if condition else None)

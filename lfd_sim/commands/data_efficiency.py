@@ -19,8 +19,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_method_path_arg, use_method_path
-from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
+from lfd_sim.commands.condition import parse_method_args
+from lfd_sim.core.cli import CliError, atomic_write_json, atomic_write_text, prepare_out_dir
 from lfd_sim.core.errors import InputError
 
 RESULTS = Path("results")
@@ -48,10 +48,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--out", type=Path, default=results / "data_efficiency", help="the study's folder")
     parser.add_argument("--figures", type=Path, default=None, help="where the table, JSON and figure go (default OUT)")
     parser.add_argument("--fresh", action="store_true", help="rerun every trial instead of resuming")
-    add_debug_flag(parser)
-    add_method_path_arg(parser)
-    args = parser.parse_args(argv)
-    use_method_path(args)
+    args, _ = parse_method_args(parser, argv, condition=False)
     if args.workers < 1:
         raise CliError(f"--workers: expected an integer >= 1, got {args.workers}")
     try:

@@ -22,8 +22,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path, check_methods
-from lfd_sim.core.cli import CliError, add_debug_flag, demos_arg, prepare_out_dir
+from lfd_sim.commands.condition import check_methods, parse_method_args
+from lfd_sim.core.cli import CliError, demos_arg, prepare_out_dir
 
 RESULTS = Path("results")  # relative to the working folder; the experiments/ scripts pass the repository's
 
@@ -73,12 +73,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures and the report's videos")
     parser.add_argument("--report-videos", type=int, default=2,
                         help="successes with a video in report.html (default 2; each failure reason gets one too; 0: none)")
-    add_condition_args(parser)
-    add_debug_flag(parser)
-    add_method_path_arg(parser)
-    args = parser.parse_args(argv)
-    use_method_path(args)
-    condition = condition_from_args(args)
+    args, condition = parse_method_args(parser, argv)
     methods = args.methods or list(tasks.get(args.task).default_methods)
     check_methods(methods)
     for name, value, low in (("--trials", args.trials, 1), ("--seed", args.seed, 0), ("--workers", args.workers, 1),

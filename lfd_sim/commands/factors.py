@@ -17,8 +17,8 @@ import argparse
 import json
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_method_path_arg, use_method_path, check_methods
-from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
+from lfd_sim.commands.condition import check_methods, parse_method_args
+from lfd_sim.core.cli import CliError, atomic_write_json, atomic_write_text, prepare_out_dir
 
 RESULTS = Path("results")
 DEFAULT_METHODS = ("full", "task-only", "no-dtw", "gmr")
@@ -43,10 +43,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--figures", type=Path, default=None,
                         help="where factors.json, factors.md and factors.png go (default OUT; the docs': docs/figures)")
     parser.add_argument("--fresh", action="store_true", help="rerun every point instead of resuming")
-    add_debug_flag(parser)
-    add_method_path_arg(parser)
-    args = parser.parse_args(argv)
-    use_method_path(args)
+    args, _ = parse_method_args(parser, argv, condition=False)
     bad = [f for f in args.factors if f not in FACTORS]
     if bad:
         raise CliError(f"--factors: unknown {bad}; valid: {list(FACTORS)}")

@@ -16,8 +16,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from lfd_sim.commands.condition import add_condition_args, condition_from_args, add_method_path_arg, use_method_path, check_methods
-from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
+from lfd_sim.commands.condition import check_methods, parse_method_args
+from lfd_sim.core.cli import CliError, atomic_write_json, atomic_write_text, prepare_out_dir
 
 RESULTS = Path("results")
 DEFAULT_METHODS = ("full", "task-only", "no-dtw", "homoscedastic", "gmr", "nearest-demo")
@@ -40,12 +40,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--out", type=Path, default=results / "suite", help="the tasks' evaluation folders")
     parser.add_argument("--figures", type=Path, default=None, help="where the table, JSON and figure go (default OUT)")
     parser.add_argument("--fresh", action="store_true", help="rerun every task instead of resuming")
-    add_condition_args(parser)
-    add_debug_flag(parser)
-    add_method_path_arg(parser)
-    args = parser.parse_args(argv)
-    use_method_path(args)
-    condition = condition_from_args(args)
+    args, condition = parse_method_args(parser, argv)
     for name, value, low in (("--demo-sets", args.demo_sets, 1), ("--trials", args.trials, 1),
                              ("--seed", args.seed, 0), ("--workers", args.workers, 1)):
         if value < low:

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.core.versions import versions
 from lfd_sim.methods.trajectory import LABELS, METHODS, get_method
 from lfd_sim.learn.align import align
 from lfd_sim.learn.dtw import dtw
@@ -131,7 +132,8 @@ def run_lasa(shapes: Sequence[str], methods: Sequence[str] = tuple(METHODS), see
         get_method(m)
     per_shape = parallel_map(_shape_job, [(s, tuple(methods), seed) for s in shapes], workers)
     return {"shapes": list(shapes), "methods": list(methods), "seed": seed, "T": T_STEPS,
-            "working_length": WORKING_LENGTH, "summary": summarize(per_shape, methods), "per_shape": per_shape}
+            "working_length": WORKING_LENGTH, "summary": summarize(per_shape, methods), "per_shape": per_shape,
+            "versions": versions()}
 
 
 def summarize(per_shape: Sequence[dict[str, Any]], methods: Sequence[str]) -> dict[str, dict[str, dict[str, float]]]:

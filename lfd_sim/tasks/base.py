@@ -343,3 +343,19 @@ def describe_condition(condition: Condition) -> str:
         else:
             parts.append(f"{name} {value}")
     return "; ".join(parts)
+
+
+class PathTask(Task):
+    """A task with nothing to place, scored on the path the arm draws (the figure eight, LASA writing):
+    a method is told no object, and a plan is played from rest at its first step
+    (:meth:`Task.play_scored_from_rest`) and recorded by the task's :meth:`Task.episode_record`."""
+
+    objects: tuple[str, ...] = ()
+
+    def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
+        return {}
+
+    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
+             on_step: StepHook | None = None) -> TrialResult:
+        """Played from rest at the plan's first step; scored on the executed path."""
+        return self.play_scored_from_rest(plan, condition, demos, on_sample, on_step)

@@ -54,6 +54,18 @@ def pick_up(start: np.ndarray, grasped: np.ndarray, above: np.ndarray, grasp_hei
     ]
 
 
+def set_down(over: np.ndarray, lowered: np.ndarray, leave: np.ndarray, lower_s: float = 1.6, leave_s: float = 1.0,
+             leave_hand: float = 0.15) -> list[Waypoint]:
+    """A carried object set down: carried ``over`` its place, lowered to ``lowered`` in ``lower_s``, let
+    go, the hand away to ``leave`` in ``leave_s`` (pick-and-place's and two-cups' set-down)."""
+    return [
+        Waypoint(over, 0.0, CLOSED_GAP, 2.4, 1.0),
+        Waypoint(lowered, 0.0, CLOSED_GAP, lower_s, 0.1),
+        Waypoint(lowered, 0.0, OPEN_GAP, 0.8, 0.0),
+        Waypoint(leave, 0.0, OPEN_GAP, leave_s, leave_hand),
+    ]
+
+
 def carried_plan(start: np.ndarray, placement: Any, grasped_xy: np.ndarray, perturbation: Perturbation,
                  rng: np.random.Generator, profile: Profile | None, bias: dict[str, float] | None,
                  waypoints: Callable[..., list[Waypoint]], carry_of: Callable[[float, float], float],

@@ -13,14 +13,13 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.sim.plan import Plan
-from lfd_sim.tasks.base import Condition, StepHook, Task, TrialResult
+from lfd_sim.tasks.base import Condition, PathTask
 from lfd_sim.tasks.figure_eight.score import (FigureEight, PathScore, PathScorer, TimingScore, distances_to_curve, score_path,
                                               timing_score, verdict)
 from lfd_sim.tasks.figure_eight.teacher import GRIPPER_GAP, demonstrations, start_posture
 
 
-class FigureEightTask(Task):
+class FigureEightTask(PathTask):
     """Draw the figure eight in the air (Experiment I): no objects; each trial learns from a set of
     demonstrations of its own, recorded from the trial's seed; scored on the executed TCP path."""
 
@@ -68,14 +67,6 @@ class FigureEightTask(Task):
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
         teacher = {"profile": condition["profile"]} if "profile" in condition else {}
         return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]), **teacher)
-
-    def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
-        return {}
-
-    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
-             on_step: StepHook | None = None) -> TrialResult:
-        """Played from rest at the plan's first step; scored against the curve and the demonstrations."""
-        return self.play_scored_from_rest(plan, condition, demos, on_sample, on_step)
 
     def episode_record(self, scored: dict[str, Any], log: Any, condition: Condition,
                        demos: DemonstrationSet | None) -> dict[str, Any]:

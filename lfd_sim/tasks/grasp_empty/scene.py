@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.tasks.tabletop.scene import prepare_with
 from lfd_sim.sim.model import body_id, geom_id
 
 BALL_COUNT = 12
@@ -43,6 +44,30 @@ class Region:
     def describe(self) -> str:
         return (f"radius {self.radius[0]:.2f}-{self.radius[1]:.2f} m, azimuth "
                 f"{np.rad2deg(self.azimuth[0]):.0f} to {np.rad2deg(self.azimuth[1]):.0f} deg")
+
+
+@dataclass(frozen=True)
+class RangedRegion:
+    """A place on the table and one more coordinate: (x, y, v) (3,), the point in ``footprint`` (uniform
+    by area) and v in ``span`` (uniform); ``name``, ``unit`` and ``scale`` (v to the unit) say v in
+    :meth:`describe` (peg-in-hole's block and its yaw, pick-and-place's wall and its height)."""
+
+    footprint: Region
+    span: tuple[float, float]
+    name: str
+    unit: str
+    scale: float = 1.0
+
+    def contains(self, p: np.ndarray, tol: float = 1e-9) -> bool:
+        return self.footprint.contains(p[:2], tol) and self.span[0] - tol <= p[2] <= self.span[1] + tol
+
+    def sample(self, rng: np.random.Generator) -> np.ndarray:
+        """A place (3,): the point uniform by area, then v uniform."""
+        return np.append(self.footprint.sample(rng), rng.uniform(*self.span))
+
+    def describe(self) -> str:
+        return (f"{self.footprint.describe()}, {self.name} {self.scale * self.span[0]:.0f} to "
+                f"{self.scale * self.span[1]:.0f} {self.unit}")
 
 
 # Documented regions. A horizontal side grasp reaches 0.44-0.59 m from the base axis at 5 cm above
@@ -213,13 +238,4 @@ def condition_placement(condition: dict[str, Any]) -> Placement:
 SETTLE = 0.5  # [s] the balls settle in the cup before the demonstration starts
 
 
-def prepare_scene(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
-    """Place the objects at ``placement``, let the balls settle for :data:`SETTLE` s, restart the clock at 0.
-
-    The arm is where ``data`` holds it (:func:`~lfd_sim.sim.playback.at_rest`). Every trial, demonstration
-    and environment episode of grasp-empty starts from here.
-    """
-    place_objects(model, data, placement)
-    for _ in range(int(round(SETTLE / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    data.time = 0.0
+prepare_scene = prepare_with(place_objects, SETTLE)  # the objects placed, then SETTLE s of settling

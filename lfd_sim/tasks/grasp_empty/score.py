@@ -355,10 +355,13 @@ def score_record(score: GraspScore) -> dict[str, Any]:
 class GraspScorer:
     """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the
     :class:`GraspMonitor` at every sample and its contacts before every physics step (:meth:`step`),
-    :func:`score` of the state at any moment; ``inner_half`` [m]: the bin's inner half width."""
+    :func:`score` of the state at any moment; ``inner_half`` [m]: the bin's inner half width. A task
+    built on grasp-empty's (two-cups) gives its own ``monitor_type`` and :meth:`result`."""
 
-    def __init__(self, model: mujoco.MjModel, placement: Placement, inner_half: float = TRASH_INNER_HALF) -> None:
-        self.monitor = GraspMonitor(model)
+    monitor_type: type = GraspMonitor
+
+    def __init__(self, model: mujoco.MjModel, placement: Any, inner_half: float = TRASH_INNER_HALF) -> None:
+        self.monitor = self.monitor_type(model)
         self.placement = placement
         self.inner_half = inner_half
 

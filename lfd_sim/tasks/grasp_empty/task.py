@@ -8,6 +8,8 @@ their public names are imported here too, so ``lfd_sim.tasks.grasp_empty.task`` 
 
 from __future__ import annotations
 
+import copy
+
 from typing import Any
 
 import mujoco
@@ -23,12 +25,25 @@ from lfd_sim.tasks.grasp_empty.score import (BIN_MASS_KG, BIN_SLIDE_LIMIT_M, BIN
 from lfd_sim.tasks.grasp_empty import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
 from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
 from lfd_sim.tasks.pushes import Perturber, push_events
-from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects, bin_inner_half, draw_objects, draw_shifts, shift_events
+from lfd_sim.tasks.tabletop.objects import bin_inner_half, draw_objects, draw_shifts, shift_events
 
 
 # --- the registered task ---------------------------------------------------------------------------
 
-class GraspEmptyTask(TabletopTask):
+
+class PourTask(TabletopTask):
+    """A table-top task that pours into grasp-empty's bin (grasp-empty, two-cups): the trial scores the bin
+    as the condition scaled it, and an environment episode's record carries the realised condition."""
+
+    def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
+        return {"inner_half": bin_inner_half(TRASH_INNER_HALF, condition)}  # the bin as the condition scaled it
+
+    def episode_record(self, scored: dict[str, Any], log: Any, condition: dict[str, Any], demos: Any) -> dict[str, Any]:
+        """The scorer's verdict (:func:`score` of the state at the end) and the realised condition, as :meth:`play`."""
+        return {**scored, **self.realised(condition)}
+
+
+class GraspEmptyTask(PourTask):
     """Grasp the cup, carry it over the bin, pour the balls, return (Experiment II).
 
     The trials share one set of demonstrations at four placements and are played at new placements
@@ -84,34 +99,8 @@ class GraspEmptyTask(TabletopTask):
     def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
         model = super().play_model(condition)
         if "bin_shift_m" in condition and model is self.model():  # the trial moves the bin in its own model
-            import copy
-
             model = copy.deepcopy(model)
-        if any(k in condition for k in OBJECT_KEYS):
-            if model is self.model():
-                import copy
-
-                model = copy.deepcopy(model)
-            apply_objects(model, condition)
         return model
-
-    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
-        return [placement_condition(placement_of(d)) for d in demos.demos]
-
-    def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
-        """Where the method is told the objects stand: the perceived positions where the condition has a
-        perception error, else the true ones."""
-        p = condition_placement(condition)
-        cup = condition.get("perceived_cup_xy", p.cup_xy)
-        trash = condition.get("perceived_trash_xy", p.trash_xy)
-        return {"cup": np.append(np.asarray(cup, dtype=float), 0.0), "trash": np.append(np.asarray(trash, dtype=float), 0.0)}
-
-    def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
-        return {"inner_half": bin_inner_half(TRASH_INNER_HALF, condition)}  # the bin as the condition scaled it
-
-    def episode_record(self, scored: dict[str, Any], log: Any, condition: dict[str, Any], demos: Any) -> dict[str, Any]:
-        """The scorer's verdict (:func:`score` of the state at the end) and the realised condition, as :meth:`play`."""
-        return {**scored, **self.realised(condition)}
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = condition_placement(condition)

@@ -20,8 +20,7 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.sim.plan import Plan
-from lfd_sim.tasks.base import Condition, StepHook, Task, TrialResult
+from lfd_sim.tasks.base import Condition, PathTask
 from lfd_sim.datasets.lasa import SHAPES, load_shape
 from lfd_sim.learn.align import align
 from lfd_sim.learn.dtw import dtw
@@ -88,7 +87,7 @@ class StrokeScorer:
         return dict(self._last[2])
 
 
-class LasaWritingTask(Task):
+class LasaWritingTask(PathTask):
     """Trace a human handwriting shape learned from 6 of its 7 demonstrations; scored against the 7th."""
 
     name = "lasa-writing"
@@ -135,13 +134,6 @@ class LasaWritingTask(Task):
     def trial_demos(self, condition: Condition) -> DemonstrationSet:
         return self.demonstrations(int(condition["n_demos"]), seed=int(condition["demo_seed"]),
                                    shape=condition["shape"], exclude=int(condition["held_out"]))
-
-    def objects_for(self, condition: Condition) -> dict[str, np.ndarray]:
-        return {}
-
-    def play(self, plan: Plan, condition: Condition, demos: DemonstrationSet, on_sample: StepHook | None = None,
-             on_step: StepHook | None = None) -> TrialResult:
-        return self.play_scored_from_rest(plan, condition, demos, on_sample, on_step)
 
     def episode_record(self, scored: dict[str, Any], log: Any, condition: Condition,
                        demos: DemonstrationSet | None) -> dict[str, Any]:

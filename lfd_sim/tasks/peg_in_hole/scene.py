@@ -8,15 +8,15 @@ its side grasp; the block stands in pick-and-place's coaster region (:mod:`lfd_s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.tasks.tabletop.scene import prepare_with, stand_free
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
+from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, RangedRegion, novel_draw, novelty_reference
 from lfd_sim.tasks.pick_place.scene import COASTER_REGION
 
 SCENE = "peg_hole"
@@ -38,27 +38,7 @@ BLOCK_XY_REGION = COASTER_REGION
 BLOCK_YAW = (np.deg2rad(-45.0), np.deg2rad(45.0))
 
 
-@dataclass(frozen=True)
-class BlockRegion:
-    """Where the block may be: its centre in ``footprint`` and its turn in ``yaw`` [rad]; a place is
-    (x, y, yaw) (3,) [m, m, rad]."""
-
-    footprint: Region
-    yaw: tuple[float, float]
-
-    def contains(self, xy_yaw: np.ndarray, tol: float = 1e-9) -> bool:
-        return self.footprint.contains(xy_yaw[:2], tol) and self.yaw[0] - tol <= xy_yaw[2] <= self.yaw[1] + tol
-
-    def sample(self, rng: np.random.Generator) -> np.ndarray:
-        """A place (3,): the centre uniform by area, then the yaw uniform."""
-        return np.append(self.footprint.sample(rng), rng.uniform(*self.yaw))
-
-    def describe(self) -> str:
-        return (f"{self.footprint.describe()}, yaw {np.rad2deg(self.yaw[0]):.0f} to "
-                f"{np.rad2deg(self.yaw[1]):.0f} deg")
-
-
-BLOCK_REGION = BlockRegion(BLOCK_XY_REGION, BLOCK_YAW)
+BLOCK_REGION = RangedRegion(BLOCK_XY_REGION, BLOCK_YAW, "yaw", "deg", 180.0 / np.pi)  # (x, y, yaw) [m, m, rad]
 REGIONS = {"peg": PEG_REGION, "block": BLOCK_REGION}
 
 
@@ -131,10 +111,7 @@ def trial_placements(n: int, seed: int, demos: Any) -> list[Placement]:
 def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
     """Stand the peg upright at ``placement.peg_xy`` (a free body, through its free joint) and set the
     block (fixed to the table: its ``body_pos`` and ``body_quat``) at its place and turn."""
-    peg = body_id(model, "peg")
-    adr = int(model.jnt_qposadr[model.body_jntadr[peg]])
-    data.qpos[adr:adr + 3] = [placement.peg_xy[0], placement.peg_xy[1], model.qpos0[adr + 2]]
-    data.qpos[adr + 3:adr + 7] = [1.0, 0.0, 0.0, 0.0]
+    stand_free(model, data, "peg", placement.peg_xy)
     b = body_id(model, "block")
     yaw = float(placement.block_yaw)
     model.body_pos[b] = [placement.block_xy[0], placement.block_xy[1], 0.0]
@@ -143,10 +120,4 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
     mujoco.mj_forward(model, data)
 
 
-def prepare_scene(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
-    """Place the objects, let the peg settle on the table for :data:`SETTLE` s, restart the clock at 0
-    (the arm where ``data`` holds it). Every trial, demonstration and environment episode starts here."""
-    place_objects(model, data, placement)
-    for _ in range(int(round(SETTLE / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    data.time = 0.0
+prepare_scene = prepare_with(place_objects, SETTLE)  # the objects placed, then SETTLE s of settling

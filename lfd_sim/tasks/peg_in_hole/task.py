@@ -10,17 +10,16 @@ changes only its outline, which the fingers stay above, so a method is told posi
 
 from __future__ import annotations
 
-import copy
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.peg_in_hole.scene import (REGIONS, SCENE, Placement, placement_condition, placement_of, trial_placements)
+from lfd_sim.tasks.peg_in_hole.scene import (REGIONS, SCENE, Placement, placement_condition, trial_placements)
 from lfd_sim.tasks.peg_in_hole.score import PegScore, PegScorer, score_record
 from lfd_sim.tasks.peg_in_hole import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
 from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
-from lfd_sim.tasks.tabletop.objects import apply_objects, draw_objects, object_keys
+from lfd_sim.tasks.tabletop.objects import draw_objects
 
 HELD = "peg"  # the body the gripper holds: the level's size, mass and friction knobs act on it
 
@@ -38,6 +37,7 @@ class PegInHoleTask(TabletopTask):
                      "peg_xy", "block_xy", "block_yaw_rad")
     regions = REGIONS
     episode_seconds = 25.0  # a demonstration lasts 14-18 s, then 1.5 s of settling (as pick-place)
+    object_options = {"held": HELD}
     modules = TaskModules(scene_module, score_module, trial_module, teacher_module)
 
     # --- the scene and trials --------------------------------------------------------------------
@@ -71,22 +71,6 @@ class PegInHoleTask(TabletopTask):
         if level is None:
             return out
         return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None, held=HELD, scale_size=False)}
-
-    def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        model = super().play_model(condition)
-        if any(k in condition for k in object_keys(HELD)):
-            model = copy.deepcopy(model) if model is self.model() else model
-            apply_objects(model, condition, held=HELD)
-        return model
-
-    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
-        return [placement_condition(placement_of(d)) for d in demos.demos]
-
-    def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
-        """Where the method is told the objects stand: the perceived positions where the condition has a
-        perception error, else the true ones; on the table (z = 0): the peg's axis, the block's centre."""
-        return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float), 0.0)
-                for name in self.objects}
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = self.placement(condition)

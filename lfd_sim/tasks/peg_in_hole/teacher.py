@@ -120,7 +120,7 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
     teacher (:mod:`lfd_sim.teach.profiles`; any but ``proficient`` keeps its failures out of the set and
     lists them in ``task_params["teacher"]``, as grasp-empty's). Recorded in ``workers`` processes."""
     params = {"peg_region": _region(PEG_REGION),
-              "block_region": {**_region(BLOCK_REGION.footprint), "yaw_rad": list(BLOCK_REGION.yaw)},
+              "block_region": {**_region(BLOCK_REGION.footprint), "yaw_rad": list(BLOCK_REGION.span)},
               "grasp_height_m": GRASP_HEIGHT, "carry_height_m": CARRY_HEIGHT, "mouth_clearance_m": MOUTH_CLEARANCE,
               "bottom_clearance_m": BOTTOM_CLEARANCE}
     return demonstration_set("peg-in-hole", SCENE, demonstrate, params, n, seed, perturbation, placements, progress,

@@ -8,15 +8,15 @@ the task in :mod:`lfd_sim.tasks.pick_place.task`. The cup, its regions and its s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.tasks.tabletop.scene import prepare_with, stand_free
 from lfd_sim.sim.model import body_id, geom_id, resized
-from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, Region, novel_draw, novelty_reference
+from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, RangedRegion, Region, novel_draw, novelty_reference
 
 SCENE = "cup_coaster"
 WALL_SCENE = "cup_coaster_wall"  # the same scene with a wall between the cup and the coaster
@@ -42,25 +42,7 @@ WALL_HEIGHT = (0.05, 0.10)  # [m] the range of its height
 WALL_REGION = Region(radius=(0.50, 0.56), azimuth=(np.deg2rad(-1.0), np.deg2rad(1.0)))
 
 
-@dataclass(frozen=True)
-class WallRegion:
-    """Where the wall's top centre may be: its foot in ``footprint`` and its height in ``height`` [m]."""
-
-    footprint: Region
-    height: tuple[float, float]
-
-    def contains(self, xyz: np.ndarray, tol: float = 1e-9) -> bool:
-        return self.footprint.contains(xyz[:2], tol) and self.height[0] - tol <= xyz[2] <= self.height[1] + tol
-
-    def sample(self, rng: np.random.Generator) -> np.ndarray:
-        """A top centre (3,) [m]: the foot uniform by area, the height uniform."""
-        return np.append(self.footprint.sample(rng), rng.uniform(*self.height))
-
-    def describe(self) -> str:
-        return f"{self.footprint.describe()}, height {100 * self.height[0]:.0f}-{100 * self.height[1]:.0f} cm"
-
-
-WALL_REGIONS = {**REGIONS, "wall": WallRegion(WALL_REGION, WALL_HEIGHT)}
+WALL_REGIONS = {**REGIONS, "wall": RangedRegion(WALL_REGION, WALL_HEIGHT, "height", "cm", 100.0)}  # its top centre (3,) [m]
 
 
 class Placement(NamedTuple):
@@ -131,12 +113,8 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
     """Put the cup (a free body, through its free joint, turned so a stave faces each finger pad as in
     grasp-empty) and the coaster (fixed to the table: its ``body_pos``) at ``placement``, and the wall if it
     has one (:func:`place_wall`)."""
-    cup = body_id(model, "cup")
-    adr = int(model.jnt_qposadr[model.body_jntadr[cup]])
     xy = np.asarray(placement.cup_xy, dtype=float)
-    yaw = float(np.arctan2(xy[1], xy[0]))
-    data.qpos[adr:adr + 3] = [xy[0], xy[1], model.qpos0[adr + 2]]
-    data.qpos[adr + 3:adr + 7] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+    stand_free(model, data, "cup", xy, float(np.arctan2(xy[1], xy[0])))
     model.body_pos[body_id(model, "coaster")] = [placement.coaster_xy[0], placement.coaster_xy[1], 0.0]
     if placement.wall is not None:
         place_wall(model, np.asarray(placement.wall, dtype=float))
@@ -144,13 +122,7 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
     mujoco.mj_forward(model, data)
 
 
-def prepare_scene(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
-    """Place the objects, let the cup settle on the table for :data:`SETTLE` s, restart the clock at 0
-    (the arm where ``data`` holds it). Every trial, demonstration and environment episode starts here."""
-    place_objects(model, data, placement)
-    for _ in range(int(round(SETTLE / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    data.time = 0.0
+prepare_scene = prepare_with(place_objects, SETTLE)  # the objects placed, then SETTLE s of settling
 
 
 def place_wall(model: mujoco.MjModel, top: np.ndarray) -> None:

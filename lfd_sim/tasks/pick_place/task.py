@@ -10,18 +10,17 @@ the cup and the coaster; a method that learns the end effector relative to each 
 
 from __future__ import annotations
 
-import copy
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from lfd_sim.tasks.pick_place.scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HALF_LENGTH, WALL_HEIGHT,
-                                            WALL_REGIONS, WALL_SCENE, Placement, placement_condition, placement_of, trial_placements)
+                                            WALL_REGIONS, WALL_SCENE, Placement, placement_condition, trial_placements)
 from lfd_sim.tasks.pick_place.score import PlaceScore, PlaceScorer, score_record
 from lfd_sim.tasks.pick_place import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
 from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
-from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects, draw_objects
+from lfd_sim.tasks.tabletop.objects import draw_objects
 
 
 class PickPlaceTask(TabletopTask):
@@ -77,16 +76,6 @@ class PickPlaceTask(TabletopTask):
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng, self.objects, bin_name=None)} if level is not None else out
-
-    def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        model = super().play_model(condition)
-        if any(k in condition for k in OBJECT_KEYS):
-            model = copy.deepcopy(model) if model is self.model() else model
-            apply_objects(model, condition)
-        return model
-
-    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
-        return [placement_condition(placement_of(d)) for d in demos.demos]
 
     def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
         """Where the method is told the objects stand: the perceived positions where the condition has a

@@ -25,7 +25,7 @@ from lfd_sim.tasks.pick_place.scene import (COASTER_REGION, COASTER_TOP, CUP_REG
 from lfd_sim.tasks.pick_place.score import PlaceScore
 from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.tasks.grasp_empty.teacher import ABOVE_HEIGHT, CARRY_CLEARANCE, CARRY_HEIGHT, GRASP_HEIGHT
-from lfd_sim.teach.operator import demonstration_set, carried_plan, pick_up, CLOSED_GAP, OPEN_GAP, Waypoint
+from lfd_sim.teach.operator import set_down, demonstration_set, carried_plan, pick_up, OPEN_GAP, Waypoint
 from lfd_sim.teach.hand import Perturbation
 from lfd_sim.teach.profiles import Profile
 from lfd_sim.teach import operator
@@ -61,13 +61,8 @@ def waypoints(start: np.ndarray, placement: Placement, grasp_height: float = GRA
     above = cup + (high_z if high else ABOVE_HEIGHT) * z + (approach_offset if approach_offset is not None else 0.0)
     leave = coaster + (high_z if high else ABOVE_HEIGHT + COASTER_TOP) * z
     place = coaster + (grasp_height + COASTER_TOP + PLACE_CLEARANCE) * z
-    return pick_up(start, cup, above, grasp_height, high_z) + [
-        Waypoint(coaster + high_z * z, 0.0, CLOSED_GAP, 2.4, 1.0),
-        Waypoint(place, 0.0, CLOSED_GAP, 1.6, 0.1),
-        Waypoint(place, 0.0, OPEN_GAP, 0.8, 0.0),
-        Waypoint(leave, 0.0, OPEN_GAP, 1.0, 0.15),
-        Waypoint(start, 0.0, OPEN_GAP, 2.0, 1.0),
-    ]
+    return [*pick_up(start, cup, above, grasp_height, high_z), *set_down(coaster + high_z * z, place, leave),
+            Waypoint(start, 0.0, OPEN_GAP, 2.0, 1.0)]
 
 
 def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation, rng: np.random.Generator,

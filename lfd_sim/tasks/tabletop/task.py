@@ -10,6 +10,7 @@ of this kind says where its placement functions and its teacher are (the class a
 
 from __future__ import annotations
 
+import copy
 from types import ModuleType
 from typing import Any, Callable, NamedTuple
 
@@ -18,6 +19,7 @@ import numpy as np
 
 from lfd_sim.sim.plan import plan_fields, servo_trajectory
 from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.tabletop.objects import apply_objects, object_keys
 from lfd_sim.tasks.pushes import with_perturber
 from lfd_sim.teach.operator import OPEN_GAP, start_posture
 
@@ -40,6 +42,7 @@ class TabletopTask(Task):
     """
 
     modules: TaskModules
+    object_options: dict[str, Any] = {}  # the task's keyword arguments of apply_objects (held=, cups=)
 
     def to_placement(self, condition: dict[str, Any]) -> Any:
         """A condition's placement of the objects (the scene's ``condition_placement``)."""
@@ -102,6 +105,24 @@ class TabletopTask(Task):
 
     def fixed_condition(self) -> dict[str, Any]:
         return self.to_condition(self.fixed_placement)
+
+    def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
+        """The robot's model of :meth:`Task.play_model`, with the condition's objects written in (their
+        size, mass, friction: :func:`~lfd_sim.tasks.tabletop.objects.apply_objects`) on a copy."""
+        model = super().play_model(condition)
+        if any(k in condition for k in object_keys(self.object_options.get("held", "cup"))):
+            model = copy.deepcopy(model) if model is self.model() else model
+            apply_objects(model, condition, **self.object_options)
+        return model
+
+    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
+        return [self.to_condition(self.modules.scene.placement_of(d)) for d in demos.demos]
+
+    def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
+        """Where the method is told the objects stand: the perceived positions where the condition has a
+        perception error, else the true ones; on the table (z = 0)."""
+        return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float), 0.0)
+                for name in self.objects}
 
     def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
         """Keyword arguments :meth:`play` adds to the task's ``run_trial`` ({} by default)."""

@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.tasks.tabletop.scene import prepare_with
 from lfd_sim.sim.model import body_id
 from lfd_sim.tasks.grasp_empty.scene import (NOVELTY, Placement as CupPlacement, Region, SceneIds, novel_draw,
                                        novelty_reference, place_cup)
@@ -114,10 +115,4 @@ def place_objects(model: mujoco.MjModel, data: mujoco.MjData, placement: Placeme
     mujoco.mj_forward(model, data)
 
 
-def prepare_scene(model: mujoco.MjModel, data: mujoco.MjData, placement: Placement) -> None:
-    """Place the objects, let the balls settle for :data:`SETTLE` s, restart the clock at 0 (the arm
-    where ``data`` holds it). Every trial, demonstration and environment episode starts here."""
-    place_objects(model, data, placement)
-    for _ in range(int(round(SETTLE / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    data.time = 0.0
+prepare_scene = prepare_with(place_objects, SETTLE)  # the objects placed, then SETTLE s of settling

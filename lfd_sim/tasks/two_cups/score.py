@@ -41,7 +41,7 @@ import numpy as np
 from lfd_sim.sim.model import arm_index, body_id
 from lfd_sim.tasks.conditions import ARM_BODIES
 from lfd_sim.tasks.grasp_empty.scene import BALL_COUNT, CUP_BOTTOM_HALF, TRASH_INNER_HALF, SceneIds
-from lfd_sim.tasks.grasp_empty.score import GraspMonitor, GraspScore, pads_touch, score as cup_score
+from lfd_sim.tasks.grasp_empty.score import GraspMonitor, GraspScore, GraspScorer, pads_touch, score as cup_score
 from lfd_sim.tasks.pick_place.score import REST_GAP, REST_SPEED, UPRIGHT_DEG
 from lfd_sim.tasks.two_cups.scene import BALLS, CUPS, Placement
 
@@ -213,23 +213,13 @@ RECORD_FIELDS = ("failed_cup", *(f"{n}_{k}" for n in CUPS for k in ("balls_in_tr
                  "balls_total", "max_bin_force_n", "max_table_force_n", "trash_xy")
 
 
-class CupsScorer:
-    """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): the
-    :class:`CupsMonitor` at every sample and its contacts before every physics step (:meth:`step`),
-    :func:`score` of the state at any moment; ``inner_half`` [m]: the bin's inner half width."""
+class CupsScorer(GraspScorer):
+    """The trials' scoring as an episode goes (:class:`~lfd_sim.tasks.base.EpisodeScorer`): grasp-empty's
+    (:class:`~lfd_sim.tasks.grasp_empty.score.GraspScorer`) with the :class:`CupsMonitor` and this task's
+    :func:`score` of the state at any moment."""
 
-    def __init__(self, model: mujoco.MjModel, placement: Placement, inner_half: float = TRASH_INNER_HALF) -> None:
-        self.monitor = CupsMonitor(model)
-        self.placement = placement
-        self.inner_half = inner_half
-
-    def observe(self, data: mujoco.MjData) -> None:
-        self.monitor.observe(data)
-
-    def step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        self.monitor.contacts(model, data)
+    monitor_type = CupsMonitor
 
     def result(self, model: mujoco.MjModel, data: mujoco.MjData, diverged: str | None = None) -> dict[str, Any]:
         return score_record(score(model, data, self.monitor, self.placement, diverged=diverged,
                                   inner_half=self.inner_half))
-

@@ -10,22 +10,22 @@ bin, the levels' object knobs and the teacher's profiles are grasp-empty's.
 
 from __future__ import annotations
 
-import copy
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from lfd_sim.tasks.grasp_empty.scene import BALL_COUNT, TRASH_INNER_HALF
-from lfd_sim.tasks.two_cups.scene import (CUPS, REGIONS, SCENE, Placement, condition_placement, placement_condition, placement_of, trial_placements)
+from lfd_sim.tasks.two_cups.scene import (CUPS, REGIONS, SCENE, Placement, condition_placement, placement_condition, trial_placements)
 from lfd_sim.tasks.two_cups import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
-from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
+from lfd_sim.tasks.grasp_empty.task import PourTask
+from lfd_sim.tasks.tabletop.task import TaskModules
 from lfd_sim.tasks.two_cups.score import RECORD_FIELDS, CupsScore, CupsScorer, score_record
 from lfd_sim.tasks.grasp_empty.score import GraspScore
-from lfd_sim.tasks.tabletop.objects import OBJECT_KEYS, apply_objects, bin_inner_half, draw_objects
+from lfd_sim.tasks.tabletop.objects import bin_inner_half, draw_objects
 
 
-class TwoCupsTask(TabletopTask):
+class TwoCupsTask(PourTask):
     """Empty both cups into the bin, each set back down upright; played at new placements drawn from
     the regions, scored from the physical state (:func:`lfd_sim.tasks.two_cups.score.score`)."""
 
@@ -37,6 +37,7 @@ class TwoCupsTask(TabletopTask):
     regions = REGIONS
     episode_seconds = 50.0  # a demonstration lasts 38-46 s, then 1.5 s of settling
     push_window_s = (0.5, 36.0)  # [s] the shortest demonstration's motion, both cups
+    object_options = {"cups": CUPS}
     modules = TaskModules(scene_module, score_module, trial_module, teacher_module)
 
     # --- the scene and trials --------------------------------------------------------------------
@@ -61,35 +62,6 @@ class TwoCupsTask(TabletopTask):
 
         out = super().vary(condition, level, rng)
         return {**out, **draw_objects(level, condition, rng, self.objects, cups=CUPS)} if level is not None else out
-
-    def play_model(self, condition: dict[str, Any]) -> mujoco.MjModel:
-        model = super().play_model(condition)
-        if any(k in condition for k in OBJECT_KEYS):
-            model = copy.deepcopy(model) if model is self.model() else model
-            apply_objects(model, condition, cups=CUPS)
-        return model
-
-    def demonstrated_conditions(self, demos: Any) -> list[dict[str, Any]]:
-        return [placement_condition(placement_of(d)) for d in demos.demos]
-
-    def objects_for(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
-        """Where the method is told the objects stand: the perceived positions where the condition has a
-        perception error, else the true ones; on the table (z = 0)."""
-        return {name: np.append(np.asarray(condition.get(f"perceived_{name}_xy", condition[f"{name}_xy"]), dtype=float), 0.0)
-                for name in self.objects}
-
-    def perception_offsets(self, condition: dict[str, Any]) -> dict[str, np.ndarray]:
-        """Each object's perceived minus true position (3,) [m], where the condition perceives it."""
-        told = self.objects_for(condition)
-        return {name: told[name] - np.append(np.asarray(condition[f"{name}_xy"], dtype=float), 0.0)
-                for name in self.objects if f"perceived_{name}_xy" in condition}
-
-    def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
-        return {"inner_half": bin_inner_half(TRASH_INNER_HALF, condition)}  # the bin as the condition scaled it
-
-    def episode_record(self, scored: dict[str, Any], log: Any, condition: dict[str, Any], demos: Any) -> dict[str, Any]:
-        """The scorer's verdict at the end and the realised condition, as :meth:`play`."""
-        return {**scored, **self.realised(condition)}
 
     def failed(self, condition: dict[str, Any], failure: str, detail: str) -> dict[str, Any]:
         p = condition_placement(condition)

@@ -27,7 +27,7 @@ from lfd_sim.tasks.two_cups.score import CupsScore
 from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
 from lfd_sim.tasks.grasp_empty.teacher import CARRY_CLEARANCE, CARRY_HEIGHT, GRASP_HEIGHT, POUR_ROLL
-from lfd_sim.teach.operator import demonstration_set, CLOSED_GAP, OPEN_GAP, Waypoint, follow, operator_pace
+from lfd_sim.teach.operator import demonstration_set, OPEN_GAP, Waypoint, follow, operator_pace
 from lfd_sim.teach.hand import Perturbation
 from lfd_sim.tasks.pick_place.teacher import PLACE_CLEARANCE
 from lfd_sim.teach.profiles import Profile, strategy
@@ -43,13 +43,7 @@ def set_down(cup_xy: np.ndarray, grasp_height: float, carry_height: float) -> li
     above the table, open, rise to ``carry_height`` (pick-place's set-down, its durations and hands)."""
     cup = np.append(cup_xy, 0.0)
     z = np.array([0.0, 0.0, 1.0])
-    place = cup + (grasp_height + PLACE_CLEARANCE) * z
-    return [
-        Waypoint(cup + carry_height * z, 0.0, CLOSED_GAP, 2.4, 1.0),
-        Waypoint(place, 0.0, CLOSED_GAP, 1.6, 0.1),
-        Waypoint(place, 0.0, OPEN_GAP, 0.8, 0.0),
-        Waypoint(cup + carry_height * z, 0.0, OPEN_GAP, 1.0, 0.15),
-    ]
+    return operator.set_down(cup + carry_height * z, cup + (grasp_height + PLACE_CLEARANCE) * z, cup + carry_height * z)
 
 
 def waypoints(start: np.ndarray, placement: Placement, grasp_height: float = GRASP_HEIGHT,
