@@ -63,7 +63,7 @@ def test_a_point_shared_by_factors_is_evaluated_once(monkeypatch, tmp_path):
         seen.append(config.condition.name)
         return harness.EvalResult(out, [], _summary(config.methods, 2))
 
-    monkeypatch.setattr(harness, "evaluate", fake_evaluate)
+    monkeypatch.setattr(F, "evaluate", fake_evaluate)  # the study calls the harness it imported
     res = F.run_factors("grasp-empty", ["dynamics", "teacher"], ["full", "gmr"], tmp_path, trials=4,
                         log=lambda s: None)
     assert seen.count("nominal") == 1 and len(seen) == len(set(seen)) == 1 + 2 + 3

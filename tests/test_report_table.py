@@ -91,7 +91,6 @@ def test_recording_and_rendering_each_give_a_progress_line(monkeypatch, tmp_path
     report's videos (the task's teacher and the rendering replaced by stand-ins that call back)."""
     from types import SimpleNamespace
 
-    from lfd_sim.data import demofile
     from lfd_sim.eval import harness, html_report
 
     def demonstrations(n, seed, progress=None, **teacher):
@@ -102,13 +101,13 @@ def test_recording_and_rendering_each_give_a_progress_line(monkeypatch, tmp_path
     config = EvalConfig(task="grasp-empty", methods=("full",), demos=3, demo_sets=2)
     task = SimpleNamespace(trial_demonstrations=False, teacher_options=lambda level: {}, demonstrations=demonstrations)
     monkeypatch.setattr(harness.task_registry, "get", lambda name: task)
-    monkeypatch.setattr(demofile, "save_demonstrations", lambda path, demos: path)
+    monkeypatch.setattr(harness, "save_demonstrations", lambda path, demos: path)
     lines: list[str] = []
     harness.prepare_demos(config, tmp_path, log=lines.append)
     assert [line.split(",")[0] for line in lines if line.startswith("[teach]")] == ["[teach] 1/3", "[teach] 2/3",
                                                                                     "[teach] 3/3"] * 2
-    monkeypatch.setattr("lfd_sim.eval.trials.record_trial_states", lambda spec, path: path.write_bytes(b"x"))
-    monkeypatch.setattr("lfd_sim.eval.replay.render_states", lambda states, video: video.write_bytes(b"x"))
+    monkeypatch.setattr(html_report, "record_trial_states", lambda spec, path: path.write_bytes(b"x"))
+    monkeypatch.setattr(html_report, "render_states", lambda states, video: video.write_bytes(b"x"))
     told: list[tuple] = []
     records = _records("full", [1])[:2]
     specs = {("full", 0, i): None for i in (0, 1)}

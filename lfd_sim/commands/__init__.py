@@ -20,6 +20,10 @@
 
 Each subcommand takes the options of its script (``lfd-sim SUBCOMMAND --help``); outputs go under
 ``results/`` in the working folder unless ``--out`` says otherwise.
+
+The command modules import their work inside ``main``, after the arguments are parsed: ``--help`` or a
+mistyped option answers before NumPy, SciPy and MuJoCo load (about 0.8 s of start-up,
+``benchmarks/bench_experiments.py``), and ``configure_command_line`` runs before any of them.
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ __all__ = ["CONTROL_TIMESTEP", "EpisodeTask", "actions_for", "load", "gym_ids", 
 
 def gym_ids() -> dict[str, str]:
     """Registered task name -> its Gymnasium id."""
-    from lfd_sim.envs.gym import gym_id
+    from lfd_sim.envs.gym import gym_id  # Gymnasium (and its registration) only when asked for
 
     return {name: gym_id(name) for name in _task_names()}
 

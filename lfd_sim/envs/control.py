@@ -86,6 +86,7 @@ from lfd_sim.sim.playback import JointTrajectory, check_state, servo_lead, set_r
 from lfd_sim.sim.states import STATE_SPEC, get_state
 from lfd_sim.tasks import get as get_task
 from lfd_sim.tasks.base import Condition, Task
+from lfd_sim.sim.render import Camera
 
 CONTROL_TIMESTEP = 0.01  # [s] 100 Hz, the demonstrations' sampling rate
 CONDITIONS = ("nominal", "random")  # or a condition dict of the task
@@ -249,7 +250,6 @@ class EpisodeTask(control.Task):
         model = physics.model.ptr
         if self._renderers_for is not model:
             self.close()
-            from lfd_sim.sim.render import Camera
 
             height, width = self.image_size
             self._renderers = {c: Camera(model, c, width, height) for c in self.cameras}

@@ -25,7 +25,8 @@ import mujoco
 import numpy as np
 
 from lfd_sim.sim.states import INTEGRATOR_NAMES as NAMES
-from lfd_sim.sim.states import get_state, integrator_value
+from lfd_sim.sim.states import get_state, integrator_value, load_states
+from lfd_sim.eval.replay import scene_for
 
 # [rad/s] a 66 mm cup at 100 rad/s has a rim speed of 3.3 m/s: no grip, push or fall of these scenes gives that
 SPIN_LIMIT = 100.0
@@ -100,8 +101,6 @@ def diagnose(path: str | Path, integrators: tuple[str, ...] = INTEGRATORS, spin_
              lookback_s: float = LOOKBACK_S, after_s: float = AFTER_S) -> Diagnosis:
     """Read the states file ``path`` (its task's scene as the trial played it) and re-simulate around the
     onset under each of ``integrators`` (see the module's docstring)."""
-    from lfd_sim.eval.replay import scene_for
-    from lfd_sim.sim.states import load_states
 
     values = [integrator_value(name, INTEGRATORS) for name in integrators]  # bad names fail before any work
     saved = load_states(path)

@@ -37,7 +37,12 @@ from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 from lfd_sim.tasks.conditions import NOMINAL, Level
 import functools
 from lfd_sim.core.parallel import as_completed_in_spawned
-from lfd_sim.sim.log import log_into
+from lfd_sim.sim.log import log_into, logging_into
+from lfd_sim.core.versions import differences, versions
+from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
+from lfd_sim.eval.dask_backend import execute_dask
+from lfd_sim.eval.html_report import write_html_report
+from lfd_sim.eval.report import write_report
 
 TRIALS_FILE, RUN_FILE, DEMOS_FILE = "trials.jsonl", "run.json", "demos.npz"
 MAX_DEMO_SETS = 1000
@@ -206,7 +211,6 @@ def prepare_demos(config: EvalConfig, out: Path, log: Callable[[str], None]) -> 
     task = task_registry.get(config.task)
     if task.trial_demonstrations:
         return [(None, None)] * config.demo_sets
-    from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 
     if isinstance(config.demos, str):
         path = Path(config.demos).resolve()
@@ -269,8 +273,6 @@ def execute(specs: list[TrialSpec], workers: int = 1, scheduler: str | None = No
     if not specs:
         return
     if scheduler is not None:
-        from lfd_sim.eval.dask_backend import execute_dask
-
         yield from execute_dask(specs, workers, scheduler)
         return
     if workers == 1:
@@ -303,7 +305,6 @@ def evaluate(config: EvalConfig, out: Path, resume: bool = False, plots: bool = 
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    from lfd_sim.sim.log import logging_into
 
     with logging_into(out):
         return _evaluate(config, out, resume, plots, log, limit, report_videos)
@@ -313,7 +314,6 @@ def _evaluate(config: EvalConfig, out: Path, resume: bool, plots: bool, log: Cal
               limit: int | None, report_videos: int) -> EvalResult:
     store = TrialStore(out / TRIALS_FILE)
     run_file = out / RUN_FILE
-    from lfd_sim.core.versions import differences, versions
 
     if resume and run_file.exists():
         run = json.loads(run_file.read_text())
@@ -351,10 +351,8 @@ def _evaluate(config: EvalConfig, out: Path, resume: bool, plots: bool, log: Cal
         done[key_of(record)] = record
         progress(n_done, extra=_progress_line(done, config.methods))
     records = sorted((r for k, r in done.items() if k in planned), key=key_of)
-    from lfd_sim.eval.report import write_report
 
     summary = write_report(out, config, records, skipped, plots=plots)
-    from lfd_sim.eval.html_report import write_html_report
 
     write_html_report(out, config, summary, records, {s.key: s for s in specs}, videos=report_videos,
                       no_videos=None if plots else "run with --no-plots (no figures, no rendering)")

@@ -21,6 +21,11 @@ from typing import Any
 from lfd_sim.core.cli import Progress, atomic_write_text
 from lfd_sim.core.errors import LfdSimError
 from lfd_sim.eval.report import headline, table
+from lfd_sim import tasks
+from lfd_sim.eval.replay import render_states
+from lfd_sim.eval.trials import _demos, played_path, record_trial_states
+from lfd_sim.tasks.conditions import command_args
+from lfd_sim.viz.plots import plot_played_path
 
 REPORT_FILE = "report.html"
 MEDIA_DIR = "report"
@@ -49,7 +54,6 @@ RERUN = "python -m lfd_sim evaluate"  # the console script's own entry, needing 
 def rerun_all(config: Any, out: Path) -> str:
     """The command that reruns the whole run: every flag that shapes a record (task, methods, trials,
     seed, demonstrations, sets, the level with every changed knob), into ``OUT_rerun`` beside it."""
-    from lfd_sim.tasks.conditions import command_args
 
     words = ["--task", config.task, "--methods", *config.methods, "--trials", str(config.trials),
              "--seed", str(config.seed), "--demos", str(config.demos)]
@@ -66,7 +70,6 @@ def _rerun(config: Any, record: dict[str, Any], out: Path) -> str:
     """The command that runs this trial alone and exactly: its method, its demonstration set's seed (set k
     of a run is the one-set run at that seed), trial i alone, the run's level with every changed knob;
     into a folder beside the run's (``OUT/rerun/...``), whatever the working folder."""
-    from lfd_sim.tasks.conditions import command_args
 
     i = int(record["trial"])
     where = f"_set{record['set']}" if record.get("set") else ""
@@ -110,10 +113,6 @@ def render_videos(out: Path, chosen: list[dict[str, Any]], specs: dict[tuple[str
                   progress: Any = None) -> dict[tuple[str, int, int], dict[str, str]]:
     """Re-run each chosen trial saving its states, render them; key -> {"video", "states"} or {"why"}.
     ``progress(done, total, extra=)``: called after each video (default: a line on stderr)."""
-    from lfd_sim import tasks
-    from lfd_sim.eval.replay import render_states
-    from lfd_sim.eval.trials import _demos, played_path, record_trial_states
-    from lfd_sim.viz.plots import plot_played_path
 
     media = out / MEDIA_DIR
     media.mkdir(parents=True, exist_ok=True)
@@ -147,7 +146,6 @@ def _condition(config: Any, spec: Any) -> str:
     """The trial's condition as its task describes it (a short readable list)."""
     if spec is None:
         return ""
-    from lfd_sim import tasks
 
     return tasks.get(config.task).describe_condition(spec.condition)
 

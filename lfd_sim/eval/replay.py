@@ -14,6 +14,9 @@ import mujoco
 import numpy as np
 
 from lfd_sim import tasks
+from lfd_sim.core.errors import InputError
+from lfd_sim.sim.render import Camera, write_video
+from lfd_sim.sim.states import get_state, integrator_value, load_states, replay
 
 VIDEO_FPS = 25.0
 VIDEO_SIZE = (320, 240)
@@ -23,7 +26,6 @@ def scene_for(info: dict[str, Any]) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """A private model and data of the trial's task as the trial played it (a level's realised values
     written in, :meth:`~lfd_sim.tasks.base.Task.play_model`), its condition's model quantities set, and the
     integrator and timestep the file's ``info["physics"]`` records (where it does)."""
-    from lfd_sim.sim.states import integrator_value
 
     task = tasks.get(info["spec"]["task"])
     model = task.play_model(info["spec"]["condition"])
@@ -40,8 +42,6 @@ def scene_for(info: dict[str, Any]) -> tuple[mujoco.MjModel, mujoco.MjData]:
 def render_states(path: str | Path, video: str | Path, camera: str = "front") -> tuple[Path, int]:
     """Render the states file ``path`` into ``video`` (320x240, 25 fps); return the video's path and how
     many states differed from the saved ones when set back (0: bit for bit)."""
-    from lfd_sim.sim.render import Camera, write_video
-    from lfd_sim.sim.states import get_state, load_states, replay
 
     saved = load_states(path)
     model, data = scene_for(saved.info)
@@ -58,9 +58,6 @@ def render_states(path: str | Path, video: str | Path, camera: str = "front") ->
 def render_frames(path: str | Path, times: list[float], camera: str = "front") -> list[tuple[float, np.ndarray]]:
     """The saved states nearest each of ``times`` [s from the first state] rendered (320x240): (time of
     the state, image) each, in the order asked. A time past the trial's end is an error naming its length."""
-    from lfd_sim.core.errors import InputError
-    from lfd_sim.sim.render import Camera
-    from lfd_sim.sim.states import load_states, replay
 
     saved = load_states(path)
     n = len(saved.states)

@@ -16,6 +16,10 @@ from lfd_sim.core.cli import atomic_write_json, atomic_write_text
 from lfd_sim.stats.clustered import (CMH_METHOD, KG_METHOD, MIN_SETS_FOR_INTERVAL, T_METHOD, clustered_interval, cmh_test,
                                     rate_interval, set_t_test, too_few_sets_for_interval)
 from lfd_sim.stats.proportions import compare_paired, wilson_interval
+from lfd_sim import methods, tasks
+from lfd_sim.core.versions import versions
+from lfd_sim.viz.plots import save, subplots
+from lfd_sim.viz.sweep_plots import plot_failures, plot_placements
 
 REFERENCE = "full"
 INTERVAL_METHOD = "Newcombe (1998) hybrid score interval for paired proportions (method 10)"
@@ -99,9 +103,6 @@ def pairwise(by_method: dict[str, list[dict[str, Any]]], paired: set[str]) -> di
 
 
 def summarize(config: Any, records: list[dict[str, Any]], skipped: dict[str, str]) -> dict[str, Any]:
-    from lfd_sim import methods
-    from lfd_sim.core.versions import versions
-
     by_method = {m: [r for r in records if r["method"] == m] for m in config.methods if m not in skipped}
     paired = {m for m in by_method if methods.get(m).conditions == "new"}
     sets = getattr(config, "demo_sets", 1)
@@ -229,7 +230,6 @@ def markdown(summary: dict[str, Any]) -> str:
 def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     """success.png (rate per method with its interval over sets, or Wilson's for one set, and each set's
     rate as a dot) and failures.png (counts by reason)."""
-    from lfd_sim.viz.plots import save, subplots
 
     names = list(summary["methods"])
     if not names:
@@ -256,7 +256,6 @@ def plot_summary(summary: dict[str, Any], out: Path) -> list[Path]:
     ax.set(ylabel="success rate", ylim=(0, 1.05), title=f"{summary['task']}: success, 95% intervals {what}")
     ax.set_xticks(x, names, rotation=30, ha="right")
     paths = [save(fig, out / "success.png")]
-    from lfd_sim.viz.sweep_plots import plot_failures
 
     paths.append(plot_failures(summary, out / "failures.png"))
     return paths
@@ -269,8 +268,6 @@ def write_report(out: Path, config: Any, records: list[dict[str, Any]], skipped:
     atomic_write_text(out / "summary.md", markdown(summary))
     if plots:
         plot_summary(summary, out)
-        from lfd_sim import tasks
-        from lfd_sim.viz.sweep_plots import plot_placements
 
         plot_placements(records, tasks.get(config.task).objects, out / "placements.png")
     return summary

@@ -34,6 +34,12 @@ import numpy as np
 
 from lfd_sim import methods, tasks
 from lfd_sim.core.errors import ControllerError, InputError, KinematicsError, PlanError
+from lfd_sim.core.atomic import atomic_path
+from lfd_sim.data.demofile import load_demonstrations
+from lfd_sim.envs.controller import run_controller
+from lfd_sim.sim.model import TCP_SITE
+from lfd_sim.sim.plan import check_plan
+from lfd_sim.sim.states import StateRecorder, physics_info, save_states
 
 
 @dataclass(frozen=True)
@@ -83,8 +89,6 @@ def _demos(task: Any, spec: TrialSpec) -> tuple[str, Any]:
     else:
         key = spec.demos_path
         if key not in _DEMOS:
-            from lfd_sim.data.demofile import load_demonstrations
-
             _remember(_DEMOS, key, load_demonstrations(key))
     return key, _DEMOS[key]
 
@@ -122,7 +126,6 @@ def play_trial(task: Any, policy: Any, condition: dict[str, Any], demos: Any, on
     """
     # MuJoCo and SciPy come with the plan module (about 1 s to import, measured): loaded where a trial is
     # played, not in a process that only makes, schedules or stores trial specs and records
-    from lfd_sim.sim.plan import check_plan
 
     if isinstance(policy, BaseException):
         return task.failed(condition, "learn error", _describe(policy))
@@ -155,7 +158,6 @@ def play_controller_trial(task: Any, controller: Any, condition: dict[str, Any],
     after every 0.01 s control step)."""
     # the environments add dm_control (0.13 s on top of MuJoCo's 1 s, measured): loaded where a controller
     # is played, as check_plan is where a trial is
-    from lfd_sim.envs.controller import run_controller
 
     try:
         fresh = copy.deepcopy(controller)
@@ -206,10 +208,6 @@ def record_trial_states(spec: TrialSpec, path: Any, on_sample: Any = None) -> di
     sample (``tcp_time`` [s], ``tcp_pos`` [m], world frame), so the path can be set against the
     demonstrations'."""
     from dataclasses import asdict
-
-    from lfd_sim.core.atomic import atomic_path
-    from lfd_sim.sim.model import TCP_SITE
-    from lfd_sim.sim.states import StateRecorder, physics_info, save_states
 
     task = tasks.get(spec.task)
     demos_key, demos = _demos(task, spec)

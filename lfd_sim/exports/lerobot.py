@@ -213,7 +213,7 @@ def export_lerobot(demos: DemonstrationSet, folder: str | os.PathLike[str], came
     :class:`~lfd_sim.core.errors.ModelError` listing the scene's cameras, and ``folder`` is left as it was.
     """
     pa, pq = _pyarrow()
-    from lfd_sim.envs.rollout import replay
+    from lfd_sim.envs.rollout import replay  # MuJoCo's environments only when exporting (reading needs none)
     from lfd_sim.tasks import get as get_task, names
 
     if demos.task not in names():

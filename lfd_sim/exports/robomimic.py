@@ -101,7 +101,7 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], repl
     :class:`~lfd_sim.core.errors.ModelError` listing the scene's cameras, and ``path`` is left as it was.
     """
     h5py = _h5py()
-    from lfd_sim.envs.gym import gym_id
+    from lfd_sim.envs.gym import gym_id  # the environments only when exporting (reading needs none)
     from lfd_sim.envs.rollout import replay, replay_actions
     from lfd_sim.sim.model import ASSETS_DIR, MODELS
     from lfd_sim.tasks import get as get_task, names

@@ -19,6 +19,7 @@ from lfd_sim.learn.align import align
 from lfd_sim.learn.resample import resample
 from lfd_sim.methods.gp_policy import JOINT_DIMS, Policy, demo_matrix
 from lfd_sim.sim.plan import Plan
+from lfd_sim.methods.thesis import GPPlanner
 
 
 def object_distance(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
@@ -126,6 +127,5 @@ def learn_gmr(demos: DemonstrationSet, T: int = 100, n_components: int = GMR_COM
 
 def learn_gmr_policy(demos: DemonstrationSet, seed: int = 0) -> Any:
     """GMR under the contract: :func:`learn_gmr`'s policy, reproduced by Algorithm 3.2 like the thesis's GPs."""
-    from lfd_sim.methods.thesis import GPPlanner
 
     return GPPlanner(learn_gmr(demos, seed=seed), "joint+task")

@@ -252,7 +252,7 @@ def _export(demos: Any, path: Path, relative: bool = False) -> ActionScaling:
     for 200)."""
     import h5py
 
-    from lfd_sim.exports.robomimic import export_robomimic
+    from lfd_sim.exports.robomimic import export_robomimic  # h5py (the robomimic extra) only when learning
 
     export_robomimic(demos, path, replayed=False)
     with h5py.File(path, "r+") as f:

@@ -24,6 +24,7 @@ from lfd_sim.learn.multi import fit_independent
 from lfd_sim.learn.predictive import band_multiplier
 from lfd_sim.learn.resample import resample
 from lfd_sim.data.demofile import DemonstrationSet
+from lfd_sim import tasks
 
 POLICY_FORMAT_VERSION = 1
 JOINT_DIMS = 6  # theta1..theta5 and the gripper
@@ -125,7 +126,6 @@ REACH_TOLERANCE = 0.05  # [m] horizontal distance within which a demonstration m
 def object_extents(demos: DemonstrationSet) -> dict[str, float]:
     """The horizontal reach of each object from its frame [m] as the demonstrations' task declares it
     (:attr:`lfd_sim.tasks.base.Task.object_extent_m`); {} for a set of no registered task."""
-    from lfd_sim import tasks
 
     return dict(tasks.get(demos.task).object_extent_m) if demos.task in tasks.names() else {}
 

@@ -328,7 +328,7 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
     from lerobot.datasets import LeRobotDataset, LeRobotDatasetMetadata, resolve_delta_timestamps
     from lerobot.policies.factory import make_policy, make_pre_post_processors
 
-    from lfd_sim.exports.lerobot import export_lerobot
+    from lfd_sim.exports.lerobot import export_lerobot  # pyarrow (the lerobot extra) only when learning
 
     names = list(demos.object_names)
     progress = Progress("act" if isinstance(settings, ACTSettings) else "diffusion", 0)  # on stderr as it is now, before LeRobot's notes are kept

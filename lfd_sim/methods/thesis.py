@@ -16,6 +16,7 @@ from lfd_sim.data.demofile import DemonstrationSet
 from lfd_sim.methods.gp_policy import Policy, learn
 from lfd_sim.methods.reproduce import MODES, Reproduction, reproduce
 from lfd_sim.sim.plan import Plan
+from lfd_sim import tasks
 
 UNREACHABLE_RESIDUAL = 0.01  # [m] a frame's target missed by more than this along a tight axis
 TIGHT_STD = 0.005  # [m] an axis along which the demonstrations agree this well is a constraint
@@ -63,7 +64,6 @@ class GPPlanner:
 
     def reproduce(self, objects: dict[str, np.ndarray]) -> Reproduction:
         """Algorithm 3.2 for ``objects`` on the kinematics of the demonstrations' task."""
-        from lfd_sim import tasks
 
         kin = tasks.get(self.policy.task).kinematics()
         return reproduce(self.policy, objects if self.mode != "joint" else {}, kin.fk, kin.jacobian, kin.lower,

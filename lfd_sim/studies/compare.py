@@ -17,6 +17,7 @@ from typing import Any
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.stats.clustered import interval_cell
+from lfd_sim.viz.sweep_plots import plot_factors
 
 SUMMARY = "summary.json"
 
@@ -101,7 +102,6 @@ def markdown(result: dict[str, Any]) -> str:
 def plot(result: dict[str, Any], path: Path) -> Path:
     """``compare.png``: each method's rate per run with its interval and each set's rate (as the factors'
     figure draws a factor's points)."""
-    from lfd_sim.viz.sweep_plots import plot_factors
 
     points = [{"label": c["label"], "demo_sets": c["demo_sets"], "method_order": result["methods"],
                "methods": {m: result["cells"][m][i] for m in result["methods"] if result["cells"][m][i] is not None}}

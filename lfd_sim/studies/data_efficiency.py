@@ -31,9 +31,17 @@ import numpy as np
 from lfd_sim import methods as method_registry
 from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
-from lfd_sim.stats.clustered import MIN_SETS_FOR_INTERVAL  # noqa: F401  (re-exported: the study's tables use it)
+from lfd_sim.stats.clustered import MIN_SETS_FOR_INTERVAL, cmh_test  # noqa: F401  (re-exported: the study's tables use it)
 from lfd_sim.tasks.conditions import Level
 from lfd_sim.core.parallel import as_completed_in_spawned
+from lfd_sim.core.cli import Progress
+from lfd_sim.core.versions import versions
+from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
+from lfd_sim.eval.harness import TrialStore, set_seed
+from lfd_sim.eval.report import method_summary
+from lfd_sim.eval.trials import play_trial, policy_for
+from lfd_sim.studies.sweeps import subset
+from lfd_sim.viz.sweep_plots import plot_data_efficiency
 
 COUNTS = (1, 3, 10, 30, 100, 200)  # log-spaced from 1 to 200 (about half a decade apart)
 METHODS = ("full", "task-only", "gmr", "examples.dmp:learn", "bc", "bc-rnn")
@@ -89,8 +97,6 @@ class Group(NamedTuple):
 def run_group(group: Group) -> list[dict[str, Any]]:
     """Learn once (timed) and play every trial of ``group``; the records (the harness's fields, and
     ``n_demos``, ``level`` and ``learn_s`` [s])."""
-    from lfd_sim.data.demofile import load_demonstrations
-    from lfd_sim.eval.trials import play_trial, policy_for
 
     task = task_registry.get(group.task)
     method = method_registry.get(group.method)
@@ -127,9 +133,6 @@ def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None
     recorded again, and a subset that is not the first n of this study's largest (an earlier study's
     largest set of n, or the subset of a set recorded again) is written again. The counts returned are
     those whose demonstrations changed, so that their trials on file are not reused."""
-    from lfd_sim.core.cli import Progress
-    from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
-    from lfd_sim.eval.harness import set_seed
 
     task = task_registry.get(study.task)
     teacher = task.teacher_options(level)
@@ -165,15 +168,12 @@ def set_conditions(study: Study, level: Level, largest: Any, seed: int) -> list[
     ``seed``), played at every n: new to its first ``counts[0]`` demonstrations (the novelty rule,
     :data:`~lfd_sim.tasks.grasp_empty.scene.NOVELTY_DEMOS`, keeps them new to at most that many).
     ``largest``: a :class:`~lfd_sim.data.demofile.DemonstrationSet`."""
-    from lfd_sim.studies.sweeps import subset
 
     return task_registry.get(study.task).conditions(study.trials, seed, subset(largest, study.counts[0]), level)
 
 
 def plan_groups(study: Study, level: Level, out: Path, done: dict[int, set]) -> list[Group]:
     """Every (n, method, set) group of ``level`` with the trials not yet in ``done`` (n -> keys on file)."""
-    from lfd_sim.data.demofile import load_demonstrations
-    from lfd_sim.eval.harness import set_seed
 
     top = study.counts[-1]
     groups = []
@@ -203,8 +203,6 @@ def _execute(groups: list[Group], workers: int) -> Any:
 def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
               log: Callable[[str], None] = print) -> dict[str, Any]:
     """Run (or continue) ``study`` into ``out``; return the results (JSON-ready, :func:`summarize`)."""
-    from lfd_sim.core.cli import Progress
-    from lfd_sim.eval.harness import TrialStore
 
     out = Path(out)
     records: dict[str, dict[int, list[dict[str, Any]]]] = {}
@@ -242,9 +240,6 @@ def summarize(study: Study, records: dict[str, dict[int, list[dict[str, Any]]]])
     """Per level, n and method: the harness's method summary (rate, per set, interval over sets,
     failures), the mean learn time over sets [s], the mean play time per trial [s], and the CMH p-value
     against ``full`` stratified by set (where full is in the study)."""
-    from lfd_sim.core.versions import versions
-    from lfd_sim.stats.clustered import cmh_test
-    from lfd_sim.eval.report import method_summary
 
     levels: dict[str, Any] = {}
     for level in study.levels:
@@ -342,6 +337,5 @@ def markdown(found: dict[str, Any]) -> str:
 
 def plot(found: dict[str, Any], path: Path) -> Path:
     """The study's figure (:func:`lfd_sim.viz.sweep_plots.plot_data_efficiency`)."""
-    from lfd_sim.viz.sweep_plots import plot_data_efficiency
 
     return plot_data_efficiency(found, path)

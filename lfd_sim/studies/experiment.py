@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.cli import atomic_write_json
-from lfd_sim.core.errors import InputError
+from lfd_sim.core.errors import InputError, KinematicsError
 from lfd_sim.tasks.conditions import NOMINAL
 from lfd_sim.core.parallel import shared_pool
 from lfd_sim.core.versions import versions
@@ -27,6 +27,7 @@ from lfd_sim.methods.thesis import GPPlanner
 from lfd_sim.sim.model import arm_index
 from lfd_sim.tasks.base import Condition, Task
 from lfd_sim.viz.figures import FigureServer
+from lfd_sim.sim.render import ensure_available, write_video
 
 @contextlib.contextmanager
 def _figure_server(plots: bool, given: FigureServer | None) -> Iterator[FigureServer | None]:
@@ -106,7 +107,6 @@ class VideoRecorder:
 
     def write(self, path: Path, gif: bool = False) -> list[Path]:
         """Write the MP4 (and a GIF beside it, at half the frame rate, when asked)."""
-        from lfd_sim.sim.render import write_video
 
         self.camera.close()
         out = [write_video(path, self.frames, VIDEO_FPS)]
@@ -130,8 +130,6 @@ def run_figure_eight(task: Any, out: Path, demos_spec: int | str | Path = 4, see
     """
     start = time.perf_counter()
     if video:
-        from lfd_sim.sim.render import ensure_available
-
         ensure_available()  # say so now, not after the work
     shape = task.curve
     timings: dict[str, float] = {}
@@ -201,8 +199,6 @@ def run_grasp_empty(task: Any, out: Path, demos_spec: int | str | Path = 4, seed
     if trials < 1:
         raise InputError(f"trials: expected >= 1, got {trials}")
     if video and n_videos > 0:
-        from lfd_sim.sim.render import ensure_available
-
         ensure_available()
     timings: dict[str, float] = {}
     with _figure_server(plots, figures) as figures:
@@ -259,7 +255,6 @@ def reproduce_and_play(task: Task, planner: GPPlanner, condition: dict[str, Any]
                        ) -> tuple[Any, dict[str, Any]]:
     """The thesis's reproduction under ``condition`` (kept for the figures) and the trial's record, played
     and scored by the task as the harness does it (an unreachable target is that trial's failure)."""
-    from lfd_sim.core.errors import KinematicsError
 
     try:
         reproduction = planner.reproduce(task.objects_for(condition))

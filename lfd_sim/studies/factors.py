@@ -20,6 +20,8 @@ from typing import Any, Callable
 from lfd_sim.core.errors import InputError
 from lfd_sim.stats.clustered import interval_cell
 from lfd_sim.tasks.conditions import HARD, KNOBS, REALISTIC, TEACHERS, Level, level
+from lfd_sim.data.demofile import load_demonstrations
+from lfd_sim.eval.harness import EvalConfig, demos_file, evaluate
 
 # the knobs of each factor (every knob of a level belongs to exactly one)
 GROUPS: dict[str, tuple[str, ...]] = {
@@ -100,7 +102,6 @@ def run_factors(task: str, factors: list[str], methods: list[str], out: Path, tr
     the teacher recorded its own demonstrations, the teacher's tries and discards (summed over the sets).
     ``trials``: placements per demonstration set; ``demo_sets``: sets per point (the same at every point).
     """
-    from lfd_sim.eval.harness import EvalConfig, evaluate
 
     plan = {f: factor_points(f) for f in factors}
     unique: dict[str, Level] = {}
@@ -122,8 +123,6 @@ def run_factors(task: str, factors: list[str], methods: list[str], out: Path, tr
 def _teacher(folder: Path, demo_sets: int = 1) -> dict[str, Any] | None:
     """The profiled teacher's record of the point's demonstrations (tries, discards, summed over the
     demonstration sets), None if proficient."""
-    from lfd_sim.data.demofile import load_demonstrations
-    from lfd_sim.eval.harness import demos_file
 
     found = []
     for k in range(demo_sets):

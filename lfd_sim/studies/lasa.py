@@ -31,6 +31,8 @@ from lfd_sim.methods.trajectory import LABELS, METHODS, get_method
 from lfd_sim.learn.align import align
 from lfd_sim.learn.dtw import dtw
 from lfd_sim.learn.resample import resample
+from lfd_sim.core.parallel import parallel_map
+from lfd_sim.datasets.lasa import _check_shape, load_shape
 
 Array = NDArray[np.float64]
 
@@ -73,7 +75,6 @@ def medoid(distances: Array, members: Sequence[int]) -> int:
 def evaluate_shape(shape: str, methods: Sequence[str] = tuple(METHODS), seed: int = 0) -> dict[str, Any]:
     """Leave-one-out over the 7 demonstrations of ``shape``; per method the mean of each metric over folds,
     and for the figure the fold-0 training set, the methods' means and 95% bands."""
-    from lfd_sim.datasets.lasa import load_shape
 
     fits = [get_method(m) for m in methods]
     demos = load_shape(shape).demos
@@ -123,8 +124,6 @@ def _shape_job(args: tuple[str, tuple[str, ...], int]) -> dict[str, Any]:
 def run_lasa(shapes: Sequence[str], methods: Sequence[str] = tuple(METHODS), seed: int = 0,
              workers: int = 2) -> dict[str, Any]:
     """Every shape (in ``workers`` processes; the result does not depend on it), then the summary."""
-    from lfd_sim.datasets.lasa import _check_shape
-    from lfd_sim.core.parallel import parallel_map
 
     for s in shapes:
         _check_shape(s)

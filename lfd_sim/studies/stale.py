@@ -1,7 +1,6 @@
 """Which results pages this build makes stale: each page's numbers against the build that made them.
 
 A results page declares where its numbers come from in an HTML comment, one line, anywhere in the page::
-
     <!-- results: docs/figures/data_efficiency.json docs/figures/data_efficiency_pick_place.json -->
 
 each path relative to the repository, a JSON file that a study wrote with its ``versions``
@@ -25,6 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from lfd_sim.core.versions import expand, scene_hash, versions
+from lfd_sim import tasks as registry
+from lfd_sim.core.cli import atomic_write_text
 
 SOURCES = re.compile(r"<!--\s*results:\s*(?P<paths>[^>]*?)\s*-->")
 BUILD = re.compile(r"<!-- build -->.*?<!-- /build -->", re.S)
@@ -75,7 +76,6 @@ def _tasks_of(data: Any) -> list[str]:
 
 def _scenes_for(tasks: list[str]) -> list[str] | None:
     """The scenes these tasks play; None (all scenes) where a task is unknown or none is named."""
-    from lfd_sim import tasks as registry
 
     try:
         return sorted({registry.get(t).scene for t in tasks}) if tasks else None
@@ -183,7 +183,6 @@ def build_line(page: Page) -> str:
 def write_build_line(root: Path, page: Page) -> bool:
     """Replace the page's ``<!-- build -->`` block with :func:`build_line` (atomically); False where the
     page has no such block (nothing written)."""
-    from lfd_sim.core.cli import atomic_write_text
 
     path = root / page.path
     text = path.read_text()

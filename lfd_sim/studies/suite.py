@@ -19,6 +19,8 @@ from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
 from lfd_sim.stats.clustered import interval_cell
 from lfd_sim.tasks.conditions import Level
+from lfd_sim.eval.harness import EvalConfig, evaluate
+from lfd_sim.viz.sweep_plots import plot_sets
 
 
 def run_suite(methods: list[str], out: Path, condition: Level, demo_sets: int = 5, trials: int = 10, seed: int = 0,
@@ -27,7 +29,6 @@ def run_suite(methods: list[str], out: Path, condition: Level, demo_sets: int = 
     """Evaluate ``methods`` on every task (or ``task_names``) at ``condition``; return the suite's results
     (JSON-ready): per task the harness summary's per-method rates, intervals, per-set rates, failures and
     tests against full, and per method its mean over tasks."""
-    from lfd_sim.eval.harness import EvalConfig, evaluate
 
     names = list(task_names or task_registry.names())
     for name in names:
@@ -113,7 +114,6 @@ def markdown(results: dict[str, Any]) -> str:
 
 def plot_suite(results: dict[str, Any], path: Path) -> Path:
     """A panel per task: each method's rate with its interval over sets, and each set's rate as a dot."""
-    from lfd_sim.viz.sweep_plots import plot_sets
 
     points = [{"label": t, "demo_sets": results["demo_sets"], "method_order": results["methods"],
                "methods": {m: c for m, c in cells.items() if c.get("applies") and c.get("n")}}

@@ -25,6 +25,13 @@ from lfd_sim import tasks
 from lfd_sim.stats.proportions import wilson_interval
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 from lfd_sim.teach.hand import Perturbation
+from lfd_sim.core.parallel import parallel_map
+from lfd_sim.data.demofile import save_demonstrations
+from lfd_sim.learn.dtw import dtw
+from lfd_sim.learn.resample import resample
+from lfd_sim.methods.baselines import object_distance
+from lfd_sim.methods.gp_policy import learn
+from lfd_sim.methods.thesis import GPPlanner
 
 Condition = dict[str, Any]
 
@@ -47,7 +54,6 @@ def _record_set(args: tuple[str, int, int, dict, list | None]) -> Any:
 
 def _map(fn: Any, items: list, workers: int) -> list:
     """``fn`` over ``items`` in order, on ``workers`` spawned processes (in this one if 1)."""
-    from lfd_sim.core.parallel import parallel_map
 
     return parallel_map(fn, items, workers, start="spawn")
 
@@ -58,8 +64,6 @@ def record_sets(task: Any, specs: list[tuple[int, int, Perturbation, list[Condit
 
 
 def _save(demos: Any, folder: Path, name: str) -> str:
-    from lfd_sim.data.demofile import save_demonstrations
-
     folder.mkdir(parents=True, exist_ok=True)
     return str(save_demonstrations(folder / f"{name}.npz", demos).resolve())
 
@@ -130,7 +134,6 @@ def sweep_distance(task: Any, work: Path, grid: tuple[int, int] = (10, 8), n_dem
                    workers: int = 2, margin: float = 0.04) -> MapResult:
     """Success over a polar grid of positions of the task's first object around its region, ``margin``
     [m / rad-equivalent] wider; the other object stays at its demonstrated mean."""
-    from lfd_sim.methods.baselines import object_distance
 
     moving, fixed = task.objects[0], task.objects[1]
     region = task.regions[moving]
@@ -171,8 +174,6 @@ def _band_coverage(policy: Any, demo: Any, frame: int, levels: Sequence[float] =
     """Fractions of ``demo``'s TCP-relative-to-object samples, DTW-aligned to the policy's time base by the
     joint angles, inside the policy's band of a new demonstration (:meth:`Policy.rel_band`) along each axis,
     one per level; then the fraction inside mean +- 1.96 sd of the predictive variance (the Gaussian band)."""
-    from lfd_sim.learn.dtw import dtw
-    from lfd_sim.learn.resample import resample
 
     rel = np.asarray(demo.tcp_pos) - np.asarray(demo.objects[policy.frames[frame]])  # (n, 3)
     cols = resample(np.hstack([demo.joints, rel]), policy.T, time=np.asarray(demo.time)).values  # (T, 8)
@@ -191,8 +192,6 @@ def sweep_recovery(task: Any, counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int
     """All demonstrations at one placement; the teacher's unperturbed path is recorded with every
     imperfection set to zero. Train on the first n of ``pool``, hold out the rest."""
     from scipy.spatial import cKDTree
-
-    from lfd_sim.methods.gp_policy import learn
 
     place = task.condition_at({k: task.regions[k].sample(np.random.default_rng(seed)) for k in task.objects})
     ideal = Perturbation(max_delay=0.0, duration_jitter=0.0, warp_amplitude=0.0, hand_rms=0.0, encoder_noise=0.0)
@@ -213,8 +212,6 @@ def sweep_recovery(task: Any, counts: Sequence[int] = (2, 3, 4, 6, 8), pool: int
 
 def fusion_weights(task: Any, n_demos: int = 4, seed: int = 0) -> tuple[Any, Any, Condition]:
     """One reproduction at a new placement: (Reproduction with ``weights`` (T, 1 + M), Policy, condition)."""
-    from lfd_sim.methods.gp_policy import learn
-    from lfd_sim.methods.thesis import GPPlanner
 
     (demos,) = record_sets(task, [(n_demos, seed, Perturbation(), None)], 1)
     policy = learn(demos, seed=seed)

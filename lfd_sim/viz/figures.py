@@ -63,7 +63,7 @@ def _load() -> None:
 
 
 def _draw(name: str, *args: Any) -> Path:
-    from lfd_sim.viz import plots
+    from lfd_sim.viz import plots  # matplotlib in the figure process only (0.3 s of start-up)
 
     return getattr(plots, name)(*args)
 
