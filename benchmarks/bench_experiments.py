@@ -139,6 +139,10 @@ def main() -> int:
             f"first, then {args.repeats} rounds of every case).\n\nMachine: {machine}{load}\n\n{speed}\n\n{table}\n")
     name = f"RESULTS_experiments_busy{args.busy}.md" if args.busy else "RESULTS_experiments.md"
     atomic_write_text(ROOT / "benchmarks" / name, text)
+    from lfd_sim.core.versions import versions  # the build the numbers describe (lfd-sim stale reads it)
+
+    atomic_write_text((ROOT / "benchmarks" / name).with_suffix(".json"),
+                      json.dumps({"versions": versions(), "results": text}, indent=1) + "\n")
     print(text)
     return 0
 

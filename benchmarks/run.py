@@ -286,6 +286,11 @@ def main(argv: list[str] | None = None) -> int:
     from lfd_sim.core.cli import atomic_write_text
 
     atomic_write_text(args.out, text)
+    import json
+
+    from lfd_sim.core.versions import versions  # the build the numbers describe (lfd-sim stale reads it)
+
+    atomic_write_text(args.out.with_suffix(".json"), json.dumps({"versions": versions(), "results": text}, indent=1) + "\n")
     print(text)
     return 0
 
