@@ -95,6 +95,15 @@ def _layer(module: str) -> int:
     return LAYERS.index(parts[1] if len(parts) > 1 else "lfd_sim")
 
 
+def test_the_tests_mirror_the_packages():
+    """A package's tests are in ``tests/<package>/`` (the house-wide ones, docs, layers, package and
+    regression, at the top)."""
+    folders = {p.name for p in PACKAGE.parent.joinpath("tests").iterdir() if p.is_dir() and p.name not in ("data", "__pycache__")}
+    assert folders <= set(LAYERS), f"test folders with no package of that name: {sorted(folders - set(LAYERS))}"
+    top = {p.name for p in PACKAGE.parent.joinpath("tests").glob("test_*.py")}
+    assert top == {"test_docs.py", "test_layers.py", "test_package.py", "test_regression.py"}, sorted(top)
+
+
 def test_every_package_has_a_layer():
     packages = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
     assert packages == set(LAYERS) - {"lfd_sim"}, f"add {sorted(packages - set(LAYERS))} to LAYERS"

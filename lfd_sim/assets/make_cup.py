@@ -14,7 +14,7 @@ Names are kept too (``cup``, ``cup_bottom``, ``ball00``..``ball11``; the staves 
 ``cup_trash.xml`` holds the cup and the balls, ``cup_coaster.xml`` (pick and place) the same cup alone,
 ``two_cups.xml`` two such cups with their balls (``cup_a``, ``cup_a_bottom``, ``ball_a00``..``ball_a11``
 and the same with ``b``).
-Standard library only. tests/test_model.py checks that the committed files are this script's output.
+Standard library only. tests/sim/test_model.py checks that the committed files are this script's output.
 """
 
 from __future__ import annotations

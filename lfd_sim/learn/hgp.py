@@ -39,7 +39,7 @@ RESIDUALS = ("within", "posterior")
 _TINY = np.finfo(float).tiny
 _LOG_LIMIT = 700.0  # |log r| beyond this would overflow exp (r is then 1e+-304)
 
-#: E[log((u^2 + 1) / 2)] for u ~ N(0, 1), by quadrature (checked in tests/test_hgp.py).
+#: E[log((u^2 + 1) / 2)] for u ~ N(0, 1), by quadrature (checked in tests/learn/test_hgp.py).
 #: At the EM's fixed point each ESTIMATELOGNOISE output is log(r (u^2 + 1) / 2) with u the
 #: standardised residual, so GP_z, which averages logs, sees log r + this constant
 #: (Jensen's inequality). Uncorrected, the EM settles near 0.65 r (std 20% low).

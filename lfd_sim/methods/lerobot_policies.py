@@ -27,7 +27,7 @@ took 0.49 s of Diffusion's 0.68 s step, measured), so the dataset's columns are 
 (``DatasetReader._get_query_indices``: every delta index clamped into its episode, ``<key>_is_pad``
 where it falls outside) and LeRobot's sampler's rule (``EpisodeAwareSampler``: the last
 ``drop_n_last_frames`` of every episode never start an item; a fresh permutation every pass). The
-items are LeRobot's, bit for bit (tests/test_lerobot_policies.py compares them with ``dataset[i]``).
+items are LeRobot's, bit for bit (tests/methods/test_lerobot_policies.py compares them with ``dataset[i]``).
 
 **Play** (:class:`LeRobotController`): every control step (100 Hz) the observation goes through the
 preprocessor, LeRobot's ``select_action`` and the postprocessor, with the objects' positions of the

@@ -5,7 +5,7 @@ imports still give the demonstrations back bit for bit; a camera the scene lacks
 
 On two grasp-empty demonstrations cut to their first :data:`SAMPLES` samples (the replay renders every sample
 the same way) at :data:`SIZE`, not square, so that height and width cannot trade places unseen. The readers
-skip where they are not installed, as in ``tests/test_export_readers.py``: robomimic in lfd_sim's environment,
+skip where they are not installed, as in ``tests/exports/test_export_readers.py``: robomimic in lfd_sim's environment,
 LeRobot in a process of its own, under this interpreter where lerobot imports here or the one named by
 ``LFD_SIM_LEROBOT_PYTHON``.
 """

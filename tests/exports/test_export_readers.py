@@ -33,7 +33,7 @@ needs_lerobot = pytest.mark.skipif(LEROBOT_PYTHON is None, reason=(
 needs_robomimic = pytest.mark.skipif(not HAVE_ROBOMIMIC, reason=(
     "robomimic is not installed (robomimic==0.3.0 needs torch: pip install 'lfd_sim[robomimic]')"))
 CHUNK = 10  # action chunk length [samples], 0.1 s at 100 Hz
-READER = Path(__file__).with_name("lerobot_reader.py")
+READER = Path(__file__).resolve().parents[1] / "lerobot_reader.py"
 
 
 @pytest.fixture(scope="module")

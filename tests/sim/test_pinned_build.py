@@ -12,7 +12,7 @@ nominal) with its placement, and what this build made of it: the SHA-256 of the 
 
 If the first fails, the simulator changed; if only the second does, the numerics did. Either way the
 published tables no longer come from this build: regenerate them, then record the new build with
-``python tests/test_pinned_build.py --write`` (a deliberate act, in the commit that changes the pin).
+``python tests/sim/test_pinned_build.py --write`` (a deliberate act, in the commit that changes the pin).
 Hashes are recorded per machine architecture; another architecture is skipped, saying so.
 """
 
@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 import pytest
 
-DATA = Path(__file__).resolve().parent / "data" / "pinned_trial.json"
+DATA = Path(__file__).resolve().parents[1] / "data" / "pinned_trial.json"
 RECORD_KEYS = ("success", "failure", "detail", "balls_in_trash", "lifted", "max_lift_m", "max_tilt_before_pour_deg",
                "max_bin_force_n", "max_table_force_n")
 
@@ -93,7 +93,7 @@ def stored():
     arch = platform.machine()
     if arch not in data["builds"]:
         pytest.skip(f"no build recorded for {arch} (recorded: {sorted(data['builds'])}); "
-                    f"record one with python tests/test_pinned_build.py --write")
+                    f"record one with python tests/sim/test_pinned_build.py --write")
     return data, data["builds"][arch]
 
 
@@ -101,7 +101,7 @@ def test_mujoco_alone_reproduces_the_recorded_final_state(stored):
     data, build = stored
     assert mujoco_alone(data) == build["mujoco_alone_sha256"], (
         f"the simulator or the scene changed: recorded with {build['versions']}, running {_build()}; the README's tables no "
-        f"longer come from this build (regenerate them, then python tests/test_pinned_build.py --write)")
+        f"longer come from this build (regenerate them, then python tests/sim/test_pinned_build.py --write)")
 
 
 def test_the_trial_reproduces_the_recorded_final_state_and_record(stored):
@@ -123,7 +123,7 @@ def write() -> None:
     demos = task.demonstrations(4, seed=0)
     condition = task.conditions(1, 0, demos)[0]
     plan = GPPlanner(learn(demos, seed=0))(task.objects_for(condition))
-    data = {"about": "tests/test_pinned_build.py", "condition": condition, "time": plan.time.tolist(),
+    data = {"about": "tests/sim/test_pinned_build.py", "condition": condition, "time": plan.time.tolist(),
             "joints": plan.joints.tolist(), "gripper": plan.gripper.tolist(), "builds": old["builds"]}
     if old.get("condition") not in (None, condition) or old.get("joints") not in (None, data["joints"]):
         data["builds"] = {}  # another plan: the hashes of the old one no longer apply
@@ -137,5 +137,5 @@ def write() -> None:
 
 if __name__ == "__main__":
     if sys.argv[1:] != ["--write"]:
-        sys.exit("usage: python tests/test_pinned_build.py --write   (records this build; read the docstring first)")
+        sys.exit("usage: python tests/sim/test_pinned_build.py --write   (records this build; read the docstring first)")
     write()

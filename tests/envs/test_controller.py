@@ -139,7 +139,7 @@ def test_the_evaluate_script_runs_the_example_controller_next_to_full(tmp_path):
     import sys
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     cmd = [sys.executable, "experiments/evaluate.py", "--task", "figure-eight", "--methods", "full",
            "examples.servo_controller:learn", "--trials", "1", "--demos", "2", "--workers", "1", "--no-plots",
            "--out", str(tmp_path)]

@@ -67,7 +67,7 @@ def test_scene_rests():
 
 def _make_cup():
     """lfd_sim/assets/make_cup.py of this checkout (a development script: not shipped in the wheel)."""
-    path = Path(__file__).resolve().parents[1] / "lfd_sim" / "assets" / "make_cup.py"
+    path = Path(__file__).resolve().parents[2] / "lfd_sim" / "assets" / "make_cup.py"
     spec = importlib.util.spec_from_file_location("make_cup", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

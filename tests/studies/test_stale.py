@@ -10,7 +10,7 @@ from lfd_sim.commands.stale import main
 from lfd_sim.core.versions import scenes, versions
 from lfd_sim.studies import stale
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _checkout(tmp_path: Path, sources: dict[str, dict | None], pages: dict[str, str]) -> Path:

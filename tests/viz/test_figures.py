@@ -18,7 +18,7 @@ from lfd_sim.viz.figures import plain
 from lfd_sim.methods.gp_policy import Policy
 from lfd_sim.sim.model import load_model
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class _Score(NamedTuple):

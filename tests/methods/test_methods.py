@@ -141,7 +141,7 @@ def test_the_evaluate_script_runs_an_outside_method_next_to_full(task, tmp_path)
     import sys
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     cmd = [sys.executable, "experiments/evaluate.py", "--task", task, "--methods", "full", "examples.frame_switching:learn",
            "--trials", "1", "--demos", "2", "--workers", "1", "--no-plots", "--out", str(tmp_path)]
     proc = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=300)

@@ -14,7 +14,7 @@ from lfd_sim.eval.harness import EvalConfig, TrialStore, evaluate, plan, set_see
 from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
 from lfd_sim.eval.trials import run_trial_spec
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 METHODS = ("full", "nearest-demo")
 pytestmark = pytest.mark.filterwarnings("ignore:only 2 demonstrations")
 

@@ -23,7 +23,7 @@ from lfd_sim.sim.playback import JointTrajectory, check_state, play
 from lfd_sim.tasks.figure_eight import teacher as figure_eight
 from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _script(*args, env=None, timeout=300):

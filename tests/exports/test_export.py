@@ -137,7 +137,7 @@ LEROBOT_STATS = {"min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90
 
 
 def test_lerobot_round_trip_and_layout(demos, tmp_path):
-    """The layout lerobot 0.6.1 reads (tests/test_export_readers.py loads it with LeRobotDataset itself)."""
+    """The layout lerobot 0.6.1 reads (tests/exports/test_export_readers.py loads it with LeRobotDataset itself)."""
     import pyarrow as pa
 
     out = export(demos, "lerobot", tmp_path / "ds")

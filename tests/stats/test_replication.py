@@ -9,7 +9,7 @@ import pytest
 from lfd_sim.core.errors import InputError
 from lfd_sim.stats.power import coverage_table, power_table, spread
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _levels(per_full=(0.9, 0.7, 0.9, 0.7, 0.4), sets=5):

@@ -8,7 +8,7 @@ import pytest
 
 from lfd_sim.studies.suite import markdown, means
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _results():

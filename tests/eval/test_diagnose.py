@@ -23,7 +23,7 @@ import pytest
 from lfd_sim.core.cli import CliError
 from lfd_sim.core.errors import InputError, StatesFileError
 
-DATA = Path(__file__).parent / "data" / "wall_cup_spin_states.npz"
+DATA = Path(__file__).resolve().parents[1] / "data" / "wall_cup_spin_states.npz"
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from lfd_sim.core.errors import InputError
 from lfd_sim.studies import factors as F
 from lfd_sim.tasks import conditions as cond
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_every_knob_of_a_level_belongs_to_exactly_one_factor():
