@@ -12,7 +12,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from lfd_sim.core.cli import CliError, add_debug_flag, atomic_write_json, atomic_write_text, prepare_out_dir
+from lfd_sim.core.cli import (
+    CliError,
+    add_debug_flag,
+    atomic_write_json,
+    atomic_write_text,
+    prepare_out_dir,
+)
 
 RESULTS = Path("results")
 

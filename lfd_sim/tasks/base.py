@@ -18,12 +18,12 @@ from typing import Any, Callable, NamedTuple, Protocol
 import mujoco
 import numpy as np
 
-from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.sim.plan import Plan, plan_fields, servo_trajectory
-from lfd_sim.sim.playback import RATE_HZ, PlaybackLog, at_rest, play
 from lfd_sim.core.errors import InputError
+from lfd_sim.data.demofile import DemonstrationSet
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import GRIPPER_OPEN_MAX, home_qpos, load_model
+from lfd_sim.sim.plan import Plan, plan_fields, servo_trajectory
+from lfd_sim.sim.playback import RATE_HZ, PlaybackLog, at_rest, play
 from lfd_sim.tasks.conditions import ROBOT_KEYS, draw_robot, robot_model
 from lfd_sim.tasks.pushes import Perturber, draw_push, push_events, with_perturber
 

@@ -14,9 +14,21 @@ import numpy as np
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
 from lfd_sim.tasks.base import Condition, PathTask
-from lfd_sim.tasks.figure_eight.score import (FigureEight, PathScore, PathScorer, TimingScore, distances_to_curve, score_path,
-                                              timing_score, verdict)
-from lfd_sim.tasks.figure_eight.teacher import GRIPPER_GAP, demonstrations, start_posture
+from lfd_sim.tasks.figure_eight.score import (
+    FigureEight,
+    PathScore,
+    PathScorer,
+    TimingScore,
+    distances_to_curve,
+    score_path,
+    timing_score,
+    verdict,
+)
+from lfd_sim.tasks.figure_eight.teacher import (
+    GRIPPER_GAP,
+    demonstrations,
+    start_posture,
+)
 
 
 class FigureEightTask(PathTask):

@@ -9,14 +9,20 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
+from lfd_sim.core.parallel import call, parallel_map
+from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import RATE_HZ, at_rest, play
 from lfd_sim.tasks.figure_eight.score import FigureEight
-from lfd_sim.teach.common import CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
-from lfd_sim.core.parallel import call, parallel_map
-from lfd_sim.data.demofile import Demonstration, DemonstrationSet
+from lfd_sim.teach.common import (
+    CartesianPlan,
+    demo_seeds,
+    plan_to_joints,
+    record,
+    retime_to_speed_limit,
+)
 from lfd_sim.teach.hand import Perturbation, min_jerk, smooth_noise, time_warp
 from lfd_sim.teach.profiles import operator_bias, operators
 

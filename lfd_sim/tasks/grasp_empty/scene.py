@@ -14,8 +14,8 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.tasks.tabletop.scene import prepare_with
 from lfd_sim.sim.model import body_id, geom_id
+from lfd_sim.tasks.tabletop.scene import prepare_with
 
 BALL_COUNT = 12
 CUP_BOTTOM_HALF = 0.002  # [m] half thickness of the cup's bottom plate

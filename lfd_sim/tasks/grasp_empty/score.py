@@ -16,8 +16,14 @@ import numpy as np
 from lfd_sim.sim.model import TCP_SITE, arm_index, body_id, geom_id
 from lfd_sim.sim.native import NativePlayback, Probe, contact, frame, rotation
 from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_empty.scene import (BALL_COUNT, CUP_BOTTOM_HALF, TRASH_INNER_HALF, TRASH_WALL_HEIGHT, Placement,
-                                       SceneIds)
+from lfd_sim.tasks.grasp_empty.scene import (
+    BALL_COUNT,
+    CUP_BOTTOM_HALF,
+    TRASH_INNER_HALF,
+    TRASH_WALL_HEIGHT,
+    Placement,
+    SceneIds,
+)
 
 LIFT_HEIGHT = 0.05  # [m] the cup's bottom must rise this far above the table while held
 SUCCESS_FRACTION = 0.8  # of the balls in the bin

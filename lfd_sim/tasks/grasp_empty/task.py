@@ -9,24 +9,59 @@ their public names are imported here too, so ``lfd_sim.tasks.grasp_empty.task`` 
 from __future__ import annotations
 
 import copy
-
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.grasp_empty.scene import (BALL_COUNT, CUP_BOTTOM_HALF, CUP_REGION, FIXED_PLACEMENT, NOVELTY,  # noqa: F401
-                                       TRASH_INNER_HALF, TRASH_REGION, TRASH_WALL_HEIGHT, Placement, Region,
-                                       SceneIds, check_placement, condition_placement, place_objects,
-                                       placement_condition, placement_of, sample_placement, trial_placements)
-from lfd_sim.tasks.grasp_empty.score import (BIN_MASS_KG, BIN_SLIDE_LIMIT_M, BIN_TABLE_FRICTION, DROP_DRIFT_M,  # noqa: F401
-                                       LIFT_HEIGHT, POUR_ROLL_START, SUCCESS_FRACTION, TABLE_FORCE_N, GraspMonitor,
-                                       GraspScore, GraspScorer, balls_in_trash, score, score_record)
-from lfd_sim.tasks.grasp_empty import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
-from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
+from lfd_sim.tasks.grasp_empty import scene as scene_module
+from lfd_sim.tasks.grasp_empty import score as score_module
+from lfd_sim.tasks.grasp_empty import teacher as teacher_module
+from lfd_sim.tasks.grasp_empty import trial as trial_module
+from lfd_sim.tasks.grasp_empty.scene import (  # noqa: F401
+    BALL_COUNT,
+    CUP_BOTTOM_HALF,
+    CUP_REGION,
+    FIXED_PLACEMENT,
+    NOVELTY,
+    TRASH_INNER_HALF,
+    TRASH_REGION,
+    TRASH_WALL_HEIGHT,
+    Placement,
+    Region,
+    SceneIds,
+    check_placement,
+    condition_placement,
+    place_objects,
+    placement_condition,
+    placement_of,
+    sample_placement,
+    trial_placements,
+)
+from lfd_sim.tasks.grasp_empty.score import (  # noqa: F401
+    BIN_MASS_KG,
+    BIN_SLIDE_LIMIT_M,
+    BIN_TABLE_FRICTION,
+    DROP_DRIFT_M,
+    LIFT_HEIGHT,
+    POUR_ROLL_START,
+    SUCCESS_FRACTION,
+    TABLE_FORCE_N,
+    GraspMonitor,
+    GraspScore,
+    GraspScorer,
+    balls_in_trash,
+    score,
+    score_record,
+)
 from lfd_sim.tasks.pushes import Perturber, push_events
-from lfd_sim.tasks.tabletop.objects import bin_inner_half, draw_objects, draw_shifts, shift_events
-
+from lfd_sim.tasks.tabletop.objects import (
+    bin_inner_half,
+    draw_objects,
+    draw_shifts,
+    shift_events,
+)
+from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
 
 # --- the registered task ---------------------------------------------------------------------------
 

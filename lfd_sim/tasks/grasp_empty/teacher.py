@@ -14,16 +14,29 @@ from typing import Any, Callable
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.grasp_empty.scene import (CUP_REGION, TRASH_REGION, Placement, check_placement,
-                                       sample_placement)
-from lfd_sim.tasks.grasp_empty.score import GraspScore
-from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
-from lfd_sim.teach.hand import Perturbation
-from lfd_sim.teach.profiles import Profile, strategy
-from lfd_sim.teach import operator
-from lfd_sim.teach.operator import demonstration_set, pick_up, CLOSED_GAP, TableTeacher, Waypoint, follow, operator_pace
+from lfd_sim.tasks.grasp_empty.scene import (
+    CUP_REGION,
+    TRASH_REGION,
+    Placement,
+    check_placement,
+    sample_placement,
+)
+from lfd_sim.tasks.grasp_empty.score import GraspScore
 from lfd_sim.tasks.grasp_empty.trial import run_trial
+from lfd_sim.teach import operator
+from lfd_sim.teach.common import CartesianPlan
+from lfd_sim.teach.hand import Perturbation
+from lfd_sim.teach.operator import (
+    CLOSED_GAP,
+    TableTeacher,
+    Waypoint,
+    demonstration_set,
+    follow,
+    operator_pace,
+    pick_up,
+)
+from lfd_sim.teach.profiles import Profile, strategy
 
 GRASP_HEIGHT = 0.05  # [m] tcp above the table when closing on the cup (cup is 9 cm tall)
 ABOVE_HEIGHT = 0.12  # [m] tcp above the cup before descending (finger edges 1.8 cm above the rim)

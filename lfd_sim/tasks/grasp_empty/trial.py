@@ -13,6 +13,7 @@ from lfd_sim.sim.native import play_native
 from lfd_sim.sim.playback import RATE_HZ, JointTrajectory, at_rest
 from lfd_sim.tasks.grasp_empty.scene import TRASH_INNER_HALF, Placement, prepare_scene
 from lfd_sim.tasks.grasp_empty.score import PROBES, GraspMonitor, native_ready, score
+
 #X from lfd_sim.teach.profiles import Profile, operator_bias, operators, strategy
 from lfd_sim.tasks.tabletop.trial import FINAL_SETTLE, Trial, watched_play
 from lfd_sim.teach.operator import OPEN_GAP

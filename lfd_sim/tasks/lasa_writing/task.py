@@ -20,13 +20,13 @@ import numpy as np
 
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
-from lfd_sim.tasks.base import Condition, PathTask
 from lfd_sim.datasets.lasa import SHAPES, load_shape
 from lfd_sim.learn.align import align
 from lfd_sim.learn.dtw import dtw
 from lfd_sim.learn.resample import resample
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.model import arm_index, home_qpos
+from lfd_sim.tasks.base import Condition, PathTask
 from lfd_sim.tasks.lasa_writing.teacher import GRIPPER_GAP, WritingPlane, demonstrations
 
 PATH_SAMPLES = 200  # both paths resampled (by time) to this many points before DTW

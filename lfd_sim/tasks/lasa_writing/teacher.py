@@ -17,13 +17,19 @@ import numpy as np
 from lfd_sim.core.errors import InputError
 from lfd_sim.core.parallel import parallel_map
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
+from lfd_sim.datasets.lasa import load_shape
 from lfd_sim.sim.ik import side_grasp_rotation, solve_ik
 from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import ARM_JOINTS, GRIPPER_JOINTS, home_qpos, load_model
 from lfd_sim.sim.playback import RATE_HZ, at_rest, play
-from lfd_sim.teach.common import CartesianPlan, demo_seeds, plan_to_joints, record, retime_to_speed_limit
+from lfd_sim.teach.common import (
+    CartesianPlan,
+    demo_seeds,
+    plan_to_joints,
+    record,
+    retime_to_speed_limit,
+)
 from lfd_sim.teach.hand import Perturbation
-from lfd_sim.datasets.lasa import load_shape
 
 GRIPPER_GAP = 0.03  # [m] per finger, held open while writing
 START_HOLD = 0.3  # [s] at rest before the stroke

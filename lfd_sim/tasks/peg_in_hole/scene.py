@@ -14,10 +14,16 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.tasks.tabletop.scene import prepare_with, stand_free
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, RangedRegion, novel_draw, novelty_reference
+from lfd_sim.tasks.grasp_empty.scene import (
+    CUP_REGION,
+    NOVELTY,
+    RangedRegion,
+    novel_draw,
+    novelty_reference,
+)
 from lfd_sim.tasks.pick_place.scene import COASTER_REGION
+from lfd_sim.tasks.tabletop.scene import prepare_with, stand_free
 
 SCENE = "peg_hole"
 PEG_RADIUS = 0.015  # [m] a peg 30 mm across (peg_hole.xml)

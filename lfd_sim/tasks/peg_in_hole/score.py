@@ -33,9 +33,15 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.tabletop.carry import CarryMonitor
 from lfd_sim.tasks.grasp_empty.score import LIFT_HEIGHT, pads_touch
-from lfd_sim.tasks.peg_in_hole.scene import BLOCK_HALF, BLOCK_TOP, HOLE_RADIUS, MOUTH_RADIUS, PEG_RADIUS
+from lfd_sim.tasks.peg_in_hole.scene import (
+    BLOCK_HALF,
+    BLOCK_TOP,
+    HOLE_RADIUS,
+    MOUTH_RADIUS,
+    PEG_RADIUS,
+)
+from lfd_sim.tasks.tabletop.carry import CarryMonitor, carry_failure
 
 INSERT_DEPTH = 0.02  # [m] the peg's bottom below the block's top face: inserted
 DROP_FLOOR = BLOCK_TOP + 0.01  # [m] a peg that leaves the grip with its bottom above this fell
@@ -118,21 +124,14 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: PegMonitor, peg_x
     depth = end["depth_m"]
     where = (f"its bottom {100 * abs(depth):.1f} cm {'below' if depth >= 0 else 'above'} the block's top, "
              f"{1e3 * end['offset_m']:.0f} mm from the hole's axis")
-    failure, detail = None, None
-    if not lifted:
-        failure, detail = "missed grasp", f"the peg's bottom rose {100 * monitor.max_held_height:.1f} cm while held"
-    elif monitor.dropped is not None:
-        failure, detail = "dropped", monitor.dropped
-    elif monitor.collision is not None:
-        failure, detail = "collision", monitor.collision
-    elif not end["released"]:
-        failure, detail = "not released", "a pad still touches the peg at the end"
-    elif not inserted and end["offset_m"] <= MOUTH_RADIUS and end["depth_m"] > -REST_GAP:
-        failure, detail = "jammed", f"the peg stuck in the mouth: {where}, leaning {end['tilt_deg']:.0f} deg"
-    elif not inserted and end["on_block"]:
-        failure, detail = "missed hole", f"the peg rests on the block's top: {where}"
-    elif not inserted:
-        failure, detail = "not inserted", f"the peg is neither in the hole nor on the block: {where}"
+    failure, detail = carry_failure(monitor, end["released"], "peg") or (None, None)
+    if failure is None and not inserted:
+        if end["offset_m"] <= MOUTH_RADIUS and end["depth_m"] > -REST_GAP:
+            failure, detail = "jammed", f"the peg stuck in the mouth: {where}, leaning {end['tilt_deg']:.0f} deg"
+        elif end["on_block"]:
+            failure, detail = "missed hole", f"the peg rests on the block's top: {where}"
+        else:
+            failure, detail = "not inserted", f"the peg is neither in the hole nor on the block: {where}"
     return PegScore(failure is None, failure, detail, released=bool(end["released"]), depth_m=end["depth_m"],
                     offset_m=end["offset_m"], tilt_deg=end["tilt_deg"], **common)
 

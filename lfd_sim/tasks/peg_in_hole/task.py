@@ -15,11 +15,20 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.peg_in_hole.scene import (REGIONS, SCENE, Placement, placement_condition, trial_placements)
+from lfd_sim.tasks.peg_in_hole import scene as scene_module
+from lfd_sim.tasks.peg_in_hole import score as score_module
+from lfd_sim.tasks.peg_in_hole import teacher as teacher_module
+from lfd_sim.tasks.peg_in_hole import trial as trial_module
+from lfd_sim.tasks.peg_in_hole.scene import (
+    REGIONS,
+    SCENE,
+    Placement,
+    placement_condition,
+    trial_placements,
+)
 from lfd_sim.tasks.peg_in_hole.score import PegScore, PegScorer, score_record
-from lfd_sim.tasks.peg_in_hole import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
-from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
 from lfd_sim.tasks.tabletop.objects import draw_objects
+from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
 
 HELD = "peg"  # the body the gripper holds: the level's size, mass and friction knobs act on it
 

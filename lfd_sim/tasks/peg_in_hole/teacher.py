@@ -21,17 +21,32 @@ import numpy as np
 
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.tasks.grasp_empty.scene import Region
-from lfd_sim.tasks.peg_in_hole.scene import (BLOCK_REGION, BLOCK_TOP, PEG_LENGTH, PEG_REGION, SCENE, Placement,
-                                     check_placement, sample_placement)
-from lfd_sim.tasks.peg_in_hole.score import PegScore
-from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.tasks.grasp_empty.teacher import CARRY_HEIGHT
-from lfd_sim.teach.operator import demonstration_set, carried_plan, pick_up, CLOSED_GAP, OPEN_GAP, Waypoint
-from lfd_sim.teach.hand import Perturbation
-from lfd_sim.teach.profiles import Profile
-from lfd_sim.teach import operator
-from lfd_sim.teach.operator import TableTeacher
+from lfd_sim.tasks.peg_in_hole.scene import (
+    BLOCK_REGION,
+    BLOCK_TOP,
+    PEG_LENGTH,
+    PEG_REGION,
+    SCENE,
+    Placement,
+    check_placement,
+    sample_placement,
+)
+from lfd_sim.tasks.peg_in_hole.score import PegScore
 from lfd_sim.tasks.peg_in_hole.trial import run_trial
+from lfd_sim.teach import operator
+from lfd_sim.teach.common import CartesianPlan
+from lfd_sim.teach.hand import Perturbation
+from lfd_sim.teach.operator import (
+    CLOSED_GAP,
+    OPEN_GAP,
+    TableTeacher,
+    Waypoint,
+    carried_plan,
+    demonstration_set,
+    pick_up,
+)
+from lfd_sim.teach.profiles import Profile
 
 GRASP_HEIGHT = 0.07  # [m] tcp above the table when closing on the peg: 7 cm up its 10 cm, the pads 5.8-8.2 cm
 FINGERS_BELOW_TCP = 0.012  # [m] the fingers' lower edges below the tcp (the pads' half height, katana.xml)

@@ -14,9 +14,16 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.tasks.tabletop.scene import prepare_with, stand_free
 from lfd_sim.sim.model import body_id, geom_id, resized
-from lfd_sim.tasks.grasp_empty.scene import CUP_REGION, NOVELTY, RangedRegion, Region, novel_draw, novelty_reference
+from lfd_sim.tasks.grasp_empty.scene import (
+    CUP_REGION,
+    NOVELTY,
+    RangedRegion,
+    Region,
+    novel_draw,
+    novelty_reference,
+)
+from lfd_sim.tasks.tabletop.scene import prepare_with, stand_free
 
 SCENE = "cup_coaster"
 WALL_SCENE = "cup_coaster_wall"  # the same scene with a wall between the cup and the coaster

@@ -30,10 +30,10 @@ import mujoco
 import numpy as np
 
 from lfd_sim.sim.model import geom_id
-from lfd_sim.tasks.tabletop.carry import CarryMonitor
 from lfd_sim.tasks.grasp_empty.scene import CUP_BOTTOM_HALF
 from lfd_sim.tasks.grasp_empty.score import LIFT_HEIGHT, pads_touch
 from lfd_sim.tasks.pick_place.scene import COASTER_TOP
+from lfd_sim.tasks.tabletop.carry import CarryMonitor, carry_failure
 
 UPRIGHT_DEG = 10.0  # [deg] largest tilt of a cup set down upright
 TARGET_RADIUS = 0.015  # [m] the cup's base centre from the coaster's centre
@@ -102,22 +102,15 @@ def score(model: mujoco.MjModel, data: mujoco.MjData, monitor: PlaceMonitor, cup
     if diverged is not None:
         return PlaceScore(False, "diverged", diverged, released=None, tilt_deg=None, offset_m=None, **common)
     end = final_state(model, data, monitor, coaster_xy)
-    failure, detail = None, None
-    if not lifted:
-        failure, detail = "missed grasp", f"the cup's bottom rose {100 * monitor.max_held_height:.1f} cm while held"
-    elif monitor.dropped is not None:
-        failure, detail = "dropped", monitor.dropped
-    elif monitor.collision is not None:
-        failure, detail = "collision", monitor.collision
-    elif not end["released"]:
-        failure, detail = "not released", "a pad still touches the cup at the end"
-    elif end["tilt_deg"] > UPRIGHT_DEG:
-        failure, detail = "tipped over", f"the cup's axis {end['tilt_deg']:.0f} deg from vertical"
-    elif end["offset_m"] > TARGET_RADIUS:
-        failure, detail = "off target", f"the cup's base centre {100 * end['offset_m']:.1f} cm from the coaster's"
-    elif end["gap_m"] > REST_GAP or end["speed_m_s"] > REST_SPEED:
-        failure, detail = "not resting", (f"the cup {1e3 * end['gap_m']:.0f} mm above its support, "
-                                          f"moving at {100 * end['speed_m_s']:.1f} cm/s")
+    failure, detail = carry_failure(monitor, end["released"], "cup") or (None, None)
+    if failure is None:
+        if end["tilt_deg"] > UPRIGHT_DEG:
+            failure, detail = "tipped over", f"the cup's axis {end['tilt_deg']:.0f} deg from vertical"
+        elif end["offset_m"] > TARGET_RADIUS:
+            failure, detail = "off target", f"the cup's base centre {100 * end['offset_m']:.1f} cm from the coaster's"
+        elif end["gap_m"] > REST_GAP or end["speed_m_s"] > REST_SPEED:
+            failure, detail = "not resting", (f"the cup {1e3 * end['gap_m']:.0f} mm above its support, "
+                                              f"moving at {100 * end['speed_m_s']:.1f} cm/s")
     return PlaceScore(failure is None, failure, detail, released=bool(end["released"]), tilt_deg=end["tilt_deg"],
                       offset_m=end["offset_m"], **common)
 

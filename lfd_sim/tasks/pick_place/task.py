@@ -15,12 +15,25 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from lfd_sim.tasks.pick_place.scene import (FIXED_PLACEMENT, REGIONS, SCENE, WALL_HALF_LENGTH, WALL_HEIGHT,
-                                            WALL_REGIONS, WALL_SCENE, Placement, placement_condition, trial_placements)
+from lfd_sim.tasks.pick_place import scene as scene_module
+from lfd_sim.tasks.pick_place import score as score_module
+from lfd_sim.tasks.pick_place import teacher as teacher_module
+from lfd_sim.tasks.pick_place import trial as trial_module
+from lfd_sim.tasks.pick_place.scene import (
+    FIXED_PLACEMENT,
+    REGIONS,
+    SCENE,
+    WALL_HALF_LENGTH,
+    WALL_HEIGHT,
+    WALL_REGIONS,
+    WALL_SCENE,
+    Placement,
+    placement_condition,
+    trial_placements,
+)
 from lfd_sim.tasks.pick_place.score import PlaceScore, PlaceScorer, score_record
-from lfd_sim.tasks.pick_place import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
-from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
 from lfd_sim.tasks.tabletop.objects import draw_objects
+from lfd_sim.tasks.tabletop.task import TabletopTask, TaskModules
 
 
 class PickPlaceTask(TabletopTask):

@@ -13,6 +13,7 @@ profiles are grasp-empty's too (:func:`~lfd_sim.teach.operator.follow`,
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any, Callable
 
 import mujoco
@@ -20,19 +21,40 @@ import numpy as np
 
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
 from lfd_sim.sim.playback import JointTrajectory
-from lfd_sim.tasks.pick_place.scene import (COASTER_REGION, COASTER_TOP, CUP_REGION, SCENE, WALL_HEIGHT,
-                                            WALL_REGION, WALL_SCENE, Placement, check_placement, sample_placement)
+from lfd_sim.tasks.grasp_empty.teacher import (
+    ABOVE_HEIGHT,
+    CARRY_CLEARANCE,
+    CARRY_HEIGHT,
+    GRASP_HEIGHT,
+)
+from lfd_sim.tasks.pick_place.scene import (
+    COASTER_REGION,
+    COASTER_TOP,
+    CUP_REGION,
+    SCENE,
+    WALL_HEIGHT,
+    WALL_REGION,
+    WALL_SCENE,
+    Placement,
+    check_placement,
+    sample_placement,
+)
 from lfd_sim.tasks.pick_place.score import PlaceScore
-from lfd_sim.teach.common import CartesianPlan
-from lfd_sim.tasks.grasp_empty.teacher import ABOVE_HEIGHT, CARRY_CLEARANCE, CARRY_HEIGHT, GRASP_HEIGHT
-from lfd_sim.teach.operator import set_down, demonstration_set, carried_plan, pick_up, OPEN_GAP, Waypoint
-from lfd_sim.teach.hand import Perturbation
-from lfd_sim.teach.profiles import Profile
-from lfd_sim.teach import operator
-from lfd_sim.teach.operator import TableTeacher
 from lfd_sim.tasks.pick_place.trial import run_trial
 from lfd_sim.tasks.tabletop.trial import Trial
-from functools import partial
+from lfd_sim.teach import operator
+from lfd_sim.teach.common import CartesianPlan
+from lfd_sim.teach.hand import Perturbation
+from lfd_sim.teach.operator import (
+    OPEN_GAP,
+    TableTeacher,
+    Waypoint,
+    carried_plan,
+    demonstration_set,
+    pick_up,
+    set_down,
+)
+from lfd_sim.teach.profiles import Profile
 
 PLACE_CLEARANCE = 0.002  # [m] the cup's bottom above the coaster's top when the fingers open
 WALL_CLEARANCE = 0.04  # [m] the carried cup's bottom over the wall's top (as over the bin's walls in grasp-empty)

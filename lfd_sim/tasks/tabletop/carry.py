@@ -14,7 +14,12 @@ import numpy as np
 
 from lfd_sim.sim.model import arm_index, body_id, geom_id
 from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_empty.score import DROP_DRIFT_M, LIFT_HEIGHT, TABLE_FORCE_N, pads_touch
+from lfd_sim.tasks.grasp_empty.score import (
+    DROP_DRIFT_M,
+    LIFT_HEIGHT,
+    TABLE_FORCE_N,
+    pads_touch,
+)
 
 
 class CarryMonitor:
@@ -109,3 +114,18 @@ class CarryMonitor:
             if f[0] > TABLE_FORCE_N:
                 self.collision = f"{a if b == 'world' else b} struck the table with {f[0]:.0f} N at t = {data.time:.2f} s"
                 return
+
+
+def carry_failure(monitor: CarryMonitor, released: bool, held: str) -> tuple[str, str] | None:
+    """The first failure of carrying the object ``held`` (its name in the detail) that applies: ``missed
+    grasp`` (its bottom never rose :data:`LIFT_HEIGHT` while held), ``dropped``, ``collision``, ``not
+    released`` (a pad still touches it at the end); None when the carry went right."""
+    if monitor.max_held_height < LIFT_HEIGHT:
+        return "missed grasp", f"the {held}'s bottom rose {100 * monitor.max_held_height:.1f} cm while held"
+    if monitor.dropped is not None:
+        return "dropped", monitor.dropped
+    if monitor.collision is not None:
+        return "collision", monitor.collision
+    if not released:
+        return "not released", f"a pad still touches the {held} at the end"
+    return None

@@ -19,8 +19,8 @@ import numpy as np
 
 from lfd_sim.sim.plan import plan_fields, servo_trajectory
 from lfd_sim.tasks.base import Task, TrialResult
-from lfd_sim.tasks.tabletop.objects import apply_objects, object_keys
 from lfd_sim.tasks.pushes import with_perturber
+from lfd_sim.tasks.tabletop.objects import apply_objects, object_keys
 from lfd_sim.teach.operator import OPEN_GAP, start_posture
 
 

@@ -14,10 +14,17 @@ import mujoco
 import numpy as np
 
 from lfd_sim.core.errors import InputError
-from lfd_sim.tasks.tabletop.scene import prepare_with
 from lfd_sim.sim.model import body_id
-from lfd_sim.tasks.grasp_empty.scene import (NOVELTY, Placement as CupPlacement, Region, SceneIds, novel_draw,
-                                       novelty_reference, place_cup)
+from lfd_sim.tasks.grasp_empty.scene import (
+    NOVELTY,
+    Region,
+    SceneIds,
+    novel_draw,
+    novelty_reference,
+    place_cup,
+)
+from lfd_sim.tasks.grasp_empty.scene import Placement as CupPlacement
+from lfd_sim.tasks.tabletop.scene import prepare_with
 
 SCENE = "two_cups"
 CUPS = ("cup_a", "cup_b")  # body names, in the order the teacher empties them

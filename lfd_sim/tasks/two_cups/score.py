@@ -40,8 +40,19 @@ import numpy as np
 
 from lfd_sim.sim.model import arm_index, body_id
 from lfd_sim.tasks.conditions import ARM_BODIES
-from lfd_sim.tasks.grasp_empty.scene import BALL_COUNT, CUP_BOTTOM_HALF, TRASH_INNER_HALF, SceneIds
-from lfd_sim.tasks.grasp_empty.score import GraspMonitor, GraspScore, GraspScorer, pads_touch, score as cup_score
+from lfd_sim.tasks.grasp_empty.scene import (
+    BALL_COUNT,
+    CUP_BOTTOM_HALF,
+    TRASH_INNER_HALF,
+    SceneIds,
+)
+from lfd_sim.tasks.grasp_empty.score import (
+    GraspMonitor,
+    GraspScore,
+    GraspScorer,
+    pads_touch,
+)
+from lfd_sim.tasks.grasp_empty.score import score as cup_score
 from lfd_sim.tasks.pick_place.score import REST_GAP, REST_SPEED, UPRIGHT_DEG
 from lfd_sim.tasks.two_cups.scene import BALLS, CUPS, Placement
 

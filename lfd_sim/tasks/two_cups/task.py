@@ -16,13 +16,29 @@ import mujoco
 import numpy as np
 
 from lfd_sim.tasks.grasp_empty.scene import BALL_COUNT, TRASH_INNER_HALF
-from lfd_sim.tasks.two_cups.scene import (CUPS, REGIONS, SCENE, Placement, condition_placement, placement_condition, trial_placements)
-from lfd_sim.tasks.two_cups import scene as scene_module, score as score_module, teacher as teacher_module, trial as trial_module
-from lfd_sim.tasks.grasp_empty.task import PourTask
-from lfd_sim.tasks.tabletop.task import TaskModules
-from lfd_sim.tasks.two_cups.score import RECORD_FIELDS, CupsScore, CupsScorer, score_record
 from lfd_sim.tasks.grasp_empty.score import GraspScore
+from lfd_sim.tasks.grasp_empty.task import PourTask
 from lfd_sim.tasks.tabletop.objects import bin_inner_half, draw_objects
+from lfd_sim.tasks.tabletop.task import TaskModules
+from lfd_sim.tasks.two_cups import scene as scene_module
+from lfd_sim.tasks.two_cups import score as score_module
+from lfd_sim.tasks.two_cups import teacher as teacher_module
+from lfd_sim.tasks.two_cups import trial as trial_module
+from lfd_sim.tasks.two_cups.scene import (
+    CUPS,
+    REGIONS,
+    SCENE,
+    Placement,
+    condition_placement,
+    placement_condition,
+    trial_placements,
+)
+from lfd_sim.tasks.two_cups.score import (
+    RECORD_FIELDS,
+    CupsScore,
+    CupsScorer,
+    score_record,
+)
 
 
 class TwoCupsTask(PourTask):

@@ -22,18 +22,36 @@ import mujoco
 import numpy as np
 
 from lfd_sim.data.demofile import Demonstration, DemonstrationSet
-from lfd_sim.tasks.two_cups.scene import CUPS, REGIONS, SCENE, Placement, check_placement, sample_placement
-from lfd_sim.tasks.two_cups.score import CupsScore
-from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.tasks.grasp_empty import teacher as grasp_empty
-from lfd_sim.tasks.grasp_empty.teacher import CARRY_CLEARANCE, CARRY_HEIGHT, GRASP_HEIGHT, POUR_ROLL
-from lfd_sim.teach.operator import demonstration_set, OPEN_GAP, Waypoint, follow, operator_pace
-from lfd_sim.teach.hand import Perturbation
+from lfd_sim.tasks.grasp_empty.teacher import (
+    CARRY_CLEARANCE,
+    CARRY_HEIGHT,
+    GRASP_HEIGHT,
+    POUR_ROLL,
+)
 from lfd_sim.tasks.pick_place.teacher import PLACE_CLEARANCE
-from lfd_sim.teach.profiles import Profile, strategy
-from lfd_sim.teach import operator
-from lfd_sim.teach.operator import TableTeacher
+from lfd_sim.tasks.two_cups.scene import (
+    CUPS,
+    REGIONS,
+    SCENE,
+    Placement,
+    check_placement,
+    sample_placement,
+)
+from lfd_sim.tasks.two_cups.score import CupsScore
 from lfd_sim.tasks.two_cups.trial import run_trial
+from lfd_sim.teach import operator
+from lfd_sim.teach.common import CartesianPlan
+from lfd_sim.teach.hand import Perturbation
+from lfd_sim.teach.operator import (
+    OPEN_GAP,
+    TableTeacher,
+    Waypoint,
+    demonstration_set,
+    follow,
+    operator_pace,
+)
+from lfd_sim.teach.profiles import Profile, strategy
 
 POUR_END = 9  # grasp-empty's waypoints up to the roll back over the bin (then it returns to the start)
 

@@ -10,9 +10,9 @@ import numpy as np
 
 from lfd_sim.sim.playback import JointTrajectory, at_rest
 from lfd_sim.tasks.grasp_empty.scene import TRASH_INNER_HALF
+from lfd_sim.tasks.tabletop.trial import Trial, watched_play
 from lfd_sim.tasks.two_cups.scene import CUPS, Placement, prepare_scene
 from lfd_sim.tasks.two_cups.score import CupsMonitor, score
-from lfd_sim.tasks.tabletop.trial import Trial, watched_play
 from lfd_sim.teach.operator import OPEN_GAP
 
 
