@@ -9,6 +9,7 @@
     lfd-sim teachers --task TASK       how often each teacher profile succeeds (as python experiments/teachers.py)
     lfd-sim compare RUN ... | --levels L ...  methods side by side across runs or levels, one table
     lfd-sim stale [--write] [--strict]  the results pages a change of a scene or a version makes stale
+    lfd-sim conditions [--task TASK]   the condition knobs: unit, range, levels, the tasks each acts on
     lfd-sim data-efficiency [options]  success against the number of demonstrations (as python experiments/data_efficiency.py)
     lfd-sim lasa-writing [options]     the arm writes a LASA shape (as python experiments/lasa_writing.py)
     lfd-sim teach TASK [options]       record demonstrations (as python -m lfd_sim.teach)
@@ -43,6 +44,7 @@ SUBCOMMANDS = {
     "teachers": "lfd_sim.commands.teachers",
     "compare": "lfd_sim.commands.compare",
     "stale": "lfd_sim.commands.stale",
+    "conditions": "lfd_sim.commands.conditions",
     "data-efficiency": "lfd_sim.commands.data_efficiency",
     "lasa-writing": "lfd_sim.commands.lasa_writing",
     "teach": "lfd_sim.teach.__main__",

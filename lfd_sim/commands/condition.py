@@ -10,13 +10,12 @@ from lfd_sim.core.errors import InputError
 
 
 def add_condition_args(parser: argparse.ArgumentParser) -> None:
-    from lfd_sim.tasks.conditions import ALL_KNOBS, LEVELS, TEACHERS
+    from lfd_sim.tasks.conditions import LEVELS, set_help
 
     parser.add_argument("--condition", choices=list(LEVELS), default="nominal",
                         help="the trials' condition level (default nominal: today's testbed; docs/topics/conditions.md)")
     parser.add_argument("--set", action="append", default=[], metavar="KNOB=VALUE", dest="settings",
-                        help=f"change one knob of the level (repeatable): {', '.join(ALL_KNOBS)}, teacher "
-                             f"({'|'.join(TEACHERS)})")
+                        help=set_help())
 
 
 def condition_from_args(args: argparse.Namespace) -> Any:

@@ -40,3 +40,13 @@ def get(name: "str | Task") -> "Task":
         raise InputError(f"task {name!r}: expected one of {list(names())}")
     module, attr = REGISTRY[name].split(":")
     return getattr(importlib.import_module(module), attr)
+
+
+def acting_on(knob: str) -> tuple[str, ...]:
+    """The registered tasks that the :class:`~lfd_sim.tasks.conditions.Level` knob ``knob`` acts on
+    (those whose :attr:`~lfd_sim.tasks.base.Task.knobs` name it), sorted."""
+    from lfd_sim.tasks.conditions import KNOB
+
+    if knob not in KNOB:
+        raise InputError(f"knob {knob!r}: expected one of {list(KNOB)}")
+    return tuple(name for name in names() if knob in get(name).knobs)

@@ -24,7 +24,8 @@ from lfd_sim.sim.kinematics import Kinematics
 from lfd_sim.sim.model import GRIPPER_OPEN_MAX, home_qpos, load_model
 from lfd_sim.sim.plan import Plan, plan_fields, servo_trajectory
 from lfd_sim.sim.playback import RATE_HZ, PlaybackLog, at_rest, play
-from lfd_sim.tasks.conditions import ROBOT_KEYS, draw_robot, robot_model
+from lfd_sim.tasks.conditions import ROBOT_KEYS, ROBOT_KNOBS, draw_robot, robot_model
+from lfd_sim.tasks.entries import describe_condition
 from lfd_sim.tasks.pushes import Perturber, draw_push, push_events, with_perturber
 
 Condition = dict[str, Any]
@@ -66,7 +67,9 @@ class Task(abc.ABC):
     which), False if all trials share one set; regions: where each object may be placed;
     object_extent_m: how far an object reaches horizontally from its frame's origin [m] (a wall's half
     length; absent: a point), which a demonstration must come near to show it
-    (:func:`lfd_sim.methods.gp_policy.check_reaches_objects`).
+    (:func:`lfd_sim.methods.gp_policy.check_reaches_objects`); knobs: the
+    :class:`~lfd_sim.tasks.conditions.Level` knobs that act on the task (the others leave its trials as
+    they are; :func:`lfd_sim.tasks.acting_on`).
     """
 
     name: str
@@ -78,6 +81,7 @@ class Task(abc.ABC):
     regions: dict[str, Any] = {}  # object name -> where it may be placed (a Region with sample(rng))
     suite_demos: int = 4  # demonstrations per set in the suite (experiments/suite.py)
     object_extent_m: dict[str, float] = {}  # object name -> its horizontal reach from its frame [m]
+    knobs: frozenset[str] = ROBOT_KNOBS  # the simulated arm's calibration and dynamics, the push on it
 
     def __init__(self) -> None:
         self._models: dict[str, mujoco.MjModel] = {}
@@ -184,7 +188,8 @@ class Task(abc.ABC):
         """Refuse a condition outside the task's documented ranges (unless ``allow_outside``)."""
 
     def describe_condition(self, condition: Condition) -> str:
-        """A trial's condition as a short readable list, for people (:func:`describe_condition`)."""
+        """A trial's condition as a short readable list, for people
+        (:func:`~lfd_sim.tasks.entries.describe_condition`)."""
         return describe_condition(condition)
 
     def describe(self, record: dict[str, Any]) -> str:
@@ -285,64 +290,6 @@ class Task(abc.ABC):
     @abc.abstractmethod
     def failed(self, condition: Condition, failure: str, detail: str) -> dict[str, Any]:
         """The record of a trial that never reached the physics (say, the policy raised)."""
-
-
-def _number(value: float, unit: str) -> str:
-    return f"{value:.3g} {unit}".rstrip()
-
-
-def _toward(v: Any) -> str:
-    """A horizontal vector's direction (its azimuth from world +x, anticlockwise)."""
-    v = np.asarray(v, dtype=float)
-    return f"toward {np.rad2deg(np.arctan2(v[1], v[0])):.0f} deg"
-
-
-_PERTURBATION_WORDS: dict[str, Callable[[Condition], str]] = {
-    "push_at_s": lambda c: (f"push {np.linalg.norm(c['push_force_n']):.3g} N {_toward(c['push_force_n'])} for "
-                            f"{c['push_duration_s']:.3g} s at t = {c['push_at_s']:.2f} s"),
-    "cup_shift_at_s": lambda c: (f"cup moved {1e3 * np.linalg.norm(c['cup_shift_m']):.1f} mm "
-                                 f"{_toward(c['cup_shift_m'])} at t = {c['cup_shift_at_s']:.2f} s"),
-    "bin_shift_after_lift_s": lambda c: (f"bin moved {1e3 * np.linalg.norm(c['bin_shift_m']):.1f} mm "
-                                         f"{_toward(c['bin_shift_m'])} "
-                                         f"{c['bin_shift_after_lift_s']:.2f} s after the lift"),
-}
-_PERTURBATION_PARTS = ("push_force_n", "push_duration_s", "cup_shift_m", "bin_shift_m")  # said with their moment
-
-
-def describe_condition(condition: Condition) -> str:
-    """``condition`` as "name value; ..." with units read from the key's suffix: ``_xy`` positions in cm,
-    ``_m`` in mm, ``_rad`` in degrees, ``_scale`` as a factor; a list of errors by its largest magnitude;
-    a ``perceived_<object>_xy`` as its offset from ``<object>_xy`` in mm; a perturbation
-    (:mod:`lfd_sim.tasks.pushes`) as its size, direction and moment."""
-    parts = []
-    for key, value in condition.items():
-        name = key.replace("_", " ")
-        if key in _PERTURBATION_PARTS:
-            continue
-        if key in _PERTURBATION_WORDS:
-            parts.append(_PERTURBATION_WORDS[key](condition))
-        elif key.startswith("perceived_") and key.endswith("_xy") and key[len("perceived_"):] in condition:
-            true = np.asarray(condition[key[len("perceived_"):]], dtype=float)
-            off = 1e3 * (np.asarray(value, dtype=float) - true)
-            parts.append(f"{key[len('perceived_'):-3]} told {off[0]:+.1f}, {off[1]:+.1f} mm off")
-        elif key.endswith("_xy") and isinstance(value, (list, tuple)):
-            parts.append(f"{key[:-3]} at ({100 * value[0]:.1f}, {100 * value[1]:.1f}) cm")
-        elif isinstance(value, (list, tuple)) and value and all(isinstance(v, (int, float)) for v in value):
-            big = max(abs(float(v)) for v in value)
-            scale, unit, stem = ((1e3, "mm", key[:-2]) if key.endswith("_m") else
-                                 (float(np.rad2deg(1.0)), "deg", key[:-4]) if key.endswith("_rad") else (1.0, "", key))
-            parts.append(f"{stem.replace('_', ' ').strip()} up to {_number(scale * big, unit)}")
-        elif isinstance(value, float) and key.endswith("_scale"):
-            parts.append(f"{key[:-6].replace('_', ' ')} x{value:.2f}")
-        elif isinstance(value, float) and key.endswith("_rad"):
-            parts.append(f"{key[:-4].replace('_', ' ')} {np.rad2deg(value):.1f} deg")
-        elif isinstance(value, float) and key.endswith("_m"):
-            parts.append(f"{key[:-2].replace('_', ' ')} {1e3 * value:.1f} mm")
-        elif isinstance(value, float):
-            parts.append(f"{name} {value:.3g}")
-        else:
-            parts.append(f"{name} {value}")
-    return "; ".join(parts)
 
 
 class PathTask(Task):

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import asdict, dataclass, fields, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -115,29 +115,65 @@ class Level:
         return self.link_length_sigma_m > 0 or self.joint_zero_sigma_deg > 0 or self.gravcomp != 1.0
 
 
-# knob -> (lowest, highest) accepted value; the ranges keep the scene physically sensible
-KNOBS: dict[str, tuple[float, float]] = {
-    "perception_sigma_m": (0.0, 0.05),
-    "bin_yaw_max_deg": (0.0, 90.0),
-    "cup_size_rel": (0.0, 0.2),
-    "bin_size_rel": (0.0, 0.2),
-    "cup_mass_rel": (0.0, 0.9),
-    "friction_rel": (0.0, 0.8),
-    "link_length_sigma_m": (0.0, 0.01),
-    "joint_zero_sigma_deg": (0.0, 3.0),
-    "gravcomp": (0.0, 1.0),
-}
-# perturbations during a trial (docs/topics/conditions.md argues each); the ranges keep the physics sane:
-# 100 N on the 0.25 kg wrist is a blow, 2 s a lean; 5 cm is more than half the cup's width
-PERTURBATION_KNOBS: dict[str, tuple[float, float]] = {
-    "push_force_n": (0.0, 100.0),
-    "push_duration_s": (0.0, 2.0),
-    "cup_shift_m": (0.0, 0.05),
-    "bin_shift_m": (0.0, 0.05),
-}
-ALL_KNOBS: dict[str, tuple[float, float]] = {**KNOBS, **PERTURBATION_KNOBS}
+@dataclass(frozen=True)
+class Knob:
+    """One knob of a :class:`Level`, as the ``--set`` help, the conditions page's table and the checks
+    of a level read it (:data:`KNOB_TABLE`).
+
+    name: the Level's field and the ``--set`` key; unit: the value's unit ("m", "deg", "N", "s";
+    "relative": a spread r, the quantity scaled by 1 + U(-r, r); "fraction": of the links' weight;
+    "profile": one of :data:`TEACHERS`); low, high: the values accepted (None for a profile), which keep
+    the scene physically sensible; changes: what it changes, in a line; perturbation: it acts while a
+    trial runs (:mod:`lfd_sim.tasks.pushes`: drawn after every other knob, and only where it is not 0).
+    The tasks a knob acts on are the registered tasks whose :attr:`~lfd_sim.tasks.base.Task.knobs`
+    name it (:func:`lfd_sim.tasks.acting_on`; tests/tasks/test_knobs.py checks each task's claim
+    against what its trials draw)."""
+
+    name: str
+    unit: str
+    low: float | None
+    high: float | None
+    changes: str
+    perturbation: bool = False
+
+    def accepted(self) -> str:
+        """The values accepted, as the errors and the help say them ("[0.0, 0.05]", or the profiles)."""
+        return "|".join(TEACHERS) if self.low is None else f"[{self.low}, {self.high}]"
+
 
 TEACHERS = ("proficient", "okay", "worse", "mixed")  # lfd_sim.teach.profiles.NAMES (tasks do not import teach)
+# Each knob's range is argued on docs/topics/conditions.md; the perturbations' ranges keep the physics
+# sane: 100 N on the 0.25 kg wrist is a blow, 2 s a lean; 5 cm is more than half the cup's width.
+KNOB_TABLE: tuple[Knob, ...] = (
+    Knob("perception_sigma_m", "m", 0.0, 0.05, "error (s.d. per horizontal axis) on each object position a method is told"),
+    Knob("bin_yaw_max_deg", "deg", 0.0, 90.0, "the bin turned about its vertical axis by U(-max, max)"),
+    Knob("cup_size_rel", "relative", 0.0, 0.2, "the held cup's diameter"),
+    Knob("bin_size_rel", "relative", 0.0, 0.2, "the bin's inner width"),
+    Knob("cup_mass_rel", "relative", 0.0, 0.9, "the held object's mass and inertia"),
+    Knob("friction_rel", "relative", 0.0, 0.8, "the friction of the finger pads on the held object"),
+    Knob("link_length_sigma_m", "m", 0.0, 0.01, "error (s.d.) of each link length of the simulated arm against the planner's"),
+    Knob("joint_zero_sigma_deg", "deg", 0.0, 3.0, "error (s.d.) of each joint's zero (an encoder calibration error)"),
+    Knob("gravcomp", "fraction", 0.0, 1.0, "fraction of the moving links' weight compensated (1: weightless)"),
+    Knob("teacher", "profile", None, None, "the profile of the person who demonstrates (lfd_sim.teach.profiles)"),
+    Knob("push_force_n", "N", 0.0, 100.0, "a horizontal push on the wrist at a drawn moment, in a drawn direction",
+         perturbation=True),
+    Knob("push_duration_s", "s", 0.0, 2.0, "how long the push lasts (both push knobs 0, or both above 0)",
+         perturbation=True),
+    Knob("cup_shift_m", "m", 0.0, 0.05, "the cup moved on the table at a drawn moment before the grasp", perturbation=True),
+    Knob("bin_shift_m", "m", 0.0, 0.05, "the bin moved during the carry", perturbation=True),
+)
+KNOB: dict[str, Knob] = {k.name: k for k in KNOB_TABLE}
+# knob -> (lowest, highest) accepted value, numeric knobs only: those drawn before the perturbations ...
+KNOBS: dict[str, tuple[float, float]] = {k.name: (k.low, k.high) for k in KNOB_TABLE
+                                         if k.low is not None and not k.perturbation}
+# ... and the perturbations during a trial
+PERTURBATION_KNOBS: dict[str, tuple[float, float]] = {k.name: (k.low, k.high) for k in KNOB_TABLE
+                                                      if k.low is not None and k.perturbation}
+ALL_KNOBS: dict[str, tuple[float, float]] = {**KNOBS, **PERTURBATION_KNOBS}
+# the knobs every task honours (its simulated arm and the push on it) and those of a task with a teacher
+# of profiles and of a table with objects (lfd_sim.tasks.base.Task.knobs)
+ROBOT_KNOBS = frozenset({"link_length_sigma_m", "joint_zero_sigma_deg", "gravcomp", "push_force_n", "push_duration_s"})
+OBJECT_KNOBS = frozenset({"perception_sigma_m", "cup_mass_rel", "friction_rel"})
 NOMINAL = Level()
 # cup_size_rel: the 66 mm cup stands for the cups and beakers of a lab shelf. Cups of one kind from
 # different makers differ by a few mm (realistic: 63-69 mm, stated assumption); the shelf spans the 150 ml
@@ -156,6 +192,32 @@ HARD = Level("hard", perception_sigma_m=0.005, bin_yaw_max_deg=45.0, cup_size_re
 PERTURBED = replace(REALISTIC, name="perturbed", push_force_n=10.0, push_duration_s=0.2, cup_shift_m=0.02,
                     bin_shift_m=0.02)
 LEVELS: dict[str, Level] = {lv.name: lv for lv in (NOMINAL, REALISTIC, HARD, PERTURBED)}
+
+
+def _value(knob: Knob, value: Any) -> str:
+    return f"`{value}`" if knob.unit == "profile" else f"{value:g}"
+
+
+def knob_markdown(acting_on: Callable[[str], tuple[str, ...]]) -> str:
+    """The knob table of docs/topics/conditions.md (markdown, one row a knob: its unit, the values
+    accepted, each named level's value, the tasks it acts on and what it changes), from
+    :data:`KNOB_TABLE` and ``acting_on`` (:func:`lfd_sim.tasks.acting_on`: knob -> task names)."""
+    every = set(acting_on("gravcomp"))  # the robot's knobs act on every task
+    rows = ["| knob | unit | accepted | " + " | ".join(LEVELS) + " | acts on | changes |",
+            "|---|---|---|" + "---|" * len(LEVELS) + "---|---|"]
+    for k in KNOB_TABLE:
+        names = acting_on(k.name)
+        on = "every task" if set(names) == every else ", ".join(names)
+        accepted = ", ".join(TEACHERS) if k.low is None else f"{k.low:g} to {k.high:g}"
+        values = " | ".join(_value(k, getattr(lv, k.name)) for lv in LEVELS.values())
+        rows.append(f"| `{k.name}` | {k.unit} | {accepted} | {values} | {on} | {k.changes} |")
+    return "\n".join(rows) + "\n"
+
+
+def set_help() -> str:
+    """The ``--set`` option's help: every knob with its unit and the values it accepts."""
+    knobs = ", ".join(f"{k.name} [{k.unit}] {k.accepted()}" for k in KNOB_TABLE)
+    return f"change one knob of the level (repeatable): {knobs} (docs/topics/conditions.md; lfd-sim conditions)"
 
 
 def level(name: str | Level = "nominal", settings: list[str] | tuple[str, ...] = ()) -> Level:

@@ -14,6 +14,7 @@ import numpy as np
 from lfd_sim.core.errors import InputError
 from lfd_sim.data.demofile import DemonstrationSet
 from lfd_sim.tasks.base import Condition, PathTask
+from lfd_sim.tasks.conditions import ROBOT_KNOBS
 from lfd_sim.tasks.figure_eight.score import (
     FigureEight,
     PathScore,
@@ -38,6 +39,7 @@ class FigureEightTask(PathTask):
     name = "figure-eight"
     scene = "figure_eight"
     objects = ()
+    knobs = ROBOT_KNOBS | {"teacher"}
     default_methods = ("full", "homoscedastic", "no-dtw")
     record_fields = ("rms_error_m", "hausdorff_m", "max_error_m", "best_demo_rms_m", "median_demo_rms_m",
                      "beats_every_demo", "timing_rms_m", "timing_shift_s", "demo_seed")

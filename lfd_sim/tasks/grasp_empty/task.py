@@ -70,6 +70,8 @@ class PourTask(TabletopTask):
     """A table-top task that pours into grasp-empty's bin (grasp-empty, two-cups): the trial scores the bin
     as the condition scaled it, and an environment episode's record carries the realised condition."""
 
+    knobs = TabletopTask.knobs | {"cup_size_rel", "bin_yaw_max_deg", "bin_size_rel"}  # the held cup's size, the bin's
+
     def trial_options(self, condition: dict[str, Any]) -> dict[str, Any]:
         return {"inner_half": bin_inner_half(TRASH_INNER_HALF, condition)}  # the bin as the condition scaled it
 
@@ -92,6 +94,7 @@ class GraspEmptyTask(PourTask):
     record_fields = ("balls_in_trash", "balls_total", "lifted", "max_lift_m", "max_tilt_before_pour_deg",
                      "max_bin_force_n", "max_table_force_n", "cup_xy", "trash_xy")
     regions = {"cup": CUP_REGION, "trash": TRASH_REGION}
+    knobs = PourTask.knobs | {"cup_shift_m", "bin_shift_m"}
     episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling
     modules = TaskModules(scene_module, score_module, trial_module, teacher_module)
 

@@ -50,6 +50,7 @@ class PickPlaceTask(TabletopTask):
     record_fields = ("lifted", "max_lift_m", "released", "tilt_deg", "offset_m", "max_table_force_n",
                      "cup_xy", "coaster_xy")
     regions = REGIONS
+    knobs = TabletopTask.knobs | {"cup_size_rel"}
     episode_seconds = 25.0  # a demonstration lasts 13-18 s, then 1.5 s of settling (as grasp-empty)
     obstacles: tuple[str, ...] = ()  # bodies neither the arm nor the cup may touch
     wall = False  # a wall between the cup and the coaster

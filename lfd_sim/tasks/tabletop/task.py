@@ -19,6 +19,7 @@ import numpy as np
 
 from lfd_sim.sim.plan import plan_fields, servo_trajectory
 from lfd_sim.tasks.base import Task, TrialResult
+from lfd_sim.tasks.conditions import OBJECT_KNOBS, ROBOT_KNOBS
 from lfd_sim.tasks.pushes import with_perturber
 from lfd_sim.tasks.tabletop.objects import apply_objects, object_keys
 from lfd_sim.teach.operator import OPEN_GAP, start_posture
@@ -42,6 +43,7 @@ class TabletopTask(Task):
     """
 
     modules: TaskModules
+    knobs = ROBOT_KNOBS | OBJECT_KNOBS | {"teacher"}  # and each task's own: the held object's size, the bin's
     object_options: dict[str, Any] = {}  # the task's keyword arguments of apply_objects (held=, cups=)
 
     def to_placement(self, condition: dict[str, Any]) -> Any:
