@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from lfd_sim.core.cli import CliError, add_debug_flag
@@ -26,6 +27,21 @@ def condition_from_args(args: argparse.Namespace) -> Any:
         return level(args.condition, args.settings)
     except InputError as exc:
         raise CliError(str(exc)) from None
+
+
+def note_idle_knobs(task: str, settings: list[str]) -> list[str]:
+    """A note on stderr for each ``--set`` knob that does not act on ``task`` (its trials are as they
+    would be without it: :attr:`~lfd_sim.tasks.base.Task.knobs`), naming the tasks it acts on; returned."""
+    from lfd_sim import tasks
+
+    notes = []
+    for item in settings:
+        knob = item.partition("=")[0].strip()
+        if knob not in tasks.get(task).knobs:
+            notes.append(f"note: --set {item} does not act on task {task} (it acts on {', '.join(tasks.acting_on(knob))}; "
+                         "lfd-sim conditions)")
+            print(notes[-1], file=sys.stderr)
+    return notes
 
 
 def add_method_path_arg(parser: argparse.ArgumentParser) -> None:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd_sim.commands.condition import check_methods, parse_method_args
+from lfd_sim.commands.condition import check_methods, note_idle_knobs, parse_method_args
 from lfd_sim.core.cli import CliError, demos_arg, prepare_out_dir
 
 RESULTS = Path("results")  # relative to the working folder; the experiments/ scripts pass the repository's
@@ -74,6 +74,7 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
     parser.add_argument("--report-videos", type=int, default=2,
                         help="successes with a video in report.html (default 2; each failure reason gets one too; 0: none)")
     args, condition = parse_method_args(parser, argv)
+    note_idle_knobs(args.task, args.settings)
     methods = args.methods or list(tasks.get(args.task).default_methods)
     check_methods(methods)
     for name, value, low in (("--trials", args.trials, 1), ("--seed", args.seed, 0), ("--workers", args.workers, 1),

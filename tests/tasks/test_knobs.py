@@ -101,3 +101,12 @@ def test_lfd_sim_conditions_lists_the_knobs_of_a_task(capsys):
     out = capsys.readouterr().out
     assert "gravcomp" in out and "push_force_n" in out and "every task" in out
     assert "perception_sigma_m" not in out and "teacher" not in out.split("\n", 1)[1]
+
+
+def test_a_knob_set_for_a_task_it_does_not_act_on_gets_a_note(capsys):
+    from lfd_sim.commands.condition import note_idle_knobs
+
+    assert note_idle_knobs("grasp-empty", ["perception_sigma_m=0.004", "gravcomp=0.5"]) == []
+    notes = note_idle_knobs("figure-eight", ["perception_sigma_m=0.004", "bin_shift_m=0.01"])
+    assert len(notes) == 2 and "acts on grasp-empty, peg-in-hole" in notes[0] and notes[1].endswith("(it acts on grasp-empty; lfd-sim conditions)")
+    assert capsys.readouterr().err.count("note: --set") == 2
