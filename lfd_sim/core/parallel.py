@@ -1,6 +1,9 @@
-"""A tiny process pool for independent jobs (demonstrations, figures) on a few cores.
+"""Independent jobs on a few cores or a cluster: a tiny process pool (demonstrations, figures), spawned
+interpreters (the harness's trials, the data-efficiency study's groups) and Dask, behind one
+:func:`run_as_completed`.
 
-Results come back in input order, so what is computed does not depend on the worker count.
+:func:`parallel_map` gives its results back in input order, so what is computed does not depend on the
+worker count; the others yield each result as it finishes, and their callers key the results.
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ import signal
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Callable, Iterable, Iterator, TypeVar
+
+from lfd_sim.core.errors import InputError
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -278,3 +283,61 @@ def as_completed_in_spawned(fn: Callable[[T], R], items: list[T], workers: int,
             yield fut.result()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask_client(workers: int, scheduler: str) -> tuple[Any, Any]:
+    """A Dask client (and the LocalCluster it owns, or None) for ``scheduler``: "local" or an address."""
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise InputError(f"--scheduler {scheduler!r} needs Dask distributed, which is not installed "
+                         f"(pip install 'lfd_sim[dask]'): {exc}") from exc
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        return Client(cluster), cluster
+    if not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
+        raise InputError(f"--scheduler {scheduler!r}: expected 'local' or an address like tcp://host:8786")
+    try:
+        return Client(scheduler, timeout="20s"), None
+    except OSError as exc:
+        raise InputError(f"--scheduler {scheduler!r}: cannot connect to the Dask scheduler ({exc})") from exc
+
+
+def as_completed_on_dask(fn: Callable[[T], R], items: list[T], workers: int, scheduler: str) -> Iterator[R]:
+    """``fn(item)`` for each of ``items`` on a Dask cluster (optional extra ``pip install 'lfd_sim[dask]'``):
+    ``scheduler`` "local" (a LocalCluster of ``workers`` processes, one thread each) or a scheduler's
+    address; one ``Client.submit`` each (``pure=False``), yielded in completion order. Every worker
+    loads what ``fn`` needs in its own process; on a cluster of several machines the files the items
+    name must be on a shared file system."""
+    from dask.distributed import as_completed as dask_completed
+
+    client, cluster = _dask_client(workers, scheduler)
+    futures = []
+    try:
+        futures = [client.submit(fn, item, pure=False, key=f"{fn.__name__}-{i}-{id(item)}") for i, item in enumerate(items)]
+        for fut in dask_completed(futures):
+            yield fut.result()
+    finally:
+        for fut in futures:
+            fut.cancel()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_as_completed(fn: Callable[[T], R], items: list[T], workers: int = 1, scheduler: str | None = None,
+                     then: Callable[[], None] | None = None) -> Iterator[R]:
+    """The one executor of many independent jobs: ``fn(item)`` for each of ``items``, yielded as each
+    finishes. ``workers`` 1 without a ``scheduler`` runs them in this process, in order; more, in that
+    many spawned interpreters (:func:`as_completed_in_spawned`, ``then`` run in each); a ``scheduler``
+    ("local" or an address), on Dask (:func:`as_completed_on_dask`). Leaving the generator early (an
+    interrupt) cancels what has not started."""
+    if not items:
+        return
+    if scheduler is not None:
+        yield from as_completed_on_dask(fn, items, workers, scheduler)
+    elif workers == 1:
+        for item in items:
+            yield fn(item)
+    else:
+        yield from as_completed_in_spawned(fn, items, workers, then)

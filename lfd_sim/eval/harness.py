@@ -36,11 +36,10 @@ from lfd_sim import tasks as task_registry
 from lfd_sim.eval.trials import TrialSpec, run_trial_spec
 from lfd_sim.tasks.conditions import NOMINAL, Level
 import functools
-from lfd_sim.core.parallel import as_completed_in_spawned
+from lfd_sim.core.parallel import run_as_completed
 from lfd_sim.sim.log import log_into, logging_into
 from lfd_sim.core.versions import differences, versions
 from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
-from lfd_sim.eval.dask_backend import execute_dask
 from lfd_sim.eval.html_report import write_html_report
 from lfd_sim.eval.report import write_report
 
@@ -270,17 +269,8 @@ def execute(specs: list[TrialSpec], workers: int = 1, scheduler: str | None = No
     Leaving the generator early (an interrupt) cancels what has not started. ``log_dir``: where the
     pool's workers write MuJoCo's log (:func:`lfd_sim.sim.log.log_into`; Dask workers log where they run).
     """
-    if not specs:
-        return
-    if scheduler is not None:
-        yield from execute_dask(specs, workers, scheduler)
-        return
-    if workers == 1:
-        for spec in specs:
-            yield run_trial_spec(spec)
-        return
     then = None if log_dir is None else functools.partial(log_into, str(log_dir))
-    yield from as_completed_in_spawned(run_trial_spec, specs, workers, then)
+    yield from run_as_completed(run_trial_spec, specs, workers, scheduler, then)
 
 
 def _progress_line(records: dict[tuple[str, int, int], dict[str, Any]], methods: Iterable[str]) -> str:

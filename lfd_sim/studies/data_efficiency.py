@@ -33,7 +33,7 @@ from lfd_sim import tasks as task_registry
 from lfd_sim.core.errors import InputError
 from lfd_sim.stats.clustered import MIN_SETS_FOR_INTERVAL, cmh_test  # noqa: F401  (re-exported: the study's tables use it)
 from lfd_sim.tasks.conditions import Level
-from lfd_sim.core.parallel import as_completed_in_spawned
+from lfd_sim.core.parallel import run_as_completed
 from lfd_sim.core.cli import Progress
 from lfd_sim.core.versions import versions
 from lfd_sim.data.demofile import load_demonstrations, save_demonstrations
@@ -193,11 +193,10 @@ def plan_groups(study: Study, level: Level, out: Path, done: dict[int, set]) -> 
 def _execute(groups: list[Group], workers: int) -> Any:
     """Run ``groups``; yield each group's records as it finishes (in this process with one worker)."""
     if workers <= 1 or len(groups) <= 1:
-        for g in groups:
-            yield run_group(g)
+        yield from run_as_completed(run_group, groups)
         return
     # the costliest first (large n, learners that train): the pool ends with the short ones
-    yield from as_completed_in_spawned(run_group, sorted(groups, key=lambda g: -g.n), workers)
+    yield from run_as_completed(run_group, sorted(groups, key=lambda g: -g.n), workers)
 
 
 def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
