@@ -21,6 +21,15 @@ with objects (on in :data:`ACT` and :data:`DIFFUSION`: without it, ACT trained o
 the dataset's own for each part, concatenated). **Output**: ``action`` (6,), the export's five joint
 targets [rad] with the servos' lead and the gripper command [m] (:mod:`lfd_sim.envs.rollout`).
 
+**Normalisation.** Every input and the output go through LeRobot's normaliser with the policy's own
+mode, the environment state included: ACT mean/std, Diffusion min/max to [-1, 1] (as Chi et al. scale
+every low-dimensional observation). LeRobot 0.6.1's default ``normalization_mapping`` names no mode for a
+feature of type ENV, which its ``NormalizerProcessorStep`` then passes through as it is (metres and
+seconds into the network), so the configs here name one. A column of the environment state that the
+data never varies (an object's height, 0 on the table) is given a spread of one unit about its value:
+with LeRobot's epsilon (1e-8) as its spread, the cup's -1e-5 m at play (it settles into the table)
+became -1000 and ACT came to rest 9-14 cm from the cup.
+
 **Batches from memory.** LeRobot's ``__getitem__`` costs milliseconds an item on this CPU (a batch of 64
 took 0.49 s of Diffusion's 0.68 s step, measured), so the dataset's columns are read once from its
 ``hf_dataset`` into tensors and each batch is gathered from them with LeRobot's own indexing
@@ -118,9 +127,12 @@ class ACTSettings:
 
     def policy_config(self) -> Any:
         """The ``ACTConfig`` of these settings (features unset), on the CPU, without an image backbone."""
+        from lerobot.configs.types import NormalizationMode
         from lerobot.policies.act.configuration_act import ACTConfig
 
-        return ACTConfig(device="cpu", chunk_size=self.chunk_size, n_action_steps=self.n_action_steps,
+        mean_std = NormalizationMode.MEAN_STD  # ACT's own mode for every input, the environment state's too
+        return ACTConfig(device="cpu", normalization_mapping={"VISUAL": mean_std, "STATE": mean_std, "ENV": mean_std,
+                                                              "ACTION": mean_std}, chunk_size=self.chunk_size, n_action_steps=self.n_action_steps,
                          temporal_ensemble_coeff=self.temporal_ensemble_coeff, dim_model=self.dim_model,
                          n_heads=self.n_heads, dim_feedforward=self.dim_feedforward,
                          n_encoder_layers=self.n_encoder_layers, n_decoder_layers=self.n_decoder_layers,
@@ -157,9 +169,13 @@ class DiffusionSettings:
 
     def policy_config(self) -> Any:
         """The ``DiffusionConfig`` of these settings (features unset), on the CPU, without an image backbone."""
+        from lerobot.configs.types import NormalizationMode
         from lerobot.policies.diffusion.configuration_diffusion import DiffusionConfig
 
-        return DiffusionConfig(device="cpu", n_obs_steps=self.n_obs_steps, horizon=self.horizon,
+        min_max = NormalizationMode.MIN_MAX  # Chi et al. scale every low-dimensional input to [-1, 1]
+        return DiffusionConfig(device="cpu",
+                               normalization_mapping={"VISUAL": NormalizationMode.MEAN_STD, "STATE": min_max,
+                                                      "ENV": min_max, "ACTION": min_max}, n_obs_steps=self.n_obs_steps, horizon=self.horizon,
                                n_action_steps=self.n_action_steps,
                                drop_n_last_frames=self.horizon - self.n_action_steps - self.n_obs_steps + 1,
                                down_dims=tuple(self.down_dims), kernel_size=self.kernel_size,
@@ -307,8 +323,15 @@ def _features(dataset: Any, object_names: list[str],
     parts = ([ENV_STATE] if object_names else []) + ([TIME] if time_input or not object_names else [])
     stats = {k: dict(v) for k, v in dataset.meta.stats.items()}
     width = sum(int(np.prod(features[p].shape)) for p in parts)
-    stats[ENV_STATE] = {s: torch.cat([torch.as_tensor(stats[p][s]).reshape(-1).float() for p in parts])
-                        for s in ("min", "max", "mean", "std")}
+    env = {s: torch.cat([torch.as_tensor(stats[p][s]).reshape(-1).float() for p in parts]) for s in ("min", "max", "mean", "std")}
+    # A column the data never varies (the objects' heights, 0 on the table) carries nothing, and LeRobot's
+    # normalisation would divide it by its epsilon (1e-8): the cup's -1e-5 m at play (it settles into the
+    # table) became -1000 and ACT came to rest 9-14 cm from the cup. Such a column is given a spread of
+    # one unit about its value instead, so it passes through as (nearly) 0.
+    flat = env["max"] - env["min"] <= 0
+    env["std"] = torch.where(flat, torch.ones_like(env["std"]), env["std"])
+    env["min"], env["max"] = env["min"] - flat.float(), env["max"] + flat.float()
+    stats[ENV_STATE] = env
     inputs = {STATE: features[STATE], ENV_STATE: PolicyFeature(type=FeatureType.ENV, shape=(width,))}
     return inputs, {ACTION: features[ACTION]}, parts, stats
 

@@ -6,7 +6,9 @@ A results page declares where its numbers come from in an HTML comment, one line
 each path relative to the repository, a JSON file that a study wrote with its ``versions``
 (:func:`lfd_sim.core.versions.versions`: ``summary.json``, ``data_efficiency.json``, ...). A page is
 **current** when every source was measured on this build: the same lfd_sim version, MuJoCo, dm_control,
-numpy and scipy, and the same scenes (the hash of each scene its task plays, includes expanded). A source
+numpy and scipy as this environment or as one of the checkout's tested sets (``constraints*.txt``: the
+environment with LeRobot pins numpy and scipy of its own), and the same scenes (the hash of each scene
+its task plays, includes expanded). A source
 written before the scenes' hashes were recorded is checked against the scenes at its commit
 (``lfd_sim_source``, read with ``git show`` where the checkout has git). A page is **stale** when a source
 differs (each difference named), and **unchecked** when it names no source or a source records no build:
@@ -106,6 +108,30 @@ def _builds(data: Any) -> list[dict[str, Any]]:
     return found
 
 
+def tested_sets(root: Path, now: dict[str, Any]) -> list[dict[str, Any]]:
+    """This build's package sets: ``now`` and, for each ``constraints*.txt`` of ``root``, ``now`` with that
+    file's pins of the checked packages (``numpy==2.2.6``; dm-control spelled either way)."""
+    sets = [now]
+    for path in sorted(root.glob("constraints*.txt")):
+        pins = {}
+        for line in path.read_text().splitlines():
+            name, sep, version = line.split("#", 1)[0].strip().partition("==")
+            key = name.strip().lower().replace("-", "_")
+            if sep and key in CHECKED:
+                pins[key] = version.strip()
+        if pins:
+            sets.append({**now, **pins})
+    return sets
+
+
+def _differences(built: dict[str, Any], sets: list[dict[str, Any]], rel: str) -> list[str]:
+    """What of ``built``'s checked versions differs from this build: none where it matches one of
+    ``sets``, else each difference from the first (this environment)."""
+    if any(all(built.get(k) == s.get(k) for k in CHECKED) for s in sets):
+        return []
+    return [f"{rel}: {k} {built.get(k)} -> {sets[0].get(k)}" for k in CHECKED if built.get(k) != sets[0].get(k)]
+
+
 def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[str], dict[str, Any] | None]:
     """("current" | "stale" | "unchecked", reasons, the source's (first) build) of one source file."""
     path = root / rel
@@ -122,8 +148,9 @@ def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[s
     unreadable: list[str] = []  # builds whose scenes cannot be known: the source is unchecked
     wanted = _scenes_for(_tasks_of(data)) or sorted(now["scenes"])
     scenes_then: dict[str, dict[str, str] | None] = {}  # commit -> its scenes (a study's points share one)
+    sets = tested_sets(root, now)
     for built in builds:
-        changed += [f"{rel}: {k} {built.get(k)} -> {now.get(k)}" for k in CHECKED if built.get(k) != now.get(k)]
+        changed += _differences(built, sets, rel)
         then = built.get("scenes")
         commit = str(built.get("lfd_sim_source") or "").removesuffix("-dirty")
         if then is None and commit:

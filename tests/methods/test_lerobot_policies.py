@@ -94,6 +94,12 @@ def test_a_tiny_lerobot_run_gives_a_seeded_controller_that_plays(request, settin
     # so the time is
     objects = bool(demos.object_names)
     assert c.info["inputs"] == [lp.ENV_STATE] * objects + [lp.TIME] * (settings.time_input or not objects)
+    # every input is normalised, the environment state too (LeRobot's default mappings leave a feature of
+    # type ENV as it is: metres and seconds into the network), with the policy's own mode
+    width = c.policy.config.input_features[lp.ENV_STATE].shape[0]
+    raw = {lp.STATE: torch.zeros(6), lp.ENV_STATE: torch.full((width,), 30.0)}  # 30 m, 30 s: far outside the data
+    env = c.preprocessor(raw)[lp.ENV_STATE]
+    assert not torch.allclose(env, raw[lp.ENV_STATE].reshape(env.shape))
     a = _actions(c, task)
     assert a.shape == (12, 6) and np.all(np.isfinite(a))
     np.testing.assert_array_equal(_actions(c, task), a)  # reset restarts the ensemble, queues and noise
