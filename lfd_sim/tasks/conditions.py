@@ -202,7 +202,7 @@ def knob_markdown(acting_on: Callable[[str], tuple[str, ...]]) -> str:
     """The knob table of docs/topics/conditions.md (markdown, one row a knob: its unit, the values
     accepted, each named level's value, the tasks it acts on and what it changes), from
     :data:`KNOB_TABLE` and ``acting_on`` (:func:`lfd_sim.tasks.acting_on`: knob -> task names)."""
-    every = set(acting_on("gravcomp"))  # the robot's knobs act on every task
+    every = {name for k in KNOB_TABLE for name in acting_on(k.name)}  # every task some knob acts on: all of them
     rows = ["| knob | unit | accepted | " + " | ".join(LEVELS) + " | acts on | changes |",
             "|---|---|---|" + "---|" * len(LEVELS) + "---|---|"]
     for k in KNOB_TABLE:
