@@ -94,12 +94,12 @@ def test_a_source_measured_on_a_tested_set_of_its_own_is_current(tmp_path):
     """The environment with LeRobot pins its own numpy and scipy (constraints-lerobot.txt): a result
     measured there is this build's; one measured on a set no constraints file names is not."""
     now = versions()
-    lerobot = {**now, "numpy": "2.2.6", "scipy": "1.18.1"}
+    lerobot = {**now, "numpy": "9.2.6", "scipy": "9.18.1"}  # versions no environment has: the test runs in either
     root = _checkout(tmp_path, {"lr.json": lerobot, "odd.json": {**now, "numpy": "1.26.4"}},
                      {"a.md": "# A\n<!-- results: docs/figures/lr.json -->\n",
                       "b.md": "# B\n<!-- results: docs/figures/odd.json -->\n"})
     assert stale.check_page(root, "docs/results/a.md").state == "stale"  # no constraints file: not a tested set
-    (root / "constraints-lerobot.txt").write_text("# the LeRobot set\nnumpy==2.2.6\nscipy==1.18.1  # pinned\ndm-control==1.0.53\n")
+    (root / "constraints-lerobot.txt").write_text(f"# the LeRobot set\nnumpy==9.2.6\nscipy==9.18.1  # pinned\ndm-control=={now['dm_control']}\n")
     assert stale.check_page(root, "docs/results/a.md").state == "current"
     odd = stale.check_page(root, "docs/results/b.md")
     assert odd.state == "stale" and odd.reasons == [f"docs/figures/odd.json: numpy 1.26.4 -> {now['numpy']}"]
