@@ -1,6 +1,15 @@
-"""A learned controller's first actions in its task's environment, for the learners' tests."""
+"""Helpers the tests share: a learned controller's first actions in its task's environment, and a free
+body posed by hand for the scorers' tests on constructed states."""
 
 import numpy as np
+
+
+def pose_free_body(model, data, body: str, xyz, tilt_deg: float = 0.0) -> None:
+    """Put the free body ``body`` at ``xyz`` [m], tilted by ``tilt_deg`` about world x (its free joint's qpos)."""
+    t = np.deg2rad(tilt_deg)
+    adr = model.jnt_qposadr[model.body_jntadr[model.body(body).id]]
+    data.qpos[adr:adr + 3] = xyz
+    data.qpos[adr + 3:adr + 7] = [np.cos(t / 2), np.sin(t / 2), 0.0, 0.0]
 
 
 def controller_actions(controller, task, steps: int = 5) -> np.ndarray:

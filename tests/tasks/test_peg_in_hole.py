@@ -4,6 +4,7 @@ its placements' bad input and determinism."""
 import mujoco
 import numpy as np
 import pytest
+from rollouts import pose_free_body  # tests/rollouts.py
 
 from lfd_sim import InputError, tasks
 from lfd_sim.sim.model import geom_id, load_model
@@ -24,10 +25,7 @@ def _state(model, xyz, tilt_deg=0.0, block_xy=BLOCK_XY, yaw=YAW):
     """The peg's bottom centre at ``xyz``, tilted about x; the block at ``block_xy`` turned by ``yaw``; the arm at home."""
     data = mujoco.MjData(model)
     place_objects(model, data, Placement(PEG_XY, np.asarray(block_xy, dtype=float), yaw))
-    t = np.deg2rad(tilt_deg)
-    adr = model.jnt_qposadr[model.body_jntadr[model.body("peg").id]]
-    data.qpos[adr:adr + 3] = xyz
-    data.qpos[adr + 3:adr + 7] = [np.cos(t / 2), np.sin(t / 2), 0.0, 0.0]
+    pose_free_body(model, data, "peg", xyz, tilt_deg)
     mujoco.mj_forward(model, data)
     return data
 

@@ -4,6 +4,7 @@ the wall's reach, and one end-to-end regression row per task of the thesis metho
 import mujoco
 import numpy as np
 import pytest
+from rollouts import pose_free_body  # tests/rollouts.py
 
 from lfd_sim.sim.model import geom_id, load_model
 from lfd_sim.tasks.pick_place.scene import COASTER_TOP, FIXED_PLACEMENT, place_objects, place_wall
@@ -21,10 +22,7 @@ def _state(model, xyz, tilt_deg=0.0, coaster_xy=COASTER_XY):
     """The cup at ``xyz`` (its base centre) tilted about x, the coaster at ``coaster_xy``, the arm at home."""
     data = mujoco.MjData(model)
     place_objects(model, data, FIXED_PLACEMENT._replace(coaster_xy=np.asarray(coaster_xy)))
-    t = np.deg2rad(tilt_deg)
-    adr = model.jnt_qposadr[model.body_jntadr[model.body("cup").id]]
-    data.qpos[adr:adr + 3] = xyz
-    data.qpos[adr + 3:adr + 7] = [np.cos(t / 2), np.sin(t / 2), 0.0, 0.0]
+    pose_free_body(model, data, "cup", xyz, tilt_deg)
     mujoco.mj_forward(model, data)
     return data
 
