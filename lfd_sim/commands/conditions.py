@@ -25,7 +25,7 @@ BLOCKS = {"knobs": re.compile(r"(<!-- knobs -->\n).*?(<!-- /knobs -->)", re.S),
 
 def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | None = None) -> int:
     from lfd_sim import tasks
-    from lfd_sim.tasks.conditions import KNOB_TABLE, LEVELS, knob_markdown
+    from lfd_sim.tasks.conditions import KNOB_TABLE, LEVELS, acts_on_words, knob_markdown
     from lfd_sim.tasks.entries import entry_markdown
 
     parser = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -51,6 +51,6 @@ def main(argv: list[str] | None = None, results: Path = RESULTS, prog: str | Non
             continue
         values = " ".join(f"{getattr(lv, k.name):>10}" if k.low is None else f"{getattr(lv, k.name):>10g}"
                           for lv in LEVELS.values())
-        on = "every task" if len(names) == len(tasks.names()) else ", ".join(names)
-        print(f"{k.name:22} {k.unit:9} {k.accepted():31} {values}  {on}\n{'':23}{k.changes}")
+        print(f"{k.name:22} {k.unit:9} {k.accepted():31} {values}  {acts_on_words(k.name, tasks.acting_on)}\n"
+              f"{'':23}{k.changes}")
     return 0

@@ -198,16 +198,22 @@ def _value(knob: Knob, value: Any) -> str:
     return f"`{value}`" if knob.unit == "profile" else f"{value:g}"
 
 
+def acts_on_words(knob: str, acting_on: Callable[[str], tuple[str, ...]]) -> str:
+    """The tasks ``knob`` acts on as a reader reads them: "every task" where it acts on every task some
+    knob acts on (all of them), else their names."""
+    every = {name for k in KNOB_TABLE for name in acting_on(k.name)}
+    names = acting_on(knob)
+    return "every task" if set(names) == every else ", ".join(names)
+
+
 def knob_markdown(acting_on: Callable[[str], tuple[str, ...]]) -> str:
     """The knob table of docs/topics/conditions.md (markdown, one row a knob: its unit, the values
     accepted, each named level's value, the tasks it acts on and what it changes), from
     :data:`KNOB_TABLE` and ``acting_on`` (:func:`lfd_sim.tasks.acting_on`: knob -> task names)."""
-    every = {name for k in KNOB_TABLE for name in acting_on(k.name)}  # every task some knob acts on: all of them
     rows = ["| knob | unit | accepted | " + " | ".join(LEVELS) + " | acts on | changes |",
             "|---|---|---|" + "---|" * len(LEVELS) + "---|---|"]
     for k in KNOB_TABLE:
-        names = acting_on(k.name)
-        on = "every task" if set(names) == every else ", ".join(names)
+        on = acts_on_words(k.name, acting_on)
         accepted = ", ".join(TEACHERS) if k.low is None else f"{k.low:g} to {k.high:g}"
         values = " | ".join(_value(k, getattr(lv, k.name)) for lv in LEVELS.values())
         rows.append(f"| `{k.name}` | {k.unit} | {accepted} | {values} | {on} | {k.changes} |")
