@@ -124,6 +124,7 @@ class ACTSettings:
     learning_rate: float = 3e-4
     gradient_steps: int = 3000
     time_input: bool = True
+    frame_stride = 1  # ACT's frames are the control steps (a chunk every step, ensembled); not a field
 
     def policy_config(self) -> Any:
         """The ``ACTConfig`` of these settings (features unset), on the CPU, without an image backbone."""
@@ -150,7 +151,10 @@ class DiffusionSettings:
     (``horizon`` a multiple of 2 ** len(down_dims)); kernel_size, diffusion_step_embed_dim;
     num_train_timesteps; noise_scheduler_type "DDPM" or "DDIM" and num_inference_steps at play;
     batch_size; learning_rate: Adam's (cosine schedule with ``warmup_steps``); gradient_steps;
-    time_input: as :class:`ACTSettings`."""
+    time_input: as :class:`ACTSettings`; frame_stride: control steps (0.01 s) between the policy's frames,
+    in training (the delta timestamps, ``drop_n_last_frames``) and at play (a frame observed and an action
+    taken every ``frame_stride`` steps, held between): 1 is 100 Hz, 5 the 20 Hz of Chi et al.'s robomimic
+    tasks, where ``horizon`` 16 spans 0.8 s rather than 0.16 s."""
 
     n_obs_steps: int = 2
     horizon: int = 16
@@ -166,6 +170,11 @@ class DiffusionSettings:
     warmup_steps: int = 100
     gradient_steps: int = 2000
     time_input: bool = True
+    frame_stride: int = 1
+
+    def __post_init__(self) -> None:
+        if int(self.frame_stride) != self.frame_stride or self.frame_stride < 1:
+            raise InputError(f"frame_stride {self.frame_stride!r}: expected a whole number of control steps, 1 or more")
 
     def policy_config(self) -> Any:
         """The ``DiffusionConfig`` of these settings (features unset), on the CPU, without an image backbone."""
@@ -270,11 +279,13 @@ class LeRobotController:
     policy: the ``PreTrainedPolicy`` (ACT or Diffusion); preprocessor, postprocessor: LeRobot's pipelines;
     object_names: the task's objects, in the environment state's order; time_input: whether the time
     since the start [s] follows them; seed: the play noise's generator seed; info: what was learned and
-    what it cost (JSON-ready)."""
+    what it cost (JSON-ready); frame_stride: control steps between the policy's frames (each action
+    held for that many steps)."""
 
     def __init__(self, policy: Any, preprocessor: Any, postprocessor: Any, object_names: list[str],
-                 time_input: bool, seed: int, info: dict[str, Any]) -> None:
+                 time_input: bool, seed: int, info: dict[str, Any], frame_stride: int = 1) -> None:
         self.policy = policy
+        self.frame_stride = int(frame_stride)
         self.preprocessor = preprocessor
         self.postprocessor = postprocessor
         self.object_names = list(object_names)
@@ -284,6 +295,7 @@ class LeRobotController:
         self._step = 0
         self._objects = np.zeros(0)
         self._rng: Any = None
+        self._held = np.zeros(6)
 
     def reset(self, observation: Mapping[str, np.ndarray]) -> None:
         import torch
@@ -299,6 +311,9 @@ class LeRobotController:
     def act(self, observation: Mapping[str, np.ndarray]) -> np.ndarray:
         import torch
 
+        if self._step % self.frame_stride:  # between the policy's frames: its last action, held
+            self._step += 1
+            return self._held.copy()
         state = np.concatenate([np.asarray(observation["joints"], dtype=np.float64),
                                 np.asarray(observation["gripper"], dtype=np.float64).reshape(1)])  # (6,)
         env = self._objects if not self.time_input else np.append(self._objects, self._step * CONTROL_TIMESTEP)
@@ -308,7 +323,8 @@ class LeRobotController:
             torch.random.set_rng_state(self._rng)  # Diffusion's noise: the episode's own generator
             action = self.postprocessor(self.policy.select_action(self.preprocessor(batch)))
             self._rng = torch.random.get_rng_state()
-        return np.asarray(action, dtype=np.float64).reshape(6)
+        self._held = np.asarray(action, dtype=np.float64).reshape(6)
+        return self._held.copy()
 
 
 def _features(dataset: Any, object_names: list[str],
@@ -361,11 +377,13 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
         exported = time.perf_counter()
         config = settings.policy_config()
         meta = LeRobotDatasetMetadata(REPO_ID, root=folder)  # as lerobot's make_dataset, before the dataset
-        dataset = LeRobotDataset(repo_id=REPO_ID, root=folder, delta_timestamps=resolve_delta_timestamps(config, meta))
+        stride = settings.frame_stride  # the policy's frames every `stride` rows of the 100 Hz export
+        deltas = {k: [t * stride for t in v] for k, v in (resolve_delta_timestamps(config, meta) or {}).items()}
+        dataset = LeRobotDataset(repo_id=REPO_ID, root=folder, delta_timestamps=deltas or None)
         config.input_features, config.output_features, parts, stats = _features(dataset, names, settings.time_input)
         policy = make_policy(cfg=config, ds_meta=dataset.meta)
         preprocessor, postprocessor = make_pre_post_processors(policy_cfg=config, dataset_stats=stats)
-        drop = getattr(config, "drop_n_last_frames", 0)
+        drop = getattr(config, "drop_n_last_frames", 0) * stride
         batches = MemoryBatches(dataset, [STATE, ENV_STATE, ACTION], parts, drop)
         if len(batches.starts) < settings.batch_size:
             raise InputError(f"settings.batch_size {settings.batch_size}: expected at most the {len(batches.starts)} "
@@ -396,11 +414,12 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
     info = {"lerobot_version": lerobot.__version__, "torch_version": torch.__version__, "policy": config.type,
             "parameters": sum(p.numel() for p in policy.parameters()), "gradient_steps": settings.gradient_steps,
             "batch_size": settings.batch_size, "train_samples": len(batches.starts), "inputs": parts,
+            "frame_stride": stride,
             "first_loss": float(np.mean(losses[:tenth])), "last_loss": float(np.mean(losses[-tenth:])),
             "loss_curve": [float(np.mean(losses[i:i + tenth])) for i in range(0, len(losses), tenth)][:10],
             "export_s": exported - start, "load_s": loaded - exported, "train_s": trained - loaded,
             "s_per_step": (trained - loaded) / max(1, settings.gradient_steps)}
-    return LeRobotController(policy, preprocessor, postprocessor, names, TIME in parts, seed, info)
+    return LeRobotController(policy, preprocessor, postprocessor, names, TIME in parts, seed, info, stride)
 
 
 def learn_act(demos: Any, seed: int = 0) -> LeRobotController:

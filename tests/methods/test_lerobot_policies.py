@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lfd_sim import OptionalDependencyError, methods, tasks
+from lfd_sim import InputError, OptionalDependencyError, methods, tasks
 from lfd_sim.data.demofile import load_demonstrations
 from lfd_sim.methods import lerobot_policies as lp
 from rollouts import controller_actions  # tests/rollouts.py
@@ -107,3 +107,22 @@ def test_a_tiny_lerobot_run_gives_a_seeded_controller_that_plays(request, settin
     assert not np.array_equal(_actions(lp.learn_lerobot(demos, settings, seed=1), task), a)
     episode = run_controller(task, c, task.nominal_condition(), demos, steps=30)
     assert episode.steps == 30 and "success" in episode.scored
+
+
+def test_a_frame_stride_is_a_whole_number_of_control_steps():
+    for bad in (0, -2, 2.5):
+        with pytest.raises(InputError, match="frame_stride"):
+            replace(lp.DIFFUSION, frame_stride=bad)
+
+
+@needs_lerobot
+def test_a_frame_stride_trains_on_frames_that_far_apart_and_holds_each_action(figure_eight):
+    task, demos = figure_eight
+    stride = 3
+    c = lp.learn_lerobot(demos, replace(TINY_DIFFUSION, frame_stride=stride), seed=0)
+    assert c.info["frame_stride"] == stride
+    # two observed frames 0.03 s apart (LeRobot's own delta timestamps, scaled), actions 0.03 s apart
+    a = _actions(c, task)
+    for k in range(0, 12, stride):  # one action per frame, held for the steps between
+        assert all(np.array_equal(a[k], a[j]) for j in range(k, k + stride))
+    assert not all(np.array_equal(a[0], a[k]) for k in range(0, 12, stride))
