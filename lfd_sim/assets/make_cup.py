@@ -11,9 +11,9 @@ Names are kept too (``cup``, ``cup_bottom``, ``ball00``..``ball11``; the staves 
     python lfd_sim/assets/make_cup.py          # rewrite the blocks in place, in every scene of SCENES
     python lfd_sim/assets/make_cup.py --check  # exit 1 when a file differs from what it would write
 
-``cup_trash.xml`` holds the cup and the balls, ``cup_coaster.xml`` (pick and place) the same cup alone,
-``two_cups.xml`` two such cups with their balls (``cup_a``, ``cup_a_bottom``, ``ball_a00``..``ball_a11``
-and the same with ``b``).
+``cup_trash.xml`` (here) holds the cup and the balls, ``lfd_sim/tasks/pick_place/cup_coaster.xml`` the
+same cup alone, ``lfd_sim/tasks/two_cups/two_cups.xml`` two such cups with their balls (``cup_a``,
+``cup_a_bottom``, ``ball_a00``..``ball_a11`` and the same with ``b``).
 Standard library only. tests/sim/test_model.py checks that the committed files are this script's output.
 """
 
@@ -26,8 +26,9 @@ import sys
 from pathlib import Path
 
 SCENE = Path(__file__).with_name("cup_trash.xml")
-SCENES = {SCENE: ("cup", "balls"), SCENE.with_name("cup_coaster.xml"): ("cup",),
-          SCENE.with_name("two_cups.xml"): ("cup_a", "balls_a", "cup_b", "balls_b")}  # file -> the blocks it holds
+TASKS = Path(__file__).parents[1] / "tasks"  # the other scenes lie in their task packages
+SCENES = {SCENE: ("cup", "balls"), TASKS / "pick_place" / "cup_coaster.xml": ("cup",),
+          TASKS / "two_cups" / "two_cups.xml": ("cup_a", "balls_a", "cup_b", "balls_b")}  # file -> the blocks it holds
 
 # The cup's default placement: 0.51 m from the base axis at azimuth 25 deg (inside the task's cup
 # region; lfd_sim.tasks.grasp_empty.task moves it before every trial).

@@ -52,7 +52,8 @@ NOT_PHYSICS = re.compile(rb"<!--.*?-->|<camera\b[^>]*/>", re.S)  # comments and 
 
 def expand(name: str, read: Callable[[str], bytes], seen: tuple[str, ...] = ()) -> bytes:
     """The MJCF file ``name`` (``read(name)`` gives its bytes) with every ``<include file=...>`` replaced by
-    that file's, recursively (the files of a scene lie in one folder)."""
+    that file's, recursively. ``read`` resolves each name against the main file's folder, as MuJoCo does
+    for every include, nested ones too."""
     if name in seen:
         raise ValueError(f"{name}: includes itself through {list(seen)}")
     return INCLUDE.sub(lambda m: expand(m.group(1).decode(), read, (*seen, name)), read(name))
@@ -65,16 +66,19 @@ def scene_hash(expanded: bytes) -> str:
     return hashlib.sha256(re.sub(rb"\s+", b" ", NOT_PHYSICS.sub(b"", expanded)).strip()).hexdigest()[:12]
 
 
+SCENE_FILES = ("assets/*.xml", "tasks/*/*.xml")  # the shipped MJCF files, relative to the package lfd_sim
+
+
 @lru_cache(maxsize=1)
 def scenes() -> dict[str, str]:
-    """Each shipped scene (``lfd_sim/assets/*.xml``, by stem) -> :func:`scene_hash` of its MJCF with the
-    included files expanded: a change to a scene, or to a file it includes (the arm), changes its hash.
-    No MuJoCo needed."""
+    """Each shipped scene (:data:`SCENE_FILES`: ``lfd_sim/assets/*.xml`` and a task's ``lfd_sim/tasks/*/*.xml``,
+    by stem) -> :func:`scene_hash` of its MJCF with the included files expanded: a change to a scene, or to
+    a file it includes (the arm), changes its hash. No MuJoCo needed."""
     from importlib import resources
 
-    folder = Path(str(resources.files("lfd_sim") / "assets"))
-    return {p.stem: scene_hash(expand(p.name, lambda n: (folder / n).read_bytes()))
-            for p in sorted(folder.glob("*.xml"))}
+    package = Path(str(resources.files("lfd_sim")))
+    files = sorted((p for pattern in SCENE_FILES for p in package.glob(pattern)), key=lambda p: p.stem)
+    return {p.stem: scene_hash(expand(p.name, lambda n, folder=p.parent: (folder / n).read_bytes())) for p in files}
 
 
 @lru_cache(maxsize=1)

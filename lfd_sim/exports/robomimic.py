@@ -103,7 +103,7 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], repl
     h5py = _h5py()
     from lfd_sim.envs.gym import gym_id  # the environments only when exporting (reading needs none)
     from lfd_sim.envs.rollout import replay, replay_actions
-    from lfd_sim.sim.model import ASSETS_DIR, MODELS
+    from lfd_sim.sim.model import model_path
     from lfd_sim.tasks import get as get_task, names
 
     if demos.task not in names():
@@ -115,7 +115,7 @@ def export_robomimic(demos: DemonstrationSet, path: str | os.PathLike[str], repl
         raise InputError(f"cameras {list(cameras)} with replayed=False: the images are rendered while each "
                          "demonstration is replayed; pass replayed=True (the states come with them at no extra cost)")
     task = get_task(demos.task)
-    scene = ASSETS_DIR / MODELS[task.scene] if task.scene in MODELS else Path(task.scene)
+    scene = model_path(task.scene)  # a shipped scene's file, or the task's own MJCF path
     conditions = task.demonstrated_conditions(demos) if task.objects else [task.nominal_condition()] * len(demos)
     env_args = {"env_name": gym_id(demos.task), "type": ROBOMIMIC_GYM_TYPE, "env_type": "gym",
                 "env_version": lfd_sim.__version__, "env_kwargs": {"task": demos.task, "condition": "random"}}

@@ -11,11 +11,13 @@ import numpy as np
 
 from lfd_sim.core.errors import ModelError
 
-ASSETS_DIR = Path(str(resources.files("lfd_sim") / "assets"))  # package data: in a wheel as in a checkout
-MODELS = {"katana": "katana.xml", "cup_trash": "cup_trash.xml", "cup_coaster": "cup_coaster.xml",
-          "cup_coaster_wall": "cup_coaster_wall.xml", "peg_hole": "peg_hole.xml",
-          "two_cups": "two_cups.xml",
-          "figure_eight": "figure_eight.xml"}
+PACKAGE_DIR = Path(str(resources.files("lfd_sim")))  # package data: in a wheel as in a checkout
+ASSETS_DIR = PACKAGE_DIR / "assets"  # the arm, the room and grasp-empty's scene
+# name -> MJCF file relative to PACKAGE_DIR: a task's scene lies in its task package (includes: ../../assets/)
+MODELS = {"katana": "assets/katana.xml", "cup_trash": "assets/cup_trash.xml",
+          "cup_coaster": "tasks/pick_place/cup_coaster.xml", "cup_coaster_wall": "tasks/pick_place/cup_coaster_wall.xml",
+          "peg_hole": "tasks/peg_in_hole/peg_hole.xml", "two_cups": "tasks/two_cups/two_cups.xml",
+          "figure_eight": "tasks/figure_eight/figure_eight.xml"}
 ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5")
 GRIPPER_JOINTS = ("finger_left", "finger_right")
 GRIPPER_ACTUATOR = "gripper"
@@ -28,7 +30,7 @@ GRIPPER_SPEED_LIMIT = 0.06  # [m/s] per finger: closed to open in one second
 def model_path(name: str = "cup_trash") -> Path:
     """The MJCF file of ``name``: one of :data:`MODELS` (shipped inside the package) or a path to an MJCF file."""
     if name in MODELS:
-        path = ASSETS_DIR / MODELS[name]
+        path = PACKAGE_DIR / MODELS[name]
     else:
         path = Path(name)
         if path.suffix != ".xml":
@@ -39,7 +41,7 @@ def model_path(name: str = "cup_trash") -> Path:
 
 
 def load_model(name: str = "cup_trash") -> mujoco.MjModel:
-    """Load ``lfd_sim/assets/<name>.xml`` (shipped inside the package); ``name`` is one of :data:`MODELS` or a path to an MJCF file."""
+    """Load the MJCF file :func:`model_path` gives (shipped inside the package); ``name`` is one of :data:`MODELS` or a path to an MJCF file."""
     path = model_path(name)
     try:
         return mujoco.MjModel.from_xml_path(str(path))

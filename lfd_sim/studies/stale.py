@@ -19,13 +19,15 @@ carries the build line that :func:`build_line` writes (``lfd-sim stale --write``
 from __future__ import annotations
 
 import json
+import posixpath
 import re
 import subprocess
 from dataclasses import dataclass, field
-from pathlib import Path
+from functools import partial
+from pathlib import Path, PurePosixPath
 from typing import Any
 
-from lfd_sim.core.versions import expand, scene_hash, versions
+from lfd_sim.core.versions import SCENE_FILES, expand, scene_hash, versions
 from lfd_sim import tasks as registry
 from lfd_sim.core.cli import atomic_write_text
 
@@ -56,12 +58,17 @@ def _git(root: Path, *args: str) -> bytes | None:
 
 def scenes_at(root: Path, commit: str) -> dict[str, str] | None:
     """The scenes' hashes (as :func:`lfd_sim.core.versions.scenes`) at ``commit`` of the checkout
-    ``root``; None without git or without that commit."""
-    names = _git(root, "ls-tree", "--name-only", f"{commit}:lfd_sim/assets")
+    ``root``, from where a scene lay then: ``lfd_sim/assets/`` and (since the move) ``lfd_sim/tasks/*/``;
+    None without git, without that commit or without scenes in it."""
+    names = _git(root, "ls-tree", "-r", "--name-only", commit, "--", "lfd_sim/assets", "lfd_sim/tasks")
     if names is None:
         return None
-    read = lambda name: _git(root, "show", f"{commit}:lfd_sim/assets/{name}") or b""  # noqa: E731
-    return {n[:-4]: scene_hash(expand(n, read)) for n in names.decode().split() if n.endswith(".xml")}
+    files = [f for f in map(PurePosixPath, names.decode().split()) if any(f.match(f"lfd_sim/{p}") for p in SCENE_FILES)]
+
+    def read(folder: PurePosixPath, name: str) -> bytes:  # an include is relative to the main file's folder
+        return _git(root, "show", f"{commit}:{posixpath.normpath(folder / name)}") or b""  # git show takes no ".."
+
+    return {f.stem: scene_hash(expand(f.name, partial(read, f.parent))) for f in files} or None
 
 
 def _tasks_of(data: Any) -> list[str]:

@@ -9,8 +9,9 @@ the states file its report writes::
 
 The cup, thrown off the table, spins up in free flight (no contact) under the scene's implicitfast and
 strikes the floor at 386 rad/s; from the same saved state implicit, RK4 and Euler keep it under 26 rad/s.
-The scene has since taken ``implicit`` (``assets/cup_coaster.xml``); the excerpt's ``info["physics"]``
-(added to it afterwards, as the trial ran: implicitfast, 2 ms) makes the replay step as the trial did.
+The scene has since taken ``implicit`` (``lfd_sim/tasks/pick_place/cup_coaster.xml``); the excerpt's
+``info["physics"]`` (added to it afterwards, as the trial ran: implicitfast, 2 ms) makes the replay step as
+the trial did.
 The excerpt keeps no per-step inputs (files of that time did not): its re-simulations hold each sample's
 control; the last test records a fresh trial, which has them, and replays it bit for bit.
 """

@@ -1,6 +1,7 @@
 """lfd-sim stale: which results pages a change of a scene or a version makes stale."""
 
 import json
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -54,12 +55,36 @@ def test_the_scenes_at_a_commit_are_read_from_git_as_the_build_hashes_them():
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True)
     if head.returncode != 0:
         pytest.skip("not a git checkout")
-    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "lfd_sim/assets"],
+    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "lfd_sim/assets", "lfd_sim/tasks"],
                            capture_output=True, text=True).stdout.strip()
     if dirty:
         pytest.skip("the scenes have uncommitted changes")
     assert stale.scenes_at(ROOT, head.stdout.strip()) == scenes()
     assert stale.scenes_at(ROOT, "0" * 40) is None
+
+
+def test_the_scenes_at_a_commit_are_read_from_either_layout(tmp_path):
+    """Older commits hold every scene in lfd_sim/assets/; now a task's scene lies in its package and
+    includes ../../assets/katana.xml. Both give the build's hashes, for every scene that MODELS names."""
+    from lfd_sim.core.versions import SCENE_FILES
+    from lfd_sim.sim.model import MODELS
+
+    def commit(repo: Path, flat: bool) -> str:  # this checkout's scenes in a git repository of their own
+        for src in (f for pattern in SCENE_FILES for f in (ROOT / "lfd_sim").glob(pattern)):
+            rel = src.relative_to(ROOT)
+            dest = repo / (Path("lfd_sim/assets") / rel.name if flat else rel)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            dest.write_bytes(src.read_bytes().replace(b'file="../../assets/', b'file="') if flat else src.read_bytes())
+        git = ["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false"]
+        for args in (["init", "-q"], ["add", "-A"], ["commit", "-qm", "scenes"]):
+            subprocess.run(git + args, check=True, capture_output=True)
+        return subprocess.run(git + ["rev-parse", "HEAD"], check=True, capture_output=True, text=True).stdout.strip()
+
+    if shutil.which("git") is None:
+        pytest.skip("no git")
+    assert set(scenes()) == {Path(f).stem for f in MODELS.values()} | {"scene_common"}
+    for flat in (True, False):
+        assert stale.scenes_at(tmp_path / str(flat), commit(tmp_path / str(flat), flat)) == scenes()
 
 
 def test_a_root_without_docs_is_refused(tmp_path):

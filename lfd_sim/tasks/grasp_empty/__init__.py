@@ -1,6 +1,7 @@
 """Grasp the cup and empty its balls into the bin (thesis section 4.3, experiment II).
 
-One package per task: its registry entry names ``task:TASK``; the scene's MJCF is in ``lfd_sim/assets/``.
+One package per task: its registry entry names ``task:TASK``; its scene's MJCF stays in ``lfd_sim/assets/``
+(``cup_trash.xml``, beside the arm's ``katana.xml``: the paths the project's mission names).
 
 - ``task``: the registered task: conditions, trial, playback.
 - ``scene``: the cup, the bin and their placements.

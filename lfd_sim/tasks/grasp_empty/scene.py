@@ -2,7 +2,8 @@
 
 The documented placement regions, a trial's placement and how it is set in the model, and the new
 placements a trial is played at (never near a demonstrated one). Scoring is in
-:mod:`lfd_sim.tasks.grasp_empty.score`, the task in :mod:`lfd_sim.tasks.grasp_empty.task`.
+:mod:`lfd_sim.tasks.grasp_empty.score`, the task in :mod:`lfd_sim.tasks.grasp_empty.task`. The MJCF is
+``lfd_sim/assets/cup_trash.xml`` (it stays there, beside the arm, as the project's mission names it).
 """
 
 from __future__ import annotations

@@ -4,6 +4,7 @@ The placement regions, a trial's placement and how it is set in the model, and t
 trial is played at (never near a demonstrated one). The score is in :mod:`lfd_sim.tasks.peg_in_hole.score`, the
 task in :mod:`lfd_sim.tasks.peg_in_hole.task`. The peg stands in grasp-empty's cup region and is picked with
 its side grasp; the block stands in pick-and-place's coaster region (:mod:`lfd_sim.tasks.pick_place.scene`).
+The MJCF is ``peg_hole.xml`` in this package (:data:`SCENE`).
 """
 
 from __future__ import annotations

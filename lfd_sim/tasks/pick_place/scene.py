@@ -3,7 +3,8 @@
 The placement regions, a trial's placement and how it is set in the model, and the new placements a
 trial is played at (never near a demonstrated one). The score is in :mod:`lfd_sim.tasks.pick_place.score`,
 the task in :mod:`lfd_sim.tasks.pick_place.task`. The cup, its regions and its side grasp are grasp-empty's
-(:mod:`lfd_sim.tasks.grasp_empty.scene`).
+(:mod:`lfd_sim.tasks.grasp_empty.scene`). The MJCF is ``cup_coaster.xml`` in this package (:data:`SCENE`), and
+``cup_coaster_wall.xml`` beside it (:data:`WALL_SCENE`).
 """
 
 from __future__ import annotations

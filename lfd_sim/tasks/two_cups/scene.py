@@ -3,7 +3,8 @@
 The placement regions and why they are where they are, a trial's placement and how it is set in the
 model, and the new placements a trial is played at (never near a demonstrated one). The score is in
 :mod:`lfd_sim.tasks.two_cups.score`, the task in :mod:`lfd_sim.tasks.two_cups.task`. Each cup, its balls, its
-side grasp and the bin are grasp-empty's (:mod:`lfd_sim.tasks.grasp_empty.scene`).
+side grasp and the bin are grasp-empty's (:mod:`lfd_sim.tasks.grasp_empty.scene`). The MJCF is
+``two_cups.xml`` in this package (:data:`SCENE`).
 """
 
 from __future__ import annotations

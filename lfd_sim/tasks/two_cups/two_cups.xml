@@ -5,8 +5,8 @@
   documented regions; the positions below are the default placement. See assets/README.md.
 -->
 <mujoco model="katana_two_cups">
-  <include file="katana.xml"/>
-  <include file="scene_common.xml"/>
+  <include file="../../assets/katana.xml"/>
+  <include file="../../assets/scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
   <size memory="20M"/>
   <!-- The full implicit integrator in this scene (as in cup_trash.xml), as in cup_coaster.xml and peg_hole.xml

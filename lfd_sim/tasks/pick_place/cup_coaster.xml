@@ -5,8 +5,8 @@
   below are the default placement. See assets/README.md for the numbers.
 -->
 <mujoco model="katana_cup_coaster">
-  <include file="katana.xml"/>
-  <include file="scene_common.xml"/>
+  <include file="../../assets/katana.xml"/>
+  <include file="../../assets/scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
   <!-- The full implicit integrator in this scene and the wall's, which includes it (katana.xml's
        implicitfast elsewhere), as in peg_hole.xml: a cup knocked off the table spun up in free flight

@@ -3,8 +3,8 @@
   World z = 0 is the table top, as in cup_trash.xml.
 -->
 <mujoco model="katana_figure_eight">
-  <include file="katana.xml"/>
-  <include file="scene_common.xml"/>
+  <include file="../../assets/katana.xml"/>
+  <include file="../../assets/scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
 
   <worldbody>

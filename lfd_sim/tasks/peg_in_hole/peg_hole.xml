@@ -5,8 +5,8 @@
   the positions below are the default placement. See assets/README.md for the numbers and their reasons.
 -->
 <mujoco model="katana_peg_hole">
-  <include file="katana.xml"/>
-  <include file="scene_common.xml"/>
+  <include file="../../assets/katana.xml"/>
+  <include file="../../assets/scene_common.xml"/>
   <compiler angle="radian" autolimits="true"/>
   <!-- The full implicit integrator in this scene (katana.xml's implicitfast elsewhere): it also takes the
        velocity derivative of the Coriolis and gyroscopic forces, which implicitfast leaves explicit. The
