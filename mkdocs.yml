@@ -33,6 +33,9 @@ markdown_extensions:
       permalink: true
   - pymdownx.highlight
   - pymdownx.superfences
+  - pymdownx.snippets:  # a task's page is written in its package (lfd_sim/tasks/<task>/page.md)
+      base_path: [.]
+      check_paths: true
 not_in_nav: |
   figures/*.md
 nav:

@@ -94,7 +94,7 @@ def test_every_level_keeps_its_measured_rate(name, tmp_path):
 
 
 # --- peg in hole: the thesis method at nominal -----------------------------------------------------
-# Measured (docs/tasks/peg-in-hole.md): 13/15 over 3 sets of 5 (seed 0; 4/5, 4/5, 5/5), the failures
+# Measured (lfd_sim/tasks/peg_in_hole/page.md): 13/15 over 3 sets of 5 (seed 0; 4/5, 4/5, 5/5), the failures
 # jammed, under implicitfast and again under the scene's implicit integrator; the 4 trials here are
 # trials 0-3 of set 0 (3 of 4 succeeded there in both runs, trial 3 jammed). Asserted:
 # at least 2 of 4, a floor 37 points under the measured 87%: a rate of 87% gives 1 or fewer of 4 with

@@ -2,7 +2,7 @@
 
     lfd-sim stale [--root DIR] [--write] [--strict]
 
-Reads every results page (the README, docs/results/*.md, docs/tasks/*.md) of the checkout DIR (default:
+Reads every results page (the README, docs/results/*.md, docs/tasks/index.md, lfd_sim/tasks/*/page.md) of the checkout DIR (default:
 the one lfd_sim runs from), the sources each declares (``<!-- results: FILE ... -->``) and their
 recorded builds, and prints per page: current, stale (with what changed: a version, a scene's hash) or
 unchecked (no source, or a source that records no build). ``--write`` refreshes the build line

@@ -34,7 +34,8 @@ from lfd_sim.core.cli import atomic_write_text
 SOURCES = re.compile(r"<!--\s*results:\s*(?P<paths>[^>]*?)\s*-->")
 BUILD = re.compile(r"<!-- build -->.*?<!-- /build -->", re.S)
 CHECKED = ("lfd_sim", "mujoco", "dm_control", "numpy", "scipy")
-PAGES = ("README.md", "docs/results/*.md", "docs/tasks/*.md", "docs/topics/conditions.md")
+PAGES = ("README.md", "docs/results/*.md", "docs/tasks/index.md", "lfd_sim/tasks/*/page.md",  # a task's page: in its package
+         "docs/topics/conditions.md")
 
 
 @dataclass
@@ -192,7 +193,8 @@ def check_page(root: Path, rel: str, now: dict[str, Any] | None = None) -> Page:
 
 
 def pages(root: Path) -> list[str]:
-    """The pages that carry results: the README, docs/results/ and docs/tasks/."""
+    """The pages that carry results: the README, docs/results/, the suite's page and each task's own (its
+    package's ``page.md``, which the site's docs/tasks/ includes)."""
     return sorted({str(p.relative_to(root)) for pattern in PAGES for p in root.glob(pattern)})
 
 

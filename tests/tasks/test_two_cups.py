@@ -179,7 +179,7 @@ def test_a_level_draws_each_objects_perception_and_keeps_the_bin_clear_of_both_c
 
 
 # --- one end-to-end regression row: the thesis method at nominal ------------------------------------
-# Measured (docs/tasks/two-cups.md): full at nominal 4/4 over 2 demonstration sets of 4 demonstrations
+# Measured (lfd_sim/tasks/two_cups/page.md): full at nominal 4/4 over 2 demonstration sets of 4 demonstrations
 # (2 trials each; task-only also 4/4, gmr and joint-only 0/4); and 4/4 on trials 0-3 of seed 2 learnt
 # from the registry tests' two demonstrations (conftest's ``recorded("two-cups", 2, 2)``, the set this row
 # reads, so the suite records two-cups' 41 s demonstrations once: `experiments/evaluate.py --task
