@@ -3,7 +3,7 @@
 ``mkdocs build --strict`` (MkDocs, the Material theme, the API reference by mkdocstrings from the
 docstrings) fails on a missing page, a broken link or a name the reference cannot resolve. Each
 tutorial's code blocks run top to bottom in an empty folder: a ``python`` block with a ``title`` is
-written to that file, the other ``python`` blocks are executed in one namespace (``bash`` blocks are
+written to that file (its folders made), the other ``python`` blocks are executed in one namespace (``bash`` blocks are
 commands for the reader, not run here).
 """
 
@@ -46,6 +46,7 @@ namespace = {"__name__": "__tutorial__"}
 sys.path.insert(0, "")
 for i, m in enumerate(BLOCK.finditer(path.read_text())):
     if m.group("title") is not None:
+        Path(m.group("title")).parent.mkdir(parents=True, exist_ok=True)
         Path(m.group("title")).write_text(m.group("code"))
     else:
         exec(compile(m.group("code"), f"{path.name}, block {i + 1}", "exec"), namespace)
