@@ -45,15 +45,6 @@ from lfd_sim.tasks.tabletop.trial import Trial
 from lfd_sim.teach import operator
 from lfd_sim.teach.common import CartesianPlan
 from lfd_sim.teach.hand import Perturbation
-from lfd_sim.teach.operator import (
-    OPEN_GAP,
-    TableTeacher,
-    Waypoint,
-    carried_plan,
-    demonstration_set,
-    pick_up,
-    set_down,
-)
 from lfd_sim.teach.profiles import Profile
 
 PLACE_CLEARANCE = 0.002  # [m] the cup's bottom above the coaster's top when the fingers open
@@ -70,7 +61,7 @@ def carry_height(placement: Placement, grasp_height: float = GRASP_HEIGHT, carry
 
 
 def waypoints(start: np.ndarray, placement: Placement, grasp_height: float = GRASP_HEIGHT,
-              carry: float | None = None, approach_offset: np.ndarray | None = None) -> list[Waypoint]:
+              carry: float | None = None, approach_offset: np.ndarray | None = None) -> list[operator.Waypoint]:
     """The task's waypoints with the given strategy (default: the proficient teacher's); ``approach_offset``
     (3,) [m] shifts the point above the cup (an oblique descent). The cup is set down as high above the
     coaster's top as it was grasped above the table, plus :data:`PLACE_CLEARANCE`. ``carry``: the tcp's
@@ -83,8 +74,9 @@ def waypoints(start: np.ndarray, placement: Placement, grasp_height: float = GRA
     above = cup + (high_z if high else ABOVE_HEIGHT) * z + (approach_offset if approach_offset is not None else 0.0)
     leave = coaster + (high_z if high else ABOVE_HEIGHT + COASTER_TOP) * z
     place = coaster + (grasp_height + COASTER_TOP + PLACE_CLEARANCE) * z
-    return [*pick_up(start, cup, above, grasp_height, high_z), *set_down(coaster + high_z * z, place, leave),
-            Waypoint(start, 0.0, OPEN_GAP, 2.0, 1.0)]
+    return [*operator.pick_up(start, cup, above, grasp_height, high_z),
+            *operator.set_down(coaster + high_z * z, place, leave),
+            operator.Waypoint(start, 0.0, operator.OPEN_GAP, 2.0, 1.0)]
 
 
 def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation, rng: np.random.Generator,
@@ -92,7 +84,7 @@ def plan(start: np.ndarray, placement: Placement, perturbation: Perturbation, rn
     """The teacher's intended motion with timing and hand imperfections, and the realised values.
     ``profile``: an operator (None: the scripted teacher); its strategy draws grasp-empty's offsets of
     the grasp and carry heights and the oblique approach (the pour roll's offset is drawn and unused)."""
-    return carried_plan(start, placement, placement.cup_xy, perturbation, rng, profile, bias, waypoints,
+    return operator.carried_plan(start, placement, placement.cup_xy, perturbation, rng, profile, bias, waypoints,
                         partial(carry_height, placement), GRASP_HEIGHT, CARRY_HEIGHT)
 
 
@@ -114,8 +106,8 @@ def _trial(model: mujoco.MjModel, placement: Placement, traj: JointTrajectory, q
     return run_trial(model, placement, traj, q_start, obstacles=("wall",) if placement.wall is not None else ())
 
 
-TEACHER = TableTeacher(scene=SCENE, sample_placement=sample_placement, check_placement=check_placement, plan=plan,
-                       run_trial=_trial, objects=_objects, outcome=_outcome)
+TEACHER = operator.TableTeacher(scene=SCENE, sample_placement=sample_placement, check_placement=check_placement,
+                                plan=plan, run_trial=_trial, objects=_objects, outcome=_outcome)
 WALL_TEACHER = TEACHER._replace(scene=WALL_SCENE, sample_placement=partial(sample_placement, wall=True))
 
 
@@ -148,6 +140,6 @@ def demonstrations(n: int, seed: int = 0, perturbation: Perturbation = Perturbat
     if wall:
         params.update(wall_region={"radius_m": list(WALL_REGION.radius), "azimuth_rad": list(WALL_REGION.azimuth),
                                    "height_m": list(WALL_HEIGHT)}, wall_clearance_m=WALL_CLEARANCE)
-    return demonstration_set("pick-place-wall" if wall else "pick-place", WALL_SCENE if wall else SCENE,
+    return operator.demonstration_set("pick-place-wall" if wall else "pick-place", WALL_SCENE if wall else SCENE,
                              demonstrate_over_wall if wall else demonstrate, params, n, seed, perturbation, placements,
                              progress, workers, profile)
