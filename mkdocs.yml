@@ -47,6 +47,9 @@ nav:
       - Export to LeRobot and robomimic: tutorials/export.md
   - Tasks:
       - The task suite: tasks/index.md
+      - Figure eight: tasks/figure-eight.md
+      - Grasp and empty: tasks/grasp-empty.md
+      - LASA writing: tasks/lasa-writing.md
       - Pick and place: tasks/pick-place.md
       - Peg in hole: tasks/peg-in-hole.md
       - Two cups: tasks/two-cups.md

@@ -194,8 +194,11 @@ def check_page(root: Path, rel: str, now: dict[str, Any] | None = None) -> Page:
 
 def pages(root: Path) -> list[str]:
     """The pages that carry results: the README, docs/results/, the suite's page and each task's own (its
-    package's ``page.md``, which the site's docs/tasks/ includes)."""
-    return sorted({str(p.relative_to(root)) for pattern in PAGES for p in root.glob(pattern)})
+    package's ``page.md``, which the site's docs/tasks/ includes) that names its sources: a task's page
+    that quotes no measured number (the figure eight's, which links its results pages) is not one."""
+    found = {p for pattern in PAGES for p in root.glob(pattern)}
+    return sorted(str(p.relative_to(root)) for p in found
+                  if p.name != "page.md" or SOURCES.search(p.read_text()) is not None)
 
 
 def build_line(page: Page) -> str:

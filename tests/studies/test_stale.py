@@ -51,6 +51,15 @@ def test_pages_are_current_stale_or_unchecked_with_the_reason(tmp_path, capsys):
     assert main(["--root", str(root)]) == 0  # without --strict: a report, not a failure
 
 
+def test_a_tasks_page_in_its_package_is_read_where_it_names_its_sources(tmp_path):
+    root = _checkout(tmp_path, {"now.json": versions()}, {})
+    for task, text in {"a": "# A\n<!-- results: docs/figures/now.json -->\n", "b": "# B, no measured number\n"}.items():
+        (root / "lfd_sim" / "tasks" / task).mkdir(parents=True)
+        (root / "lfd_sim" / "tasks" / task / "page.md").write_text(text)
+    assert stale.pages(root) == ["lfd_sim/tasks/a/page.md"]
+    assert stale.check_page(root, "lfd_sim/tasks/a/page.md").state == "current"
+
+
 def test_the_scenes_at_a_commit_are_read_from_git_as_the_build_hashes_them():
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True)
     if head.returncode != 0:
