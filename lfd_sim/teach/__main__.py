@@ -45,8 +45,14 @@ def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -
         raise CliError(f"--demos: expected a positive number, got {args.demos}")
     if args.seed < 0:
         raise CliError(f"--seed: expected a non-negative integer, got {args.seed}")
-    progress = Progress(f"teach {args.task}", args.demos)
     task = tasks.get(args.task)
+    if args.profile is not None and "teacher" not in task.knobs:
+        raise CliError(f"--profile {args.profile}: task {args.task}'s teacher has no profiles (the tasks with "
+                       f"teacher profiles: {', '.join(tasks.acting_on('teacher'))})")
+    if level.teacher != "proficient" and "teacher" not in task.knobs:
+        print(f"note: the level's teacher {level.teacher} does not act on task {args.task} (it has no teacher "
+              "profiles; lfd-sim conditions)", file=sys.stderr)
+    progress = Progress(f"teach {args.task}", args.demos)
 
     with logging_into(prepare_out_dir(args.out.resolve().parent)):  # MuJoCo's warnings beside the file
         demos = task.demonstrations(args.demos, seed=args.seed, progress=progress, **task.teacher_options(level))

@@ -64,6 +64,13 @@ def test_teach_cli_writes_a_valid_file(tmp_path):
         assert int(f["format_version"]) == 1
 
 
+def test_teach_refuses_a_profile_for_a_task_without_profiles(tmp_path):
+    out = tmp_path / "d.npz"
+    proc = run("-m", "lfd_sim.teach", "lasa-writing", "--profile", "worse", "--out", str(out))
+    assert_clean_failure(proc, "--profile worse", "lasa-writing", "no profiles", "grasp-empty")
+    assert not out.exists()
+
+
 def test_wrong_task_file(tmp_path):
     out = tmp_path / "d.npz"
     assert run("-m", "lfd_sim.teach", "figure-eight", "--demos", "2", "--out", str(out)).returncode == 0
