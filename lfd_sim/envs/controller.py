@@ -16,6 +16,10 @@ first mapped by :func:`lfd_sim.sim.plan.gripper_command` (closing amplified abou
 that the fingers squeeze); :func:`lfd_sim.toolkit.gripper_action` applies that mapping for a controller
 that replays or learns demonstrated openings.
 
+A controller that sees pictures names its cameras in an attribute ``cameras`` (say ``("agentview",)``)
+and their size in ``image_size`` (pixels, default 84): the environment then renders them into every
+observation as ``<camera>_image`` (:func:`lfd_sim.envs.load`); without the attribute it renders none.
+
 A controller that raises, or returns an action that is not 6 finite numbers, ends the episode with a
 :class:`~lfd_sim.core.errors.ControllerError` that names the call, the step, the time and the value.
 """
@@ -116,14 +120,16 @@ def run_controller(task: Task, controller: Any, condition: Condition, demos: Any
     demos: the trial's demonstrations where the task's scorer measures against them (the figure eight);
     on_sample: called with the MuJoCo data at every sample (t = 0 and after every control step);
     perception_noise_m, seed: the environment's per-frame perception noise and its generator's seed
-    (:func:`lfd_sim.envs.load`). Raises :class:`ControllerError` if the controller raises or returns a
+    (:func:`lfd_sim.envs.load`); the controller's ``cameras`` and ``image_size``, where it has them, the
+    images the environment renders into its observations. Raises :class:`ControllerError` if the controller raises or returns a
     malformed action; a diverged simulation ends the episode early and is in the verdict and the log.
     """
     n = step_limit(task) if steps is None else int(steps)
     if n < 1:
         raise InputError(f"steps: expected at least 1 control step, got {steps!r}")
     env = load(task, condition=dict(condition), seed=seed, time_limit=(n + 0.5) * CONTROL_TIMESTEP,
-               perception_noise_m=perception_noise_m)
+               perception_noise_m=perception_noise_m, cameras=tuple(getattr(controller, "cameras", ())),
+               image_size=getattr(controller, "image_size", 84))
     env.task.demos = demos
     ts = env.reset()
     physics = env.physics
@@ -153,6 +159,7 @@ def run_controller(task: Task, controller: Any, condition: Condition, demos: Any
                 break
             taken += 1
             sample()
+    env.task.close()  # the cameras' OpenGL contexts, if any
     time, joints, grip, pos, quat = (np.array(c) for c in zip(*rows))
     log = PlaybackLog(time - time[0], joints, grip, pos, quat, {}, diverged)
     return Episode(env.task.verdict(physics, diverged), log, taken)

@@ -112,6 +112,8 @@ BUILTIN: dict[str, Method] = {m.name: m for m in (
            conditions="demonstrated"),
     Method("act", "lfd_sim.methods.lerobot_policies:learn_act",
            "LeRobot's ACT, action chunks with temporal ensembling on the state (closed loop)", optional="lerobot"),
+    Method("act-vision", "lfd_sim.methods.lerobot_policies:learn_act_vision",
+           "LeRobot's ACT on the agentview camera's pictures and the state (closed loop)", optional="lerobot"),
     Method("diffusion", "lfd_sim.methods.lerobot_policies:learn_diffusion",
            "LeRobot's Diffusion Policy, DDIM action chunks on the state (closed loop)", optional="lerobot"),
 )}

@@ -1,4 +1,5 @@
-"""Action chunking through LeRobot's own code: the methods ``act`` (ACT) and ``diffusion`` (Diffusion Policy).
+"""Action chunking through LeRobot's own code: the methods ``act`` (ACT), ``act-vision`` (ACT on a camera's
+pictures) and ``diffusion`` (Diffusion Policy).
 
 Nothing of either policy is re-written here. :func:`learn_lerobot` exports the demonstrations with
 lfd_sim's own LeRobot v3.0 exporter (:func:`lfd_sim.exports.lerobot.export_lerobot`, to a temporary folder),
@@ -20,6 +21,16 @@ with objects (on in :data:`ACT` and :data:`DIFFUSION`: without it, ACT trained o
 10 to 15 cm from the cup, docs/results/action-chunking.md; the statistics of the combined feature are
 the dataset's own for each part, concatenated). **Output**: ``action`` (6,), the export's five joint
 targets [rad] with the servos' lead and the gripper command [m] (:mod:`lfd_sim.envs.rollout`).
+
+**Pictures** (``act-vision``, :attr:`ACTSettings.cameras`): the export renders each camera's picture of
+every sample (``observation.images.<camera>``, (3, H, W) in [0, 1] as LeRobot hands them over, its
+per-channel statistics for ACT's mean/std), ACT encodes them with its own ``vision_backbone`` (torchvision's
+ResNet-18 with frozen batch norm, layer4's feature map as tokens), untrained: ``pretrained_backbone_weights``
+is None, since nothing is downloaded and no torchvision weights are cached here, and the backbone learns at
+the policy's rate (ACTConfig's ``optimizer_lr_backbone`` 1e-5 is for fine-tuning ImageNet weights). The
+objects' positions are then no input (the policy must see the cup), the time alone is the environment
+state (``time_input``), and the controller's ``cameras`` and ``image_size`` have
+:func:`~lfd_sim.envs.controller.run_controller` render the same pictures into every observation.
 
 **Normalisation.** Every input and the output go through LeRobot's normaliser with the policy's own
 mode, the environment state included: ACT mean/std, Diffusion min/max to [-1, 1] (as Chi et al. scale
@@ -54,7 +65,9 @@ state here: the teacher is deterministic), chunks of 50 (0.5 s), batch 32, AdamW
 1e-5 is for fine-tuning over days), 3000 steps (0.67 M parameters, 0.14 to 0.25 s a step); Diffusion
 with ``down_dims`` (64, 128, 256), observation horizon 2, horizon 16, 8 action steps (Chi et al.'s
 state-based setting), batch 64, Adam 3e-4 with LeRobot's cosine schedule (100 warm-up steps), 2000
-steps (4.5 M parameters, 0.72 s a step), DDIM with 10 inference steps. Neither reaches its authors'
+steps (4.5 M parameters, 0.72 s a step), DDIM with 10 inference steps; :data:`ACT_VISION` is :data:`ACT`
+on agentview's 84 x 84 pictures with batch 8 (11.9 M parameters, 0.4 s a step on one core) and 10 of each
+chunk's actions executed rather than ensembled (a forward pass with the ResNet costs 50 ms). Neither reaches its authors'
 precision at this budget (docs/results/action-chunking.md).
 
 **Randomness.** Everything from the method's ``seed``: the weights, the batches and the diffusion
@@ -94,6 +107,7 @@ STATE = "observation.state"
 ENV_STATE = "observation.environment_state"
 TIME = "observation.time"
 ACTION = "action"
+IMAGES = "observation.images."  # a camera's feature: IMAGES + camera (LeRobot's OBS_IMAGES)
 REPO_ID = "local/lfd_sim"  # LeRobotDataset's name for a local folder (never fetched)
 
 
@@ -105,7 +119,12 @@ class ACTSettings:
     n_vae_encoder_layers, kl_weight, dropout: ACTConfig's fields; chunk_size [control steps of 0.01 s];
     temporal_ensemble_coeff: the ensembling weights' exponent (None: execute ``n_action_steps`` of each
     chunk instead); batch_size; learning_rate: AdamW's (ACTConfig ``optimizer_lr``); gradient_steps;
-    time_input: the time since the start [s] after the objects in ``observation.environment_state``."""
+    time_input: the time since the start [s] after the objects in ``observation.environment_state``;
+    cameras: the cameras whose images are inputs (``observation.images.<camera>``, at ``image_size``
+    pixels square, through ACT's ``vision_backbone``, a torchvision ResNet trained from scratch at
+    ``learning_rate``): with
+    any, the objects' positions are no input (the policy sees them in the pictures), the time alone is
+    the environment state where ``time_input``, and there is none otherwise."""
 
     dim_model: int = 128
     n_heads: int = 4
@@ -124,10 +143,14 @@ class ACTSettings:
     learning_rate: float = 3e-4
     gradient_steps: int = 3000
     time_input: bool = True
+    cameras: tuple[str, ...] = ()
+    image_size: int = 84
+    vision_backbone: str = "resnet18"
     frame_stride = 1  # ACT's frames are the control steps (a chunk every step, ensembled); not a field
 
     def policy_config(self) -> Any:
-        """The ``ACTConfig`` of these settings (features unset), on the CPU, without an image backbone."""
+        """The ``ACTConfig`` of these settings (features unset), on the CPU; its image backbone untrained
+        (``pretrained_backbone_weights`` None: nothing is downloaded, and no torchvision weights are cached here)."""
         from lerobot.configs.types import NormalizationMode
         from lerobot.policies.act.configuration_act import ACTConfig
 
@@ -139,8 +162,9 @@ class ACTSettings:
                          n_encoder_layers=self.n_encoder_layers, n_decoder_layers=self.n_decoder_layers,
                          use_vae=self.use_vae, latent_dim=self.latent_dim,
                          n_vae_encoder_layers=self.n_vae_encoder_layers, kl_weight=self.kl_weight,
-                         dropout=self.dropout, optimizer_lr=self.learning_rate, pretrained_backbone_weights=None,
-                         push_to_hub=False)
+                         dropout=self.dropout, optimizer_lr=self.learning_rate, vision_backbone=self.vision_backbone,
+                         optimizer_lr_backbone=self.learning_rate,  # ACTConfig's 1e-5 fine-tunes ImageNet weights; these start untrained
+                         pretrained_backbone_weights=None, push_to_hub=False)
 
 
 @dataclass(frozen=True)
@@ -197,6 +221,12 @@ class DiffusionSettings:
 
 
 ACT = ACTSettings()
+# ACT on the agentview camera's 84 x 84 pictures, the state and the time (no objects' positions), sized for
+# one CPU core (docs/results/visuomotor.md): batch 8 (0.44 s a step; 16: 0.91 s, 32: 1.4 s), and 10 of each
+# chunk's actions executed rather than a chunk every step ensembled (ResNet-18 and all: 50 ms a step, 2 min of
+# play a 25 s trial)
+ACT_VISION = ACTSettings(cameras=("agentview",), image_size=84, batch_size=8, gradient_steps=3000,
+                         temporal_ensemble_coeff=None, n_action_steps=10)
 DIFFUSION = DiffusionSettings()
 Settings = ACTSettings | DiffusionSettings
 
@@ -219,7 +249,10 @@ class MemoryBatches:
     dataset: the ``LeRobotDataset`` (with its ``delta_timestamps``); keys: the features to give (each
     (N, ...) float32, in dataset order); env_parts: the columns ``observation.environment_state`` is made
     of (the dataset's own, then ``observation.time``); drop_n_last_frames: as ``EpisodeAwareSampler``.
-    :meth:`item` is ``dataset[i]`` for those keys; :meth:`batch` the collated items of indices (B,)."""
+    :meth:`item` is ``dataset[i]`` for those keys; :meth:`batch` the collated items of indices (B,).
+    An image (``observation.images.<camera>``) is kept as the uint8 (N, 3, H, W) it was decoded from
+    (10 demonstrations at 84 x 84: 0.3 GB, a quarter of float32) and given as LeRobot gives it, float32
+    in [0, 1]: ``ToTensor``'s ``uint8.float().div(255)``, bit for bit."""
 
     def __init__(self, dataset: Any, keys: list[str], env_parts: list[str], drop_n_last_frames: int = 0) -> None:
         import torch
@@ -227,6 +260,10 @@ class MemoryBatches:
         hf = dataset.hf_dataset
         self.columns: dict[str, Any] = {}
         for key in keys:
+            if key.startswith(IMAGES):  # decoded a slice at a time (LeRobot's ToTensor), back to its uint8
+                self.columns[key] = torch.cat([torch.stack(hf[i:i + 512][key]).mul(255).round().to(torch.uint8)
+                                               for i in range(0, len(hf), 512)])
+                continue
             parts = env_parts if key == ENV_STATE else [key]
             cols = [torch.stack(list(hf[p])).float() for p in parts]  # each (N,) or (N, w)
             self.columns[key] = (torch.cat([c.reshape(len(hf), -1) for c in cols], dim=1) if key == ENV_STATE
@@ -251,10 +288,12 @@ class MemoryBatches:
         for key, col in self.columns.items():
             if key not in self.deltas:
                 out[key] = col[index]
-                continue
-            query = index[:, None] + self.deltas[key][None, :]  # (B, len(deltas))
-            out[key] = col[torch.minimum(torch.maximum(query, lo), hi - 1)]
-            out[f"{key}_is_pad"] = (query < lo) | (query >= hi)
+            else:
+                query = index[:, None] + self.deltas[key][None, :]  # (B, len(deltas))
+                out[key] = col[torch.minimum(torch.maximum(query, lo), hi - 1)]
+                out[f"{key}_is_pad"] = (query < lo) | (query >= hi)
+            if col.dtype == torch.uint8:  # an image, as ToTensor gives it
+                out[key] = out[key].float().div(255)
         return out
 
     def item(self, i: int) -> dict[str, Any]:
@@ -280,11 +319,16 @@ class LeRobotController:
     object_names: the task's objects, in the environment state's order; time_input: whether the time
     since the start [s] follows them; seed: the play noise's generator seed; info: what was learned and
     what it cost (JSON-ready); frame_stride: control steps between the policy's frames (each action
-    held for that many steps)."""
+    held for that many steps); cameras, image_size: the cameras whose images are inputs and their size
+    [pixels], which :func:`lfd_sim.envs.controller.run_controller` reads to render them (``<camera>_image``
+    of the observation, (H, W, 3) uint8, given to the policy as the dataset gives it: (3, H, W) in [0, 1])."""
 
     def __init__(self, policy: Any, preprocessor: Any, postprocessor: Any, object_names: list[str],
-                 time_input: bool, seed: int, info: dict[str, Any], frame_stride: int = 1) -> None:
+                 time_input: bool, seed: int, info: dict[str, Any], frame_stride: int = 1,
+                 cameras: tuple[str, ...] = (), image_size: int = 84) -> None:
         self.policy = policy
+        self.cameras = tuple(cameras)
+        self.image_size = int(image_size)
         self.frame_stride = int(frame_stride)
         self.preprocessor = preprocessor
         self.postprocessor = postprocessor
@@ -317,7 +361,11 @@ class LeRobotController:
         state = np.concatenate([np.asarray(observation["joints"], dtype=np.float64),
                                 np.asarray(observation["gripper"], dtype=np.float64).reshape(1)])  # (6,)
         env = self._objects if not self.time_input else np.append(self._objects, self._step * CONTROL_TIMESTEP)
-        batch = {STATE: torch.from_numpy(state.astype(np.float32)), ENV_STATE: torch.from_numpy(env.astype(np.float32))}
+        batch = {STATE: torch.from_numpy(state.astype(np.float32))}
+        if env.size:  # none for images without the time
+            batch[ENV_STATE] = torch.from_numpy(env.astype(np.float32))
+        for c in self.cameras:  # (H, W, 3) uint8 as ToTensor gives it: (3, H, W) float32 in [0, 1]
+            batch[IMAGES + c] = torch.from_numpy(np.ascontiguousarray(observation[f"{c}_image"])).permute(2, 0, 1).float().div(255)
         self._step += 1
         with torch.no_grad(), torch.random.fork_rng(devices=[]), one_thread():
             torch.random.set_rng_state(self._rng)  # Diffusion's noise: the episode's own generator
@@ -327,17 +375,21 @@ class LeRobotController:
         return self._held.copy()
 
 
-def _features(dataset: Any, object_names: list[str],
-              time_input: bool) -> tuple[dict[str, Any], dict[str, Any], list[str], dict[str, Any]]:
+def _features(dataset: Any, object_names: list[str], time_input: bool,
+              cameras: tuple[str, ...] = ()) -> tuple[dict[str, Any], dict[str, Any], list[str], dict[str, Any]]:
     """LeRobot's policy features of the dataset (``dataset_to_policy_features``) for the inputs and output,
-    the dataset's statistics with ``observation.environment_state``'s made of its parts, and those parts."""
+    the dataset's statistics with ``observation.environment_state``'s made of its parts, and those parts
+    (none where ``cameras`` are the inputs without the time: then there is no environment state)."""
     import torch
     from lerobot.configs.types import FeatureType, PolicyFeature
     from lerobot.utils.feature_utils import dataset_to_policy_features
 
     features = dataset_to_policy_features(dataset.meta.features)
-    parts = ([ENV_STATE] if object_names else []) + ([TIME] if time_input or not object_names else [])
+    parts = ([ENV_STATE] if object_names else []) + ([TIME] if time_input or not (object_names or cameras) else [])
     stats = {k: dict(v) for k, v in dataset.meta.stats.items()}
+    images = {IMAGES + c: features[IMAGES + c] for c in cameras}
+    if not parts:
+        return {STATE: features[STATE], **images}, {ACTION: features[ACTION]}, parts, stats
     width = sum(int(np.prod(features[p].shape)) for p in parts)
     env = {s: torch.cat([torch.as_tensor(stats[p][s]).reshape(-1).float() for p in parts]) for s in ("min", "max", "mean", "std")}
     # A column the data never varies (the objects' heights, 0 on the table) carries nothing, and LeRobot's
@@ -348,7 +400,7 @@ def _features(dataset: Any, object_names: list[str],
     env["std"] = torch.where(flat, torch.ones_like(env["std"]), env["std"])
     env["min"], env["max"] = env["min"] - flat.float(), env["max"] + flat.float()
     stats[ENV_STATE] = env
-    inputs = {STATE: features[STATE], ENV_STATE: PolicyFeature(type=FeatureType.ENV, shape=(width,))}
+    inputs = {STATE: features[STATE], **images, ENV_STATE: PolicyFeature(type=FeatureType.ENV, shape=(width,))}
     return inputs, {ACTION: features[ACTION]}, parts, stats
 
 
@@ -369,22 +421,25 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
 
     from lfd_sim.exports.lerobot import export_lerobot  # pyarrow (the lerobot extra) only when learning
 
-    names = list(demos.object_names)
+    cameras = tuple(getattr(settings, "cameras", ()))  # ACT's only
+    names = [] if cameras else list(demos.object_names)  # seen in the pictures instead
+    size = int(getattr(settings, "image_size", 84))
     progress = Progress("act" if isinstance(settings, ACTSettings) else "diffusion", 0)  # on stderr as it is now, before LeRobot's notes are kept
     with tempfile.TemporaryDirectory(prefix="lfd_sim_lerobot_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
-        folder = export_lerobot(demos, Path(tmp) / "dataset")
+        folder = export_lerobot(demos, Path(tmp) / "dataset", cameras=cameras, image_size=size)
         exported = time.perf_counter()
         config = settings.policy_config()
         meta = LeRobotDatasetMetadata(REPO_ID, root=folder)  # as lerobot's make_dataset, before the dataset
         stride = settings.frame_stride  # the policy's frames every `stride` rows of the 100 Hz export
         deltas = {k: [t * stride for t in v] for k, v in (resolve_delta_timestamps(config, meta) or {}).items()}
         dataset = LeRobotDataset(repo_id=REPO_ID, root=folder, delta_timestamps=deltas or None)
-        config.input_features, config.output_features, parts, stats = _features(dataset, names, settings.time_input)
+        config.input_features, config.output_features, parts, stats = _features(dataset, names, settings.time_input, cameras)
         policy = make_policy(cfg=config, ds_meta=dataset.meta)
         preprocessor, postprocessor = make_pre_post_processors(policy_cfg=config, dataset_stats=stats)
         drop = getattr(config, "drop_n_last_frames", 0) * stride
-        batches = MemoryBatches(dataset, [STATE, ENV_STATE, ACTION], parts, drop)
+        batches = MemoryBatches(dataset, [STATE, *([ENV_STATE] if parts else []), *(IMAGES + c for c in cameras), ACTION],
+                                parts, drop)
         if len(batches.starts) < settings.batch_size:
             raise InputError(f"settings.batch_size {settings.batch_size}: expected at most the {len(batches.starts)} "
                              f"samples an item may start at in {len(demos)} demonstrations")
@@ -413,13 +468,13 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
     tenth = max(1, len(losses) // 10)
     info = {"lerobot_version": lerobot.__version__, "torch_version": torch.__version__, "policy": config.type,
             "parameters": sum(p.numel() for p in policy.parameters()), "gradient_steps": settings.gradient_steps,
-            "batch_size": settings.batch_size, "train_samples": len(batches.starts), "inputs": parts,
+            "batch_size": settings.batch_size, "train_samples": len(batches.starts), "inputs": parts, "cameras": list(cameras),
             "frame_stride": stride,
             "first_loss": float(np.mean(losses[:tenth])), "last_loss": float(np.mean(losses[-tenth:])),
             "loss_curve": [float(np.mean(losses[i:i + tenth])) for i in range(0, len(losses), tenth)][:10],
             "export_s": exported - start, "load_s": loaded - exported, "train_s": trained - loaded,
             "s_per_step": (trained - loaded) / max(1, settings.gradient_steps)}
-    return LeRobotController(policy, preprocessor, postprocessor, names, TIME in parts, seed, info, stride)
+    return LeRobotController(policy, preprocessor, postprocessor, names, TIME in parts, seed, info, stride, cameras, size)
 
 
 def learn_act(demos: Any, seed: int = 0) -> LeRobotController:
@@ -427,10 +482,15 @@ def learn_act(demos: Any, seed: int = 0) -> LeRobotController:
     return learn_lerobot(demos, ACT, seed)
 
 
+def learn_act_vision(demos: Any, seed: int = 0) -> LeRobotController:
+    """LeRobot's ACT on the agentview camera's pictures and the state (:data:`ACT_VISION`) as a controller."""
+    return learn_lerobot(demos, ACT_VISION, seed)
+
+
 def learn_diffusion(demos: Any, seed: int = 0) -> LeRobotController:
     """LeRobot's Diffusion Policy (:data:`DIFFUSION`, DDIM) as a controller; see the module's docstring."""
     return learn_lerobot(demos, DIFFUSION, seed)
 
 
-__all__ = ["ACT", "ACTSettings", "DIFFUSION", "DiffusionSettings", "LeRobotController", "MemoryBatches",
-           "learn_act", "learn_diffusion", "learn_lerobot"]
+__all__ = ["ACT", "ACTSettings", "ACT_VISION", "DIFFUSION", "DiffusionSettings", "LeRobotController", "MemoryBatches",
+           "learn_act", "learn_act_vision", "learn_diffusion", "learn_lerobot"]

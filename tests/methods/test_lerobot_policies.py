@@ -2,7 +2,9 @@
 :mod:`lfd_sim.methods.lerobot_policies`): the clear error without lerobot (runs everywhere), and, where
 lerobot 0.6.1 is installed (``pip install 'lfd_sim[lerobot]'``, Python >= 3.12): the in-memory batches are
 LeRobot's own items, and a tiny training run of each policy gives a controller whose actions are finite
-(6,), the same for the same seed and different for another, and which plays through an episode."""
+(6,), the same for the same seed and different for another, and which plays through an episode; and ACT
+on a camera's pictures (act-vision): its image items are LeRobot's too, and its controller has the
+environment render them as it plays."""
 
 import importlib.util
 import sys
@@ -22,6 +24,9 @@ needs_lerobot = pytest.mark.skipif(not HAVE_LEROBOT, reason=(
 # a few dozen gradient steps of tiny networks: seconds, a check of the plumbing and not of learning
 TINY_ACT = replace(lp.ACT, dim_model=16, n_heads=2, dim_feedforward=32, n_encoder_layers=1, chunk_size=10,
                    batch_size=8, gradient_steps=24, time_input=False)  # the objects alone (lp.ACT adds the time)
+# ACT on 32 x 32 pictures of agentview with the state alone (no time: no environment state at all)
+TINY_ACT_VISION = replace(TINY_ACT, cameras=("agentview",), image_size=32, batch_size=4, gradient_steps=4,
+                          temporal_ensemble_coeff=None, n_action_steps=5)
 TINY_DIFFUSION = replace(lp.DIFFUSION, down_dims=(8, 16), horizon=8, n_action_steps=4, diffusion_step_embed_dim=8,
                          batch_size=8, gradient_steps=24, num_inference_steps=3, warmup_steps=4)
 
@@ -29,11 +34,11 @@ TINY_DIFFUSION = replace(lp.DIFFUSION, down_dims=(8, 16), horizon=8, n_action_st
 def test_without_lerobot_the_methods_say_which_extra_to_install(monkeypatch, recorded):
     for name in ("lerobot", "lerobot.policies", "lerobot.datasets"):
         monkeypatch.setitem(sys.modules, name, None)  # importing it raises ImportError, as where absent
-    for name in ("act", "diffusion"):
+    for name in ("act", "act-vision", "diffusion"):
         why = methods.get(name).available()
         assert why is not None and "pip install 'lfd_sim[lerobot]'" in why  # the harness skips with this
     demos = load_demonstrations(recorded("figure-eight", 2, 0))
-    for learn in (lp.learn_act, lp.learn_diffusion):
+    for learn in (lp.learn_act, lp.learn_act_vision, lp.learn_diffusion):
         with pytest.raises(OptionalDependencyError, match=r"pip install 'lfd_sim\[lerobot\]'"):
             learn(demos, seed=0)
 
@@ -126,3 +131,58 @@ def test_a_frame_stride_trains_on_frames_that_far_apart_and_holds_each_action(fi
     for k in range(0, 12, stride):  # one action per frame, held for the steps between
         assert all(np.array_equal(a[k], a[j]) for j in range(k, k + stride))
     assert not all(np.array_equal(a[0], a[k]) for k in range(0, 12, stride))
+
+
+@needs_lerobot
+def test_the_image_batches_from_memory_are_lerobots_items(figure_eight, tmp_path):
+    import torch
+    from lerobot.datasets import LeRobotDataset
+
+    from lfd_sim.exports.lerobot import export_lerobot
+
+    _, demos = figure_eight
+    folder = export_lerobot(demos, tmp_path / "dataset", cameras=("agentview",), image_size=32)
+    dataset = LeRobotDataset(repo_id=lp.REPO_ID, root=folder)
+    key = lp.IMAGES + "agentview"
+    batches = lp.MemoryBatches(dataset, [lp.STATE, key], [])
+    assert batches.columns[key].dtype == torch.uint8 and batches.columns[key].shape == (len(dataset), 3, 32, 32)
+    for i in (0, 5, len(dataset) - 1):
+        mine, theirs = batches.item(i), dataset[i]
+        assert mine[key].dtype == torch.float32 and torch.equal(mine[key], theirs[key]), i  # (3, H, W) in [0, 1]
+
+
+class _Recording:
+    """A controller's observations' pictures and actions, as :func:`run_controller` plays it."""
+
+    def __init__(self, controller):
+        self.controller, self.cameras, self.image_size = controller, controller.cameras, controller.image_size
+        self.shapes, self.actions = [], []
+
+    def reset(self, observation):
+        self.controller.reset(observation)
+
+    def act(self, observation):
+        self.shapes.append(observation["agentview_image"].shape)
+        self.actions.append(self.controller.act(observation))
+        return self.actions[-1]
+
+
+@needs_lerobot
+def test_act_on_pictures_plays_through_run_controller_with_the_cameras_rendered(figure_eight):
+    from lfd_sim.envs.controller import run_controller
+
+    task, demos = figure_eight
+
+    def play(c):
+        r = _Recording(c)
+        episode = run_controller(task, r, task.nominal_condition(), demos, steps=12)
+        assert episode.steps == 12 and r.shapes == [(32, 32, 3)] * 12  # rendered at the controller's size
+        return np.array(r.actions)
+
+    c = lp.learn_lerobot(demos, TINY_ACT_VISION, seed=0)
+    assert c.cameras == ("agentview",) and c.image_size == 32 and c.info["inputs"] == []  # no environment state
+    assert set(c.policy.config.input_features) == {lp.STATE, lp.IMAGES + "agentview"}
+    a = play(c)
+    assert a.shape == (12, 6) and np.all(np.isfinite(a))
+    np.testing.assert_array_equal(play(c), a)  # reset restarts the chunk's queue
+    np.testing.assert_array_equal(play(lp.learn_lerobot(demos, TINY_ACT_VISION, seed=0)), a)
