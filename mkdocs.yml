@@ -61,6 +61,7 @@ nav:
       - Methods compared: results/methods.md
       - Behaviour cloning (robomimic): results/behaviour-cloning.md
       - Action chunking (LeRobot ACT, Diffusion Policy): results/action-chunking.md
+      - A visuomotor learner (ACT on pictures): results/visuomotor.md
       - How much data each method needs: results/data-efficiency.md
       - Which conditions tell methods apart: results/discrimination.md
       - Verdicts over demonstration sets: results/verdicts.md
