@@ -125,14 +125,16 @@ def count_folder(out: Path, level: Level, n: int) -> Path:
     return level_folder(out, level) / f"n{n:03d}"
 
 
-def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None], workers: int) -> set[int]:
+def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None],
+                workers: int) -> set[tuple[int, int]]:
     """Each set's ``max(counts)`` demonstrations by the level's teacher (recorded once, reused when on
-    file) and its nested subsets, saved as ``set<K>_n<NNN>.npz``; the counts whose files changed.
+    file) and its nested subsets, saved as ``set<K>_n<NNN>.npz``; the (count, set) whose files changed.
 
     A folder may hold an earlier study's files: a largest set of another size, seed or teacher is
     recorded again, and a subset that is not the first n of this study's largest (an earlier study's
-    largest set of n, or the subset of a set recorded again) is written again. The counts returned are
-    those whose demonstrations changed, so that their trials on file are not reused."""
+    largest set of n, or the subset of a set recorded again) is written again. The (count, set) pairs
+    returned are those whose demonstrations changed, so that their trials on file are not reused (a
+    set added to a study leaves the other sets' trials on file)."""
 
     task = task_registry.get(study.task)
     teacher = task.teacher_options(level)
@@ -140,7 +142,7 @@ def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None
     top = study.counts[-1]
     folder = level_folder(out, level)
     folder.mkdir(parents=True, exist_ok=True)
-    changed: set[int] = set()
+    changed: set[tuple[int, int]] = set()
     for k in range(study.demo_sets):
         seed = set_seed(study.seed, k)
         path = folder / f"set{k:02d}_n{top:03d}.npz"
@@ -152,14 +154,14 @@ def record_sets(study: Study, level: Level, out: Path, log: Callable[[str], None
                 f"(seed {seed}, teacher {profile})")
             demos = task.demonstrations(top, seed=seed, progress=Progress("teach", top), workers=workers, **teacher)
             save_demonstrations(path, demos)
-            changed.add(top)
+            changed.add((top, k))
         for n in study.counts[:-1]:
             sub = folder / f"set{k:02d}_n{n:03d}.npz"
             tag = {"file": path.name, "first": n, "of": top}
             if fresh or not sub.exists() or load_demonstrations(sub).task_params.get("subset_of") != tag:
                 params = {**demos.task_params, "subset_of": tag}
                 save_demonstrations(sub, replace(demos, demos=tuple(demos.demos[:n]), task_params=params))
-                changed.add(n)
+                changed.add((n, k))
     return changed
 
 
@@ -213,13 +215,17 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
             folder = count_folder(out, level, n)
             folder.mkdir(parents=True, exist_ok=True)
             stores[n] = TrialStore(folder / "trials.jsonl")
-            if resume and n not in changed:
-                done[n] = set(stores[n].load())
-            else:
-                if resume and stores[n].load():
-                    log(f"[data-efficiency] {level.name}: n={n}: its demonstrations changed, its trials on file "
-                        "are played again")
+            on_file = stores[n].load() if resume else {}
+            kept = {key: r for key, r in on_file.items() if (n, r["set"]) not in changed}
+            if len(kept) < len(on_file):
+                sets = sorted({r["set"] for r in on_file.values()} - {r["set"] for r in kept.values()})
+                log(f"[data-efficiency] {level.name}: n={n}: the demonstrations of set(s) {sets} changed, their "
+                    "trials on file are played again")
+            if len(kept) < len(on_file) or not resume:
                 stores[n].reset()
+                for r in kept.values():
+                    stores[n].append(r)
+            done[n] = set(kept)
         groups = plan_groups(study, level, out, done)
         if done and any(done.values()):
             log(f"[data-efficiency] {level.name}: resuming, {sum(len(v) for v in done.values())} trials on file")

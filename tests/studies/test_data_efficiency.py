@@ -69,12 +69,27 @@ def test_a_subset_that_is_not_the_first_n_of_the_largest_is_written_again_and_it
     save_demonstrations(sub, replace(old, task_params={**old.task_params, "subset_of": {"file": "other.npz"}}))
     lines = []
     again = run_study(study, copy, workers=1, log=lines.append)
-    assert any("n=1: its demonstrations changed" in line for line in lines)
+    assert any("n=1: the demonstrations of set(s) [0] changed" in line for line in lines)
     assert load_demonstrations(sub).task_params["subset_of"] == {"file": "set00_n002.npz", "first": 1, "of": 2}
 
     def outcomes(results):
         return {n: {m: (r["n"], r["successes"]) for m, r in by.items()} for n, by in results["nominal"].items()}
     assert outcomes(again["results"]) == outcomes(found["results"])  # played again (timings differ), same outcome
+
+
+@pytest.mark.slow
+def test_a_set_added_to_a_study_leaves_the_other_sets_trials_on_file(study_run, tmp_path):
+    study, out, found = study_run
+    copy = tmp_path / "de"
+    shutil.copytree(out, copy)
+    before = (copy / "nominal" / "n002" / "trials.jsonl").read_text().splitlines()
+    lines = []
+    again = run_study(replace(study, demo_sets=2), copy, workers=1, log=lines.append)
+    assert not any("changed" in line for line in lines) and any("resuming" in line for line in lines)
+    after = (copy / "nominal" / "n002" / "trials.jsonl").read_text().splitlines()
+    assert after[:len(before)] == before  # set 0's records kept as they were, set 1's appended
+    assert {json.loads(line)["set"] for line in after[len(before):]} == {1}
+    assert again["results"]["nominal"]["2"]["nearest-demo"]["n"] == 2
 
 
 @pytest.mark.parametrize("kw, match", [
