@@ -169,7 +169,7 @@ class TrialStore:
                                  f"delete the line or start a new --out folder") from exc
             records[key] = rec
         if torn:
-            atomic_write_text(self.path, "".join(self._line(r) for r in records.values()))
+            self.rewrite(records.values())
         return records
 
     @staticmethod
@@ -177,7 +177,11 @@ class TrialStore:
         return json.dumps(record, sort_keys=True, allow_nan=True) + "\n"
 
     def reset(self) -> None:
-        atomic_write_text(self.path, "")
+        self.rewrite(())
+
+    def rewrite(self, records: Iterable[dict[str, Any]]) -> None:
+        """The file replaced whole by ``records`` (temporary file + rename: never half-written)."""
+        atomic_write_text(self.path, "".join(self._line(r) for r in records))
 
     def append(self, record: dict[str, Any]) -> None:
         """Append one record: the whole line in one ``os.write`` on an O_APPEND descriptor, then fsync."""

@@ -218,13 +218,11 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
             on_file = stores[n].load() if resume else {}
             kept = {key: r for key, r in on_file.items() if (n, r["set"]) not in changed}
             if len(kept) < len(on_file):
-                sets = sorted({r["set"] for r in on_file.values()} - {r["set"] for r in kept.values()})
+                sets = sorted({r["set"] for r in on_file.values() if (n, r["set"]) in changed})
                 log(f"[data-efficiency] {level.name}: n={n}: the demonstrations of set(s) {sets} changed, their "
                     "trials on file are played again")
             if len(kept) < len(on_file) or not resume:
-                stores[n].reset()
-                for r in kept.values():
-                    stores[n].append(r)
+                stores[n].rewrite(kept.values())  # the other sets' trials kept, in one atomic write
             done[n] = set(kept)
         groups = plan_groups(study, level, out, done)
         if done and any(done.values()):
