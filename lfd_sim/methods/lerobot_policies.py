@@ -243,6 +243,12 @@ def _lerobot() -> None:
                                       f"torch, which are not installed ({exc}): {INSTALL}") from None
 
 
+def _lerobot_image(pixels: Any) -> Any:
+    """uint8 pixels (..., 3, H, W) as LeRobot's dataset gives an image: float32 in [0, 1], ``ToTensor``'s
+    ``uint8.float().div(255)`` (the same arithmetic in training and at play)."""
+    return pixels.float().div(255)
+
+
 class MemoryBatches:
     """A LeRobotDataset's items, read once into tensors, gathered into batches as LeRobot builds them.
 
@@ -293,7 +299,7 @@ class MemoryBatches:
                 out[key] = col[torch.minimum(torch.maximum(query, lo), hi - 1)]
                 out[f"{key}_is_pad"] = (query < lo) | (query >= hi)
             if col.dtype == torch.uint8:  # an image, as ToTensor gives it
-                out[key] = out[key].float().div(255)
+                out[key] = _lerobot_image(out[key])
         return out
 
     def item(self, i: int) -> dict[str, Any]:
@@ -364,8 +370,8 @@ class LeRobotController:
         batch = {STATE: torch.from_numpy(state.astype(np.float32))}
         if env.size:  # none for images without the time
             batch[ENV_STATE] = torch.from_numpy(env.astype(np.float32))
-        for c in self.cameras:  # (H, W, 3) uint8 as ToTensor gives it: (3, H, W) float32 in [0, 1]
-            batch[IMAGES + c] = torch.from_numpy(np.ascontiguousarray(observation[f"{c}_image"])).permute(2, 0, 1).float().div(255)
+        for c in self.cameras:  # (H, W, 3) uint8 as the dataset gives it in training: (3, H, W) float32 in [0, 1]
+            batch[IMAGES + c] = _lerobot_image(torch.from_numpy(np.ascontiguousarray(observation[f"{c}_image"])).permute(2, 0, 1))
         self._step += 1
         with torch.no_grad(), torch.random.fork_rng(devices=[]), one_thread():
             torch.random.set_rng_state(self._rng)  # Diffusion's noise: the episode's own generator
