@@ -140,8 +140,10 @@ def _differences(built: dict[str, Any], sets: list[dict[str, Any]], rel: str) ->
     return [f"{rel}: {k} {built.get(k)} -> {sets[0].get(k)}" for k in CHECKED if built.get(k) != sets[0].get(k)]
 
 
-def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[str], dict[str, Any] | None]:
-    """("current" | "stale" | "unchecked", reasons, the source's (first) build) of one source file."""
+def check_source(root: Path, rel: str, now: dict[str, Any],
+                 sets: list[dict[str, Any]] | None = None) -> tuple[str, list[str], dict[str, Any] | None]:
+    """("current" | "stale" | "unchecked", reasons, the source's (first) build) of one source file;
+    ``sets``: :func:`tested_sets` of ``root`` (read here if not given)."""
     path = root / rel
     if not path.is_file():
         return "unchecked", [f"{rel}: no such file"], None
@@ -156,7 +158,7 @@ def check_source(root: Path, rel: str, now: dict[str, Any]) -> tuple[str, list[s
     unreadable: list[str] = []  # builds whose scenes cannot be known: the source is unchecked
     wanted = _scenes_for(_tasks_of(data)) or sorted(now["scenes"])
     scenes_then: dict[str, dict[str, str] | None] = {}  # commit -> its scenes (a study's points share one)
-    sets = tested_sets(root, now)
+    sets = tested_sets(root, now) if sets is None else sets
     for built in builds:
         changed += _differences(built, sets, rel)
         then = built.get("scenes")
@@ -183,8 +185,9 @@ def check_page(root: Path, rel: str, now: dict[str, Any] | None = None) -> Page:
     if not sources:
         return Page(rel, "unchecked", ["names no source (no '<!-- results: FILE ... -->' line)"])
     page = Page(rel, "current")
+    sets = tested_sets(root, now)  # the constraints files read once for the page's sources
     for src in sources:
-        state, reasons, built = check_source(root, src, now)
+        state, reasons, built = check_source(root, src, now, sets)
         page.sources[src] = built
         page.reasons += reasons
         if state == "stale" or (state == "unchecked" and page.state == "current"):
