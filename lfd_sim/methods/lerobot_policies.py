@@ -195,6 +195,8 @@ class DiffusionSettings:
     gradient_steps: int = 2000
     time_input: bool = True
     frame_stride: int = 1
+    cameras = ()  # Diffusion takes no pictures here (ACT's ``cameras``); not fields
+    image_size = 84
 
     def __post_init__(self) -> None:
         if int(self.frame_stride) != self.frame_stride or self.frame_stride < 1:
@@ -427,9 +429,9 @@ def learn_lerobot(demos: Any, settings: Settings, seed: int = 0) -> LeRobotContr
 
     from lfd_sim.exports.lerobot import export_lerobot  # pyarrow (the lerobot extra) only when learning
 
-    cameras = tuple(getattr(settings, "cameras", ()))  # ACT's only
+    cameras = tuple(settings.cameras)
     names = [] if cameras else list(demos.object_names)  # seen in the pictures instead
-    size = int(getattr(settings, "image_size", 84))
+    size = int(settings.image_size)
     progress = Progress("act" if isinstance(settings, ACTSettings) else "diffusion", 0)  # on stderr as it is now, before LeRobot's notes are kept
     with tempfile.TemporaryDirectory(prefix="lfd_sim_lerobot_") as tmp, torch_session(seed), \
             contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):

@@ -52,6 +52,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -
     if level.teacher != "proficient" and "teacher" not in task.knobs:
         print(f"note: the level's teacher {level.teacher} does not act on task {args.task} (it has no teacher "
               "profiles; lfd-sim conditions)", file=sys.stderr)
+    note_unused_settings(args.settings)
     progress = Progress(f"teach {args.task}", args.demos)
 
     with logging_into(prepare_out_dir(args.out.resolve().parent)):  # MuJoCo's warnings beside the file
@@ -64,6 +65,19 @@ def main(argv: list[str] | None = None, prog: str = "python -m lfd_sim.teach") -
     summary = task.teacher_summary(demos)
     print(f"wrote {path}: {describe(demos)}" + (f", {summary}" if summary else ""))
     return 0
+
+
+def note_unused_settings(settings: list[str]) -> list[str]:
+    """A note on stderr for each ``--set`` knob other than the teacher: it acts when a method's trials are
+    played, not on the demonstrations recorded here (they are as they would be without it); returned."""
+    notes = []
+    for item in settings:
+        knob = item.partition("=")[0].strip()
+        if knob != "teacher":
+            notes.append(f"note: --set {item} acts on trials, not on demonstrations; it is ignored here "
+                         "(only the teacher applies: lfd-sim conditions)")
+            print(notes[-1], file=sys.stderr)
+    return notes
 
 
 if __name__ == "__main__":

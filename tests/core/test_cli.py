@@ -56,10 +56,12 @@ def test_unwritable_output_folder(tmp_path):
 
 def test_teach_cli_writes_a_valid_file(tmp_path):
     out = tmp_path / "d.npz"
-    proc = run("-m", "lfd_sim.teach", "figure-eight", "--demos", "2", "--seed", "3", "--out", str(out))
+    proc = run("-m", "lfd_sim.teach", "figure-eight", "--demos", "2", "--seed", "3", "--out", str(out),
+               "--set", "gravcomp=0.9")
     assert proc.returncode == 0, proc.stderr
     assert "wrote" in proc.stdout and "2 demonstrations" in proc.stdout
     assert "[teach figure-eight] 2/2" in proc.stderr  # progress line
+    assert "note: --set gravcomp=0.9 acts on trials, not on demonstrations" in proc.stderr  # said, not silent
     with np.load(out, allow_pickle=False) as f:
         assert int(f["format_version"]) == 1
 
