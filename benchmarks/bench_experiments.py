@@ -12,6 +12,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -52,19 +53,27 @@ def spin() -> None:
         pass
 
 
+def cpu_of_children() -> float:
+    """CPU seconds (user and system) of this process's children that have ended, their own children in."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def run_case(cmd: list[str], env: dict[str, str], per_trial: str | None) -> tuple[float, list[float], dict]:
     """Wall time [s] of one fresh run of ``cmd``, for the grasp case its trials' wall times, and the
-    stage timings its metrics.json records (start-up: the wall time less the run's own)."""
+    stage timings its metrics.json records (start-up: the wall time less the run's own), with ``cpu_s``:
+    the CPU seconds of the command and of every worker it forked (what the run costs the cores)."""
     with tempfile.TemporaryDirectory() as out:
-        t0 = time.perf_counter()
+        c0, t0 = cpu_of_children(), time.perf_counter()
         subprocess.run([sys.executable, *cmd, *([] if cmd[0] == "-c" else ["--out", out])], cwd=ROOT, check=True,
                        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         wall = time.perf_counter() - t0
+        cpu = cpu_of_children() - c0
         metrics = Path(out) / "metrics.json"
         m = json.loads(metrics.read_text()) if metrics.is_file() else {}
         trials = [t["wall_time_s"] for t in m["trials"]] if per_trial else []
         stages = {**m.get("timings", {}), "start_up_s": wall - m["wall_time_s"]} if "wall_time_s" in m else {}
-    return wall, trials, stages
+    return wall, trials, {**stages, "cpu_s": cpu}
 
 
 def main() -> int:
@@ -112,16 +121,28 @@ def main() -> int:
     table = "\n".join(["| command | median wall time [s] | range [s] | times the bare import |", "|---|---|---|---|", *rows])
     for h in hogs:
         h.terminate()
-    names = sorted({k for rs in stages.values() for r in rs for k in r})
+    names = sorted({k for rs in stages.values() for r in rs for k in r} - {"cpu_s"})
     where = ["| command | " + " | ".join(n.removesuffix("_s").replace("_", " ") + " [s]" for n in names) + " |",
              "|---" * (len(names) + 1) + "|"]
     for label, rs in stages.items():
-        if rs and rs[0]:
+        if rs and len(rs[0]) > 1:
             where.append(f"| {label} | " + " | ".join(f"{statistics.median(r.get(n, 0.0) for r in rs):.2f}" for n in names)
                          + " |")
     table += ("\n\nWhere the time goes (medians of the rounds; the stages as metrics.json times them, start-up the "
               "wall time less the run's own; the demonstrations, the learning and the figures run in worker "
               "processes beside the main one):\n\n" + "\n".join(where))
+    cores = os.cpu_count() or 1
+    work = [f"| command | CPU [s] (range) | wall [s] | CPU / {cores} cores [s] | that, times the bare import |",
+            "|---|---|---|---|---|"]
+    for label, rs in stages.items():
+        cpu = [r["cpu_s"] for r in rs]
+        floor = statistics.median(cpu) / cores
+        work.append(f"| {label} | {statistics.median(cpu):.2f} ({min(cpu):.2f}-{max(cpu):.2f}) | "
+                    f"{statistics.median(walls[label]):.2f} | {floor:.2f} | {floor / bare:.1f} |")
+    table += ("\n\nThe work (CPU seconds of the command and of every process it forked, user and system, medians "
+              f"of the rounds): no schedule on {cores} cores runs a command in less than its CPU time over "
+              f"{cores}, so the last column is the least a command's ratio to the bare import can be with this "
+              "much work:\n\n" + "\n".join(work))
     import mujoco
     import numpy
 
