@@ -234,8 +234,10 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
             r0 = recs[0]
             progress(i, extra=f"{r0['method']} n={r0['n_demos']} set {r0['set']}: "
                               f"{sum(r['success'] for r in recs)}/{len(recs)}, learn {r0['learn_s']:.1f} s")
-        records[level.name] = {n: sorted(stores[n].load().values(), key=lambda r: (r["method"], r["set"], r["trial"]))
-                               for n in study.counts}
+        # the study's own trials: a folder may hold more sets or placements from a larger study, kept on file
+        records[level.name] = {n: sorted((r for r in stores[n].load().values()
+                                          if r["set"] < study.demo_sets and r["trial"] < study.trials),
+                                         key=lambda r: (r["method"], r["set"], r["trial"])) for n in study.counts}
     return summarize(study, records)
 
 

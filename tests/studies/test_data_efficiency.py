@@ -90,6 +90,10 @@ def test_a_set_added_to_a_study_leaves_the_other_sets_trials_on_file(study_run, 
     assert after[:len(before)] == before  # set 0's records kept as they were, set 1's appended
     assert {json.loads(line)["set"] for line in after[len(before):]} == {1}
     assert again["results"]["nominal"]["2"]["nearest-demo"]["n"] == 2
+    # the smaller study again in the same folder: set 1's trials stay on file, out of its summary
+    smaller = run_study(study, copy, workers=1, log=lambda s: None)
+    assert smaller["results"] == found["results"]
+    assert (copy / "nominal" / "n002" / "trials.jsonl").read_text().splitlines() == after
 
 
 @pytest.mark.parametrize("kw, match", [
