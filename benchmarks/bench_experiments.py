@@ -125,7 +125,7 @@ def main() -> int:
     where = ["| command | " + " | ".join(n.removesuffix("_s").replace("_", " ") + " [s]" for n in names) + " |",
              "|---" * (len(names) + 1) + "|"]
     for label, rs in stages.items():
-        if rs and len(rs[0]) > 1:
+        if rs and "start_up_s" in rs[0]:  # a command that writes metrics.json (the bare import has only cpu_s)
             where.append(f"| {label} | " + " | ".join(f"{statistics.median(r.get(n, 0.0) for r in rs):.2f}" for n in names)
                          + " |")
     table += ("\n\nWhere the time goes (medians of the rounds; the stages as metrics.json times them, start-up the "

@@ -207,6 +207,10 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
 
     out = Path(out)
     records: dict[str, dict[int, list[dict[str, Any]]]] = {}
+
+    def in_study(r: dict[str, Any]) -> bool:  # a folder may hold another study's methods, sets or placements, kept on file
+        return r["method"] in study.methods and r["set"] < study.demo_sets and r["trial"] < study.trials
+
     for level in study.levels:
         changed = record_sets(study, level, out, log, workers)
         stores = {}
@@ -223,7 +227,7 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
                     "trials on file are played again")
             if len(kept) < len(on_file) or not resume:
                 stores[n].rewrite(kept.values())  # the other sets' trials kept, in one atomic write
-            done[n] = set(kept)
+            done[n] = {key for key, r in kept.items() if in_study(r)}
         groups = plan_groups(study, level, out, done)
         if done and any(done.values()):
             log(f"[data-efficiency] {level.name}: resuming, {sum(len(v) for v in done.values())} trials on file")
@@ -234,9 +238,7 @@ def run_study(study: Study, out: Path, workers: int = 1, resume: bool = True,
             r0 = recs[0]
             progress(i, extra=f"{r0['method']} n={r0['n_demos']} set {r0['set']}: "
                               f"{sum(r['success'] for r in recs)}/{len(recs)}, learn {r0['learn_s']:.1f} s")
-        # the study's own trials: a folder may hold more sets or placements from a larger study, kept on file
-        records[level.name] = {n: sorted((r for r in stores[n].load().values()
-                                          if r["set"] < study.demo_sets and r["trial"] < study.trials),
+        records[level.name] = {n: sorted(filter(in_study, stores[n].load().values()),
                                          key=lambda r: (r["method"], r["set"], r["trial"])) for n in study.counts}
     return summarize(study, records)
 
